@@ -1,0 +1,85 @@
+cmake_minimum_required(VERSION 3.25)
+project(forage LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# Not -ffast-math: results must be bit-identical across builds of the same source.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2")
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+option(FORAGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(FORAGE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Torch REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(Catch2 REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED)
+
+# The simulator and the suite loader: no torch, so they build and test in seconds.
+add_library(forage_sim STATIC
+  src/core/random.cc
+  src/core/sha256.cc
+  src/env/world.cc
+  src/agents/scripted.cc
+  src/suite/params.cc
+  src/suite/loader.cc
+  src/run/files.cc
+  src/run/simulate.cc
+)
+target_include_directories(forage_sim PUBLIC src)
+target_link_libraries(forage_sim PUBLIC tomlplusplus::tomlplusplus Threads::Threads)
+
+# Learning: the only library that includes torch.
+add_library(forage_learn STATIC
+  src/learn/torch_learners.cc
+)
+target_link_libraries(forage_learn PUBLIC forage_sim ${TORCH_LIBRARIES} OpenMP::OpenMP_CXX)
+
+add_library(forage_runner STATIC
+  src/run/runner.cc
+  src/run/step_timer.cc
+)
+target_link_libraries(forage_runner PUBLIC forage_learn)
+
+add_executable(forage src/run/main.cc)
+target_link_libraries(forage PRIVATE forage_runner CLI11::CLI11)
+
+enable_testing()
+add_executable(forage_tests_sim
+  tests/main.cc
+  tests/core/random_test.cc
+  tests/env/world_test.cc
+  tests/agents/scripted_test.cc
+  tests/suite/loader_test.cc
+  tests/run/simulate_test.cc
+)
+target_link_libraries(forage_tests_sim PRIVATE forage_sim Catch2::Catch2)
+target_compile_definitions(forage_tests_sim PRIVATE FORAGE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_test(NAME sim COMMAND forage_tests_sim)
+
+add_executable(forage_tests_learn
+  tests/main.cc
+  tests/learn/learn_test.cc
+  tests/run/runner_test.cc
+)
+target_link_libraries(forage_tests_learn PRIVATE forage_runner Catch2::Catch2)
+target_compile_definitions(forage_tests_learn PRIVATE FORAGE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_test(NAME learn COMMAND forage_tests_learn)
+
+# The command line, as a user types it.
+add_test(NAME cli COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
+
+add_executable(forage_bench
+  bench/env_bench.cc
+  bench/learn_bench.cc
+)
+target_link_libraries(forage_bench PRIVATE forage_runner benchmark::benchmark benchmark::benchmark_main)

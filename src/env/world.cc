@@ -1,0 +1,151 @@
+#include "env/world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "core/check.h"
+
+namespace forage {
+
+World::World(const WorldConfig& config)
+    : config_(config),
+      grid_(static_cast<size_t>(config.env.size) * config.env.size, 0),
+      pos_(1 + config.env.allies + config.env.adversaries),
+      active_(pos_.size(), 1) {
+  SetActiveAllies(config.env.allies);
+}
+
+Role World::role(AgentId id) const {
+  if (id == 0) return Role::kLeader;
+  if (id < first_adversary()) return Role::kAlly;
+  return Role::kAdversary;
+}
+
+void World::SetActiveAllies(int active_allies) {
+  FORAGE_CHECK_LE(active_allies, num_allies());
+  team_.clear();
+  for (AgentId id = 0; id < num_agents(); ++id) {
+    active_[id] = role(id) != Role::kAlly || id <= active_allies;
+    if (active_[id] && IsTeam(role(id))) team_.push_back(id);
+  }
+}
+
+void World::SetResource(Pos p, bool present) {
+  auto& cell = grid_[Index(p)];
+  resources_left_ += static_cast<int>(present) - static_cast<int>(cell);
+  cell = present;
+}
+
+void World::ClearResources() {
+  std::fill(grid_.begin(), grid_.end(), 0);
+  resources_left_ = 0;
+}
+
+Pos World::Clamp(Pos p) const {
+  return {std::clamp(p.x, 0, size() - 1), std::clamp(p.y, 0, size() - 1)};
+}
+
+void World::Reset(int active_allies, bool leader_at_centre, Stream& spawn, Stream& resources) {
+  SetActiveAllies(active_allies);
+  const double sigma = config_.env.ResolvedSpawnSigma();
+  const Pos c = centre();
+  for (AgentId id = 0; id < num_agents(); ++id) {
+    if (!active(id)) continue;
+    if (id == 0 && leader_at_centre) {
+      pos_[id] = c;
+      continue;
+    }
+    // Both coordinates are always drawn, in this order, so the stream's use is fixed.
+    const double x = c.x + sigma * spawn.Normal();
+    const double y = c.y + sigma * spawn.Normal();
+    pos_[id] = Clamp({static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y))});
+  }
+  std::fill(grid_.begin(), grid_.end(), 0);
+  // One draw per cell, occupied or not, so that resources do not depend on the spawn.
+  const double density = config_.env.density;
+  resources_left_ = 0;
+  for (std::uint8_t& cell : grid_) {
+    cell = resources.Bernoulli(density);
+    resources_left_ += cell;
+  }
+  for (AgentId id = 0; id < num_agents(); ++id) {
+    if (active(id)) SetResource(pos_[id], false);
+  }
+}
+
+StepOutcome World::CollectReward(AgentId id) const {
+  const double rc = config_.reward.collect;
+  const double d_max = config_.env.max_distance();
+  double re = 0, ra = 0;
+  const Pos me = pos_[id];
+  for (AgentId other = 0; other < num_agents(); ++other) {
+    if (other == id || !active(other)) continue;
+    const double d = Manhattan(me, pos_[other]) / d_max;
+    if (role(other) == Role::kAdversary) {
+      re += 1.0 - d;
+    } else {
+      ra += d;
+    }
+  }
+  StepOutcome o;
+  o.collected = true;
+  o.r_c = rc;
+  o.r_e = rc * config_.reward.w_adversary * re;
+  o.r_a = rc * config_.reward.w_ally * ra;
+  return o;
+}
+
+void World::Step(std::span<const Action> actions, Stream& contest, std::span<StepOutcome> out) {
+  FORAGE_CHECK_EQ(actions.size(), pos_.size());
+  FORAGE_CHECK_EQ(out.size(), pos_.size());
+  for (AgentId id = 0; id < num_agents(); ++id) {
+    out[id] = StepOutcome{};
+    if (!active(id)) continue;
+    const Pos d = Offset(actions[id]);
+    const Pos next{pos_[id].x + d.x, pos_[id].y + d.y};
+    if (InBounds(next)) pos_[id] = next;  // hard borders: off the grid means stay
+  }
+  // Collection. An agent is a contender for its cell's resource; the first contender of
+  // a cell (in id order) resolves the whole cell, so each cell is decided once.
+  for (AgentId id = 0; id < num_agents(); ++id) {
+    if (!active(id) || !resource(pos_[id])) continue;
+    contenders_.clear();
+    for (AgentId other = id; other < num_agents(); ++other) {
+      if (active(other) && pos_[other] == pos_[id]) contenders_.push_back(other);
+    }
+    const AgentId winner =
+        contenders_.size() == 1 ? id : contenders_[contest.Below(contenders_.size())];
+    SetResource(pos_[id], false);
+    if (IsTeam(role(winner))) {
+      out[winner] = CollectReward(winner);
+    } else {
+      out[winner].collected = true;
+    }
+  }
+}
+
+void World::Observe(AgentId id, float* out) const {
+  const int r = config_.env.radius;
+  const int w = config_.env.window();
+  const int plane = w * w;
+  std::memset(out, 0, sizeof(float) * kObsChannels * plane);
+  const Pos me = pos_[id];
+  // Resources: copy the visible part of each grid row.
+  const int y0 = std::max(0, me.y - r), y1 = std::min(size() - 1, me.y + r);
+  const int x0 = std::max(0, me.x - r), x1 = std::min(size() - 1, me.x + r);
+  for (int y = y0; y <= y1; ++y) {
+    const std::uint8_t* row = &grid_[Index({0, y})];
+    float* dst = out + (y - me.y + r) * w - me.x + r;
+    for (int x = x0; x <= x1; ++x) dst[x] = row[x];
+  }
+  for (AgentId other = 0; other < num_agents(); ++other) {
+    if (other == id || !active(other)) continue;
+    const int wx = pos_[other].x - me.x + r, wy = pos_[other].y - me.y + r;
+    if (wx < 0 || wy < 0 || wx >= w || wy >= w) continue;
+    const int channel = role(other) == Role::kAdversary ? 2 : 1;
+    out[channel * plane + wy * w + wx] = 1.0f;
+  }
+}
+
+}  // namespace forage

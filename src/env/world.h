@@ -1,0 +1,105 @@
+// The foraging world: a square grid of resources, a team (one leader, some allies) and
+// greedy adversaries. The World is a copyable value; it owns no randomness: every
+// function that draws takes the Stream it draws from.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/random.h"
+#include "core/types.h"
+#include "env/world_config.h"
+
+namespace forage {
+
+// What one agent got from one step. The three reward parts stay apart everywhere:
+// the paper's Fig. 3 is built from them.
+struct StepOutcome {
+  bool collected = false;
+  double r_c = 0;  // Rc
+  double r_e = 0;  // Rc * we * sum over adversaries (1 - d/D)
+  double r_a = 0;  // Rc * wa * sum over the other team agents (d/D)
+  double reward() const { return r_c + r_e + r_a; }
+};
+
+// Observation layout: channels x window x window floats, row-major, channel first.
+inline constexpr int kObsChannels = 3;  // resources, allies (other team agents), adversaries
+
+// The streams the world's own randomness draws from, one per purpose. `phase` separates
+// training from evaluation, so that every approach and every split of a seed meets the
+// same evaluation worlds.
+struct WorldStreams {
+  WorldStreams(std::uint64_t seed, std::string_view phase)
+      : spawn(seed, std::string(phase) + "/spawn"),
+        resources(seed, std::string(phase) + "/resources"),
+        contest(seed, std::string(phase) + "/contest"),
+        adversaries(seed, std::string(phase) + "/adversaries") {}
+  Stream spawn, resources, contest, adversaries;
+};
+
+class World {
+ public:
+  // `config` must be validated (the suite loader does it).
+  explicit World(const WorldConfig& config);
+
+  const WorldConfig& config() const { return config_; }
+  int size() const { return config_.env.size; }
+  Pos centre() const { return {size() / 2, size() / 2}; }
+
+  // Agents: id 0 the leader, 1..allies the allies, then the adversaries.
+  int num_agents() const { return static_cast<int>(pos_.size()); }
+  int num_allies() const { return config_.env.allies; }
+  AgentId first_adversary() const { return 1 + config_.env.allies; }
+  Role role(AgentId id) const;
+  // An ally is active only once it has a model (from lifetime 2 in model sharing).
+  bool active(AgentId id) const { return active_[id] != 0; }
+  Pos position(AgentId id) const { return pos_[id]; }
+  // Active team agents in id order.
+  const std::vector<AgentId>& team() const { return team_; }
+
+  // Starts an episode: `active_allies` of the allies take part; every active agent spawns
+  // from the centred normal (the leader at the exact centre when leader_at_centre), then
+  // each cell no agent stands on holds a resource with probability density.
+  void Reset(int active_allies, bool leader_at_centre, Stream& spawn, Stream& resources);
+
+  // One simultaneous step: actions[id] for every agent id (inactive ones ignored), all
+  // chosen from the same pre-step state. Moves are applied, then every cell holding a
+  // resource and at least one agent is collected by one of them, at random when several.
+  // out[id] receives each agent's outcome.
+  void Step(std::span<const Action> actions, Stream& contest, std::span<StepOutcome> out);
+
+  // Writes the observation of `id` (kObsChannels x window x window) into out.
+  void Observe(AgentId id, float* out) const;
+  int observation_size() const { return kObsChannels * config_.env.window() * config_.env.window(); }
+
+  bool resource(Pos p) const { return grid_[Index(p)] != 0; }
+  int resources_left() const { return resources_left_; }
+  bool InBounds(Pos p) const { return p.x >= 0 && p.y >= 0 && p.x < size() && p.y < size(); }
+
+  // Reward parts for `id` collecting with the present positions (used by Step; public so
+  // that tests and role metrics can compute them for hand-built placements).
+  StepOutcome CollectReward(AgentId id) const;
+
+  // For tests and hand-built scenarios: place agents and resources directly.
+  void SetPosition(AgentId id, Pos p) { pos_[id] = p; }
+  void SetActiveAllies(int active_allies);
+  void SetResource(Pos p, bool present);
+  void ClearResources();
+
+ private:
+  int Index(Pos p) const { return p.y * size() + p.x; }
+  Pos Clamp(Pos p) const;
+
+  WorldConfig config_;
+  std::vector<std::uint8_t> grid_;  // 1 where a resource lies
+  int resources_left_ = 0;
+  std::vector<Pos> pos_;
+  std::vector<std::uint8_t> active_;
+  std::vector<AgentId> team_;
+  std::vector<AgentId> contenders_;  // scratch for Step
+};
+
+}  // namespace forage

@@ -1,0 +1,74 @@
+// The parameters of learning and of a run: tables [run], [network], [dqn], [epsilon] and
+// [mutation] of a suite file. Torch-free, so that the suite loader and the docs read them
+// without linking LibTorch.
+#pragma once
+
+#include <string>
+
+#include "core/param.h"
+
+namespace forage {
+
+#define FORAGE_RUN_PARAMS(X)                                                                 \
+  X(std::string, approach, "sharing", OneOf("sharing|marl|centralised"), "",                \
+    "sharing: one DQN leader, allies on mutated copies; marl: every team agent learns; "    \
+    "centralised: one DQN acts for the whole team")                                         \
+  X(int, lifetimes, 10, Range(1, 1000000), "lifetimes",                                     \
+    "training lifetimes; the leader's model is shared at the end of each")                  \
+  X(int, episodes_per_lifetime, 40, Range(1, 100000000), "episodes",                        \
+    "training episodes per lifetime")                                                        \
+  X(int, eval_episodes, 50, Range(0, 100000000), "episodes",                                \
+    "evaluation episodes after training: epsilon 0, no learning, no sharing")               \
+  X(IntList, seeds, (IntList{0}), NonEmptyList(0), "", "seeds to run, one run per seed")
+
+#define FORAGE_NETWORK_PARAMS(X)                                                             \
+  X(int, conv1_channels, 16, Range(1, 4096), "channels", "output channels of the 3x3 conv (padding 1)") \
+  X(int, conv2_channels, 32, Range(1, 4096), "channels",                                    \
+    "output channels of the 3x3 stride-2 conv")                                             \
+  X(int, hidden, 128, Range(1, 65536), "units", "units of the fully connected hidden layer")
+
+#define FORAGE_DQN_PARAMS(X)                                                                 \
+  X(double, learning_rate, 0.001, Range(0, 10), "", "Adam step size (the paper's Table II gives 0.01)") \
+  X(double, discount, 0.8, Range(0, 1), "", "gamma, the discount factor")                   \
+  X(int, batch_size, 32, Range(1, 65536), "transitions", "minibatch size of one update")    \
+  X(int, replay_capacity, 10000, Range(1, 100000000), "transitions",                        \
+    "replay memory size per learner (oldest overwritten)")                                  \
+  X(int, warmup, 1000, Range(0, 100000000), "transitions",                                  \
+    "transitions stored before the first update")                                          \
+  X(int, update_every, 4, Range(1, 1000000), "steps", "one optimiser update every K steps") \
+  X(int, target_update, 250, Range(1, 100000000), "updates",                                \
+    "hard copy of the online network into the target network every N updates")             \
+  X(double, grad_clip, 10.0, Range(0, 1e12), "", "gradient-norm clip; 0 disables it")       \
+  X(double, huber_delta, 1.0, Range(1e-12, 1e12), "", "Huber loss threshold")
+
+#define FORAGE_EPSILON_PARAMS(X)                                                             \
+  X(std::string, schedule, "multiplicative", OneOf("multiplicative|exponential"), "",       \
+    "multiplicative: eps <- max(min, eps * decay) once per episode; exponential: "           \
+    "eps = max(min, start * exp(-decay * episode)), the paper's formula read literally")    \
+  X(double, start, 1.0, Range(0, 1), "probability", "epsilon at the first training episode") \
+  X(double, decay, 0.995, Range(0, 1e6), "", "decay factor (multiplicative) or rate (exponential)") \
+  X(double, min, 0.1, Range(0, 1), "probability", "floor of epsilon")
+
+#define FORAGE_MUTATION_PARAMS(X)                                                            \
+  X(double, sigma, 0.01, Range(0, 1e6), "", "std dev of the noise added to each parameter at a sharing") \
+  X(std::string, mode, "absolute", OneOf("absolute|relative"), "",                          \
+    "absolute: p + sigma N(0,1); relative: p + sigma mean|p| N(0,1), per tensor")
+
+struct RunParams {
+  FORAGE_RUN_PARAMS(FORAGE_DECLARE_FIELD)
+  int training_episodes() const { return lifetimes * episodes_per_lifetime; }
+};
+struct NetworkParams {
+  FORAGE_NETWORK_PARAMS(FORAGE_DECLARE_FIELD)
+};
+struct DqnParams {
+  FORAGE_DQN_PARAMS(FORAGE_DECLARE_FIELD)
+};
+struct EpsilonParams {
+  FORAGE_EPSILON_PARAMS(FORAGE_DECLARE_FIELD)
+};
+struct MutationParams {
+  FORAGE_MUTATION_PARAMS(FORAGE_DECLARE_FIELD)
+};
+
+}  // namespace forage

@@ -1,0 +1,80 @@
+// The three ways a team decides and learns, behind one torch-free interface so that the
+// runner, the CLI and the simulator never include torch.
+//
+//   sharing      one DQN leader learns; at the end of every lifetime each ally receives a
+//                deep copy of the leader's online network with mutated parameters, and
+//                acts greedily on it without learning. Lifetime 0 has no allies.
+//   marl         every team agent is an independent DQN learner.
+//   centralised  one DQN sees every team agent's window (stacked channels) and has a
+//                head of Q-values per agent.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "core/types.h"
+#include "env/world.h"
+#include "suite/config.h"
+
+namespace forage {
+
+// What an approach spends and sends, for cost.csv.
+struct LearnCost {
+  std::int64_t updates = 0;              // optimiser steps
+  std::int64_t update_samples = 0;       // transitions through those updates
+  std::int64_t act_forwards = 0;         // network evaluations to choose actions, per agent
+  std::int64_t sharings = 0;             // model-sharing events
+  std::int64_t params_per_copy = 0;      // parameters in one shared network
+  std::int64_t bytes_shared = 0;         // parameter bytes sent to allies, all sharings
+  std::int64_t central_obs_bytes = 0;    // observation bytes sent to a central learner
+  std::int64_t learners = 0;             // networks that are trained
+  std::int64_t parameters_trained = 0;   // parameters over all trained networks
+};
+
+class TeamLearner {
+ public:
+  virtual ~TeamLearner() = default;
+
+  // How many allies take part in lifetime `lifetime` (0-based).
+  virtual int ActiveAllies(int lifetime) const = 0;
+
+  // Chooses an action for every active team agent. obs holds their observations in
+  // World::team() order, each world.observation_size() floats; out[i] is the action of
+  // team()[i]. epsilon is the exploration rate of the learners (0 in evaluation).
+  virtual void Act(const World& world, const float* obs, double epsilon,
+                   std::span<Action> out) = 0;
+
+  // Stores the step's transitions (training only): obs and next_obs as for Act,
+  // outcomes indexed by agent id.
+  virtual void Record(const World& world, const float* obs, std::span<const Action> actions,
+                      std::span<const StepOutcome> outcomes, const float* next_obs) = 0;
+
+  // One optimiser update of each learner that is due one (training only).
+  virtual void Learn() = 0;
+
+  // End of a training lifetime: model sharing in `sharing`, nothing otherwise.
+  virtual void EndLifetime(int lifetime) = 0;
+
+  virtual LearnCost cost() const = 0;
+
+  // The raw bytes of every parameter of every network, online and target, for tests.
+  virtual std::string ParameterBytes() const = 0;
+};
+
+std::unique_ptr<TeamLearner> MakeTeamLearner(const Config& config, std::uint64_t seed);
+
+// Call at the start of every thread that runs a learner: one torch and BLAS thread.
+void InitLearningThread();
+
+// Versions for `forage --version` and the manifest.
+std::string TorchVersion();
+std::string BlasLibrary();   // the libblas.so.3 actually loaded
+std::string BlasCore();      // OpenBLAS's kernel choice for this CPU, or "unknown"
+int TorchThreads();
+
+// Epsilon for training episode `episode` (0-based), carried across lifetimes.
+double EpsilonAt(const EpsilonParams& params, int episode);
+
+}  // namespace forage

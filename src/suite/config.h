@@ -1,0 +1,62 @@
+// Everything a suite file sets, as plain settings structs, and the registry of its
+// parameters (generated from the FORAGE_*_PARAMS rows of each layer).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "env/world_config.h"
+#include "learn/settings.h"
+
+namespace forage {
+
+struct Config {
+  WorldConfig world;
+  RunParams run;
+  NetworkParams network;
+  DqnParams dqn;
+  EpsilonParams epsilon;
+  MutationParams mutation;
+};
+
+using ParamValue = std::variant<std::int64_t, double, bool, std::string, IntList>;
+enum class ParamKind { kInt, kFloat, kBool, kString, kIntList };
+
+struct ParamSpec {
+  std::string_view table;
+  std::string_view key;
+  ParamKind kind;
+  ParamCheck check;
+  std::string_view unit;
+  std::string_view doc;
+  std::function<ParamValue(const Config&)> get;
+  std::function<void(Config&, const ParamValue&)> set;
+
+  std::string path() const { return std::string(table) + "." + std::string(key); }
+};
+
+// Every parameter, table by table in file order.
+const std::vector<ParamSpec>& AllParams();
+// The tables, in file order.
+const std::vector<std::string_view>& AllTables();
+const ParamSpec* FindParam(std::string_view table, std::string_view key);
+
+std::string_view KindName(ParamKind kind);
+// A value as TOML text: shortest round-trip doubles (always with a '.' or exponent),
+// quoted strings, [a, b] lists.
+std::string FormatValue(const ParamValue& value);
+// Why `value` is not acceptable for `spec`, or empty when it is.
+std::string CheckValue(const ParamSpec& spec, const ParamValue& value);
+
+// The resolved parameters as TOML, every key, defaults included; `seed` (when >= 0)
+// replaces run.seeds by the one seed of a run, so that the text
+// is itself a suite that reruns that run.
+std::string ResolvedToml(const Config& config, std::int64_t seed = -1);
+
+// Markdown table of every parameter: default, unit, valid values, doc.
+std::string ParamsMarkdown();
+
+}  // namespace forage

@@ -1,0 +1,258 @@
+#include "suite/loader.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace forage {
+
+SuiteError::SuiteError(std::string file, int line, int column, std::string key,
+                       std::string message)
+    : std::runtime_error(file +
+                         (line > 0 ? ":" + std::to_string(line) + ":" + std::to_string(column)
+                                   : std::string()) +
+                         ": " + (key.empty() ? "" : key + ": ") + message),
+      file_(std::move(file)),
+      line_(line),
+      column_(column),
+      key_(std::move(key)),
+      message_(std::move(message)) {}
+
+std::string ClosestMatch(std::string_view word, const std::vector<std::string>& candidates) {
+  auto distance = [](std::string_view a, std::string_view b) {
+    std::vector<size_t> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+      size_t diag = row[0];
+      row[0] = i;
+      for (size_t j = 1; j <= b.size(); ++j) {
+        const size_t up = row[j];
+        const bool same = std::tolower(a[i - 1]) == std::tolower(b[j - 1]);
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (same ? 0 : 1)});
+        diag = up;
+      }
+    }
+    return row[b.size()];
+  };
+  std::string best;
+  size_t best_d = std::max<size_t>(2, word.size() / 3) + 1;
+  for (const std::string& c : candidates) {
+    const size_t d = distance(word, c);
+    if (d < best_d) {
+      best_d = d;
+      best = c;
+    }
+  }
+  return best;
+}
+
+namespace {
+
+class Loader {
+ public:
+  explicit Loader(std::string path) : path_(std::move(path)) {}
+
+  [[noreturn]] void Fail(const toml::source_region& where, const std::string& key,
+                         const std::string& message) const {
+    throw SuiteError(path_, static_cast<int>(where.begin.line),
+                     static_cast<int>(where.begin.column), key, message);
+  }
+
+  Suite Load(std::string_view text) {
+    toml::table root;
+    try {
+      root = toml::parse(text, path_);
+    } catch (const toml::parse_error& e) {
+      Fail(e.source(), "", "TOML syntax error: " + std::string(e.description()));
+    }
+    Suite suite;
+    suite.path = path_;
+    suite.name = std::filesystem::path(path_).stem().string();
+    Config config;
+    for (auto&& [key, node] : root) {
+      const std::string name(key.str());
+      if (name == "suite") {
+        ReadSuiteTable(key, node, suite);
+        continue;
+      }
+      const auto& tables = AllTables();
+      if (std::find(tables.begin(), tables.end(), name) == tables.end()) {
+        if (!node.is_table()) {
+          Fail(key.source(), name, "keys must sit in a table; " + WhereKeyBelongs(name));
+        }
+        std::vector<std::string> options(tables.begin(), tables.end());
+        options.push_back("suite");
+        const std::string near = ClosestMatch(name, options);
+        Fail(key.source(), name,
+             "unknown table [" + name + "]" +
+                 (near.empty() ? "; valid tables: " + Join(options) : "; did you mean [" + near + "]?"));
+      }
+      if (!node.is_table()) Fail(key.source(), name, "[" + name + "] must be a table");
+      ReadParamTable(name, *node.as_table(), config);
+    }
+    Validate(config);
+    suite.cells.push_back(Cell{"default", config});
+    return suite;
+  }
+
+ private:
+  static std::string Join(const std::vector<std::string>& items) {
+    std::string out;
+    for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
+    return out;
+  }
+
+  static std::string WhereKeyBelongs(const std::string& key) {
+    for (const ParamSpec& p : AllParams()) {
+      if (p.key == key) return "'" + key + "' belongs in [" + std::string(p.table) + "]";
+    }
+    return "no table has a key '" + key + "'";
+  }
+
+  void ReadSuiteTable(const toml::key& key, const toml::node& node, Suite& suite) {
+    const toml::table* t = node.as_table();
+    if (!t) Fail(key.source(), "suite", "[suite] must be a table");
+    for (auto&& [k, v] : *t) {
+      const std::string name(k.str());
+      if (name != "name" && name != "description") {
+        const std::string near = ClosestMatch(name, {"name", "description"});
+        Fail(k.source(), "suite." + name,
+             "unknown key in [suite]" + (near.empty() ? std::string("; valid keys: name, description")
+                                                      : "; did you mean '" + near + "'?"));
+      }
+      if (!v.is_string()) Fail(v.source(), "suite." + name, "expected a string");
+      (name == "name" ? suite.name : suite.description) = *v.value<std::string>();
+    }
+    if (suite.name.empty()) Fail(t->source(), "suite.name", "must not be empty");
+  }
+
+  void ReadParamTable(const std::string& table, const toml::table& t, Config& config) {
+    for (auto&& [k, v] : t) {
+      const std::string key(k.str());
+      const ParamSpec* spec = FindParam(table, key);
+      if (!spec) {
+        std::vector<std::string> keys;
+        for (const ParamSpec& p : AllParams()) {
+          if (p.table == table) keys.emplace_back(p.key);
+        }
+        const std::string near = ClosestMatch(key, keys);
+        std::string hint;
+        if (!near.empty()) {
+          hint = "; did you mean '" + near + "'?";
+        } else {
+          const std::string other = WhereKeyBelongs(key);
+          hint = other.rfind("no table", 0) == 0 ? "; valid keys: " + Join(keys) : "; " + other;
+        }
+        Fail(k.source(), table + "." + key, "unknown key in [" + table + "]" + hint);
+      }
+      const ParamValue value = ReadValue(*spec, v);
+      const std::string why = CheckValue(*spec, value);
+      if (!why.empty()) Fail(v.source(), spec->path(), "value " + FormatValue(value) + " " + why);
+      spec->set(config, value);
+      where_[spec->path()] = v.source();
+    }
+  }
+
+  ParamValue ReadValue(const ParamSpec& spec, const toml::node& v) const {
+    auto wrong_type = [&]() {
+      Fail(v.source(), spec.path(),
+           "expected " + std::string(KindName(spec.kind)) + ", got " + TypeName(v));
+    };
+    switch (spec.kind) {
+      case ParamKind::kInt: {
+        if (!v.is_integer()) wrong_type();
+        const std::int64_t i = *v.value<std::int64_t>();
+        if (i < INT32_MIN || i > INT32_MAX) Fail(v.source(), spec.path(), "value out of range");
+        return i;
+      }
+      case ParamKind::kFloat:
+        if (v.is_integer()) return static_cast<double>(*v.value<std::int64_t>());
+        if (!v.is_floating_point()) wrong_type();
+        return *v.value<double>();
+      case ParamKind::kBool:
+        if (!v.is_boolean()) wrong_type();
+        return *v.value<bool>();
+      case ParamKind::kString:
+        if (!v.is_string()) wrong_type();
+        return *v.value<std::string>();
+      case ParamKind::kIntList: {
+        const toml::array* a = v.as_array();
+        if (!a) wrong_type();
+        IntList out;
+        for (const toml::node& e : *a) {
+          if (!e.is_integer()) {
+            Fail(e.source(), spec.path(), "expected a list of integers, got an element of type " +
+                                              TypeName(e));
+          }
+          out.push_back(*e.value<std::int64_t>());
+        }
+        return out;
+      }
+    }
+    wrong_type();
+    return {};
+  }
+
+  static std::string TypeName(const toml::node& v) {
+    switch (v.type()) {
+      case toml::node_type::string: return "a string";
+      case toml::node_type::integer: return "an integer";
+      case toml::node_type::floating_point: return "a float";
+      case toml::node_type::boolean: return "a boolean";
+      case toml::node_type::array: return "an array";
+      case toml::node_type::table: return "a table";
+      default: return "a date or time";
+    }
+  }
+
+  toml::source_region Where(const std::string& path) const {
+    auto it = where_.find(path);
+    if (it != where_.end()) return it->second;
+    toml::source_region r;
+    r.begin = {1, 1};
+    return r;
+  }
+
+  // Rules between keys.
+  void Validate(Config& config) const {
+    EnvParams& env = config.world.env;
+    if (env.spawn_sigma < 0 && env.spawn_sigma != -1.0) {
+      Fail(Where("env.spawn_sigma"), "env.spawn_sigma", "must be >= 0, or -1 for size/10");
+    }
+    env.spawn_sigma = env.ResolvedSpawnSigma();
+    std::vector<std::int64_t> seeds = config.run.seeds;
+    std::sort(seeds.begin(), seeds.end());
+    if (std::adjacent_find(seeds.begin(), seeds.end()) != seeds.end()) {
+      Fail(Where("run.seeds"), "run.seeds", "lists a seed twice");
+    }
+    if (config.epsilon.min > config.epsilon.start) {
+      Fail(Where("epsilon.min"), "epsilon.min", "must not exceed epsilon.start");
+    }
+  }
+
+  std::string path_;
+  std::map<std::string, toml::source_region> where_;
+};
+
+}  // namespace
+
+Suite ParseSuite(std::string_view text, const std::string& path) {
+  return Loader(path).Load(text);
+}
+
+Suite LoadSuite(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw SuiteError(path, 0, 0, "", "no such file");
+  if (fs::is_directory(path, ec)) throw SuiteError(path, 0, 0, "", "is a directory, not a suite file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SuiteError(path, 0, 0, "", "cannot be read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseSuite(text.str(), path);
+}
+
+}  // namespace forage
