@@ -32,6 +32,7 @@ add_library(forage_sim STATIC
   src/agents/scripted.cc
   src/suite/params.cc
   src/suite/loader.cc
+  src/learn/cost_model.cc
   src/run/files.cc
   src/run/simulate.cc
 )
@@ -46,6 +47,7 @@ target_link_libraries(forage_learn PUBLIC forage_sim ${TORCH_LIBRARIES} OpenMP::
 
 add_library(forage_runner STATIC
   src/run/runner.cc
+  src/run/episode.cc
   src/run/step_timer.cc
 )
 target_link_libraries(forage_runner PUBLIC forage_learn)
@@ -83,3 +85,4 @@ add_executable(forage_bench
   bench/learn_bench.cc
 )
 target_link_libraries(forage_bench PRIVATE forage_runner benchmark::benchmark benchmark::benchmark_main)
+add_test(NAME resume COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/resume_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})

@@ -12,7 +12,9 @@ DEPS := g++ cmake make git python3 libtorch-dev libcli11-dev libtomlplusplus-dev
         libbenchmark-dev libbenchmark-tools libopenblas0-openmp python3-matplotlib \
         python3-numpy python3-pil
 
-.PHONY: deps build test bench clean params-doc reproduce
+PAPER_SUITES := suites/paper/sharing.toml suites/paper/approaches.toml suites/paper/paper-lr.toml
+
+.PHONY: deps build test bench clean params-doc reproduce reproduce-quick plots plots-quick
 
 deps:
 	@bash ci/deps.sh $(DEPS)
@@ -34,9 +36,31 @@ bench: build
 params-doc: build
 	$(BUILD)/forage params > docs/params.md
 
-reproduce:
-	@echo "make reproduce comes with the reproduce issue; until then: make test, build/forage run suites/quick.toml --out results/quick"
-	@exit 1
+# Every paper suite at 5 seeds, two runs at a time, then the figures and the claims.
+# Resumable: complete runs are skipped, so after an interruption run it again.
+reproduce: build
+	@echo "== make reproduce: $$($(BUILD)/forage list $(PAPER_SUITES) | tail -n 1)"
+	@start=$$(date +%s); \
+	$(BUILD)/forage run $(PAPER_SUITES) --root results --jobs $(JOBS) && \
+	$(MAKE) --no-print-directory plots && \
+	echo "== make reproduce took $$(( ($$(date +%s) - start) / 60 )) min"
+
+# The same pipeline on a small world, in a couple of minutes.
+reproduce-quick: build
+	@echo "== make reproduce-quick: $$($(BUILD)/forage list suites/quick.toml | tail -n 1)"
+	@start=$$(date +%s); \
+	$(BUILD)/forage run suites/quick.toml --root results-quick --jobs $(JOBS) && \
+	$(MAKE) --no-print-directory plots-quick && \
+	echo "== make reproduce-quick took $$(( $$(date +%s) - start )) s"
+
+# Figures and the claims report from existing results, in seconds.
+plots: deps
+	$(PYTHON) plots/make_figures.py --root results --out plots/out
+	$(PYTHON) plots/claims.py --root results --out results/claims
+
+plots-quick: deps
+	$(PYTHON) plots/make_figures.py --root results-quick --out plots/out-quick --compare-split 4,6
+	$(PYTHON) plots/claims.py --root results-quick --out results-quick/claims --compare-split 4,6
 
 clean:
 	rm -rf $(BUILD)

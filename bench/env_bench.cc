@@ -1,1 +1,71 @@
+// The simulator at the paper's sizes: 100x100 grid, 1 leader + 4 allies + 5 adversaries,
+// radius 10. A Python+numpy version of the same step costs hundreds of microseconds.
 #include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "agents/scripted.h"
+#include "env/world.h"
+
+namespace forage {
+namespace {
+
+struct PaperWorld {
+  WorldConfig config;
+  World world{config};
+  WorldStreams streams{0, "bench"};
+  Stream team{0, "bench/team"};
+  GreedyPolicy greedy{config.env.radius};
+  std::vector<Action> actions = std::vector<Action>(world.num_agents());
+  std::vector<StepOutcome> outcomes = std::vector<StepOutcome>(world.num_agents());
+  std::vector<float> obs = std::vector<float>(5 * world.observation_size());
+  int step = 0;
+
+  PaperWorld() { Reset(); }
+  void Reset() {
+    world.Reset(world.num_allies(), false, streams.spawn, streams.resources);
+    step = 0;
+  }
+};
+
+// One full time step: greedy choices for the 5 adversaries, random team moves, the joint
+// step, and the 5 team observations written. A reset every 200 steps is included.
+void BM_EnvStep(benchmark::State& state) {
+  PaperWorld w;
+  for (auto _ : state) {
+    for (AgentId id = 0; id < w.world.num_agents(); ++id) {
+      w.actions[id] = w.world.role(id) == Role::kAdversary
+                          ? w.greedy.Choose(w.world, id, w.streams.adversaries)
+                          : RandomAction(w.team);
+    }
+    w.world.Step(w.actions, w.streams.contest, w.outcomes);
+    const auto& team = w.world.team();
+    for (size_t i = 0; i < team.size(); ++i) {
+      w.world.Observe(team[i], w.obs.data() + i * w.world.observation_size());
+    }
+    benchmark::DoNotOptimize(w.obs.data());
+    if (++w.step == w.config.env.steps) w.Reset();
+  }
+  state.counters["steps_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_EnvStep);
+
+void BM_Observe(benchmark::State& state) {
+  PaperWorld w;
+  for (auto _ : state) {
+    w.world.Observe(0, w.obs.data());
+    benchmark::DoNotOptimize(w.obs.data());
+  }
+  state.counters["obs_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Observe);
+
+void BM_GreedyChoice(benchmark::State& state) {
+  PaperWorld w;
+  const AgentId id = w.world.first_adversary();
+  for (auto _ : state) benchmark::DoNotOptimize(w.greedy.Choose(w.world, id, w.streams.adversaries));
+}
+BENCHMARK(BM_GreedyChoice);
+
+}  // namespace
+}  // namespace forage

@@ -1,1 +1,176 @@
-exit 0
+#!/usr/bin/env bash
+# The forage command line, as a user types it.
+# Usage: bash tests/cli_test.sh <path-to-forage> <repo-dir>
+# Prints one line per check and a closing line "N passed, M failed"; exits non-zero on
+# any failure.
+set -u
+
+if [ $# -ne 2 ]; then
+  echo "usage: $0 <path-to-forage> <repo-dir>" >&2
+  echo "0 passed, 1 failed"
+  exit 2
+fi
+forage=$(realpath "$1")
+repo=$2
+
+passed=0
+failed=0
+pass() { passed=$((passed + 1)); echo "ok   $1"; }
+fail() {
+  failed=$((failed + 1))
+  echo "FAIL $1"
+  if [ -n "${2:-}" ]; then printf '%s\n' "$2" | sed 's/^/       /'; fi
+}
+finish() {
+  echo "$passed passed, $failed failed"
+  [ "$failed" -eq 0 ]
+  exit $?
+}
+
+if [ ! -x "$forage" ]; then
+  fail "forage binary exists: $1"
+  finish
+fi
+if ! cd "$repo"; then
+  fail "repo directory exists: $repo"
+  finish
+fi
+
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/forage-cli-test.XXXXXX")
+trap 'rm -rf "$tmp"' EXIT
+
+# run ARGS...: runs forage, sets rc, out and err.
+run() {
+  "$forage" "$@" >"$tmp/stdout" 2>"$tmp/stderr"
+  rc=$?
+  out=$(cat "$tmp/stdout")
+  err=$(cat "$tmp/stderr")
+}
+
+# expect NAME CONDITION...: passes when the condition (a command) succeeds.
+expect() {
+  local name=$1
+  shift
+  if "$@"; then pass "$name"; else fail "$name" "rc=$rc
+stdout: $out
+stderr: $err"; fi
+}
+has() { [[ "$1" == *"$2"* ]]; }
+differ() { ! cmp -s "$1" "$2"; }
+has_line() { printf '%s\n' "$1" | grep -Eq "$2"; }
+
+# --- version -----------------------------------------------------------------------------
+run --version
+expect "--version exits 0" test "$rc" -eq 0
+expect "--version names libtorch" has_line "$out" '^libtorch [0-9]'
+expect "--version names blas" has_line "$out" '^blas .+'
+expect "--version names threads" has_line "$out" '^threads [0-9]+'
+
+# --- simulate ----------------------------------------------------------------------------
+# suites/quick.toml: 30x30, 50 steps, 1 leader + 4 allies + 5 adversaries = 10 agents, so
+# 2 episodes give 1 header + 2 x (50 + 1) x 10 rows.
+run simulate suites/quick.toml --episodes 2 --seed 3 --trace "$tmp/sim1"
+expect "simulate quick.toml exits 0" test "$rc" -eq 0
+for f in trace.csv resources.csv config.toml; do
+  expect "simulate writes $f" test -s "$tmp/sim1/$f"
+done
+expect "trace.csv header" test "$(head -n 1 "$tmp/sim1/trace.csv" 2>/dev/null)" = \
+  "episode,step,agent,role,x,y,action,collected,r_c,r_e,r_a,reward"
+expect "trace.csv has 1021 lines" test "$(wc -l <"$tmp/sim1/trace.csv" 2>/dev/null)" -eq 1021
+expect "resources.csv header" test "$(head -n 1 "$tmp/sim1/resources.csv" 2>/dev/null)" = "episode,x,y"
+expect "config.toml records the seed" grep -q '^seeds = \[3\]$' "$tmp/sim1/config.toml"
+run validate "$tmp/sim1/config.toml"
+expect "config.toml is itself a valid suite" test "$rc" -eq 0
+
+run simulate suites/quick.toml --episodes 2 --seed 3 --trace "$tmp/sim2"
+expect "simulate twice exits 0" test "$rc" -eq 0
+for f in trace.csv resources.csv config.toml; do
+  expect "same seed gives an identical $f" cmp -s "$tmp/sim1/$f" "$tmp/sim2/$f"
+done
+run simulate suites/quick.toml --episodes 2 --seed 4 --trace "$tmp/sim3"
+expect "another seed gives another trace" differ "$tmp/sim1/trace.csv" "$tmp/sim3/trace.csv"
+
+run simulate suites/quick.toml --episodes 0 --trace "$tmp/sim0"
+expect "--episodes 0 is refused" test "$rc" -ne 0
+expect "--episodes 0 writes nothing" test ! -e "$tmp/sim0"
+
+run simulate suites/quick.toml --team-policy nonsense --trace "$tmp/simp"
+expect "an unknown --team-policy is refused" test "$rc" -ne 0
+expect "an unknown --team-policy writes nothing" test ! -e "$tmp/simp"
+
+touch "$tmp/a-file"
+run simulate suites/quick.toml --trace "$tmp/a-file/sub"
+expect "an unwritable --trace fails" test "$rc" -ne 0
+expect "an unwritable --trace is named" has "$err" "$tmp/a-file/sub"
+
+# --- bad suites --------------------------------------------------------------------------
+# file | where (line:col) | key | hint
+bad_suites=(
+  "unknown_key.toml|3:1|env.sise|did you mean 'size'"
+  "misspelt_table.toml|1:2|enviroment|did you mean [env]"
+  "wrong_table.toml|3:1|env.learning_rate|belongs in [dqn]"
+  "wrong_type.toml|2:8|env.size|expected integer, got a string"
+  "float_for_int.toml|2:9|env.steps|expected integer, got a float"
+  "out_of_range.toml|3:11|env.density|out of range"
+  "empty_seeds.toml|2:9|run.seeds|must not be empty"
+  "duplicate_seed.toml|2:9|run.seeds|lists a seed twice"
+  "bad_choice.toml|2:12|run.approach|must be one of sharing|marl|centralised"
+  "syntax_error.toml|3:||TOML syntax error"
+  "top_level_key.toml|1:1|size|belongs in [env]"
+)
+for entry in "${bad_suites[@]}"; do
+  IFS='|' read -r file where key hint <<<"$entry"
+  path=tests/data/bad/$file
+  dir="$tmp/bad-${file%.toml}"
+  run simulate "$path" --episodes 1 --trace "$dir"
+  expect "$file: simulate fails" test "$rc" -ne 0
+  expect "$file: message names $path:$where" has "$err" "$path:$where"
+  if [ -n "$key" ]; then expect "$file: message names $key" has "$err" " $key: "; fi
+  expect "$file: message says '$hint'" has "$err" "$hint"
+  expect "$file: nothing written" test ! -e "$dir"
+done
+# validate takes many files (one call: each forage start loads LibTorch, about a second).
+bad_paths=()
+for entry in "${bad_suites[@]}"; do bad_paths+=("tests/data/bad/${entry%%|*}"); done
+run validate "${bad_paths[@]}"
+expect "validate of the bad suites fails" test "$rc" -ne 0
+expect "validate of the bad suites prints no ok" test -z "$out"
+for entry in "${bad_suites[@]}"; do
+  IFS='|' read -r file where key hint <<<"$entry"
+  expect "$file: validate names tests/data/bad/$file:$where" has "$err" "tests/data/bad/$file:$where"
+done
+
+# --- validate ----------------------------------------------------------------------------
+run validate suites/quick.toml
+expect "validate quick.toml exits 0" test "$rc" -eq 0
+expect "validate quick.toml says ok" has "$out" "suites/quick.toml: ok"
+
+run validate suites/quick.toml tests/data/bad/unknown_key.toml
+expect "validate good + bad fails" test "$rc" -ne 0
+expect "validate good + bad still reports the good one" has "$out" "suites/quick.toml: ok"
+expect "validate good + bad names the bad one" has "$err" "tests/data/bad/unknown_key.toml:3:1"
+
+# --- missing file, directory -------------------------------------------------------------
+run simulate "$tmp/none.toml" --trace "$tmp/out-missing"
+expect "missing suite: simulate fails" test "$rc" -ne 0
+expect "missing suite: message names the file" has "$err" "$tmp/none.toml: no such file"
+expect "missing suite: nothing written" test ! -e "$tmp/out-missing"
+run validate "$tmp/none.toml"
+expect "missing suite: validate fails" test "$rc" -ne 0
+expect "missing suite: validate names the file" has "$err" "$tmp/none.toml: no such file"
+
+run simulate tests/data --trace "$tmp/out-dir"
+expect "directory as suite: simulate fails" test "$rc" -ne 0
+expect "directory as suite: message says so" has "$err" "tests/data: is a directory"
+expect "directory as suite: nothing written" test ! -e "$tmp/out-dir"
+run validate tests/data
+expect "directory as suite: validate fails" test "$rc" -ne 0
+expect "directory as suite: validate says so" has "$err" "tests/data: is a directory"
+
+# --- params ------------------------------------------------------------------------------
+run params
+expect "params exits 0" test "$rc" -eq 0
+expect "params lists env.size" has "$out" '`env.size`'
+expect "params lists run.seeds" has "$out" '`run.seeds`'
+
+finish

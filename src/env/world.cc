@@ -74,6 +74,16 @@ void World::Reset(int active_allies, bool leader_at_centre, Stream& spawn, Strea
   }
 }
 
+int World::Nearest(AgentId id, bool adversaries) const {
+  int best = -1;
+  for (AgentId other = 0; other < num_agents(); ++other) {
+    if (other == id || !active(other) || (role(other) == Role::kAdversary) != adversaries) continue;
+    const int d = Manhattan(pos_[id], pos_[other]);
+    if (best < 0 || d < best) best = d;
+  }
+  return best;
+}
+
 StepOutcome World::CollectReward(AgentId id) const {
   const double rc = config_.reward.collect;
   const double d_max = config_.env.max_distance();
@@ -136,8 +146,9 @@ void World::Observe(AgentId id, float* out) const {
   const int x0 = std::max(0, me.x - r), x1 = std::min(size() - 1, me.x + r);
   for (int y = y0; y <= y1; ++y) {
     const std::uint8_t* row = &grid_[Index({0, y})];
-    float* dst = out + (y - me.y + r) * w - me.x + r;
-    for (int x = x0; x <= x1; ++x) dst[x] = row[x];
+    // dst points at window column x0 - me.x + r >= 0, inside out (not before it).
+    float* dst = out + (y - me.y + r) * w + (x0 - me.x + r);
+    for (int x = x0; x <= x1; ++x) dst[x - x0] = row[x];
   }
   for (AgentId other = 0; other < num_agents(); ++other) {
     if (other == id || !active(other)) continue;

@@ -83,6 +83,11 @@ class World {
   // that tests and role metrics can compute them for hand-built placements).
   StepOutcome CollectReward(AgentId id) const;
 
+  // Manhattan distance from `id` to the nearest active adversary / other team agent, or
+  // -1 when there is none (role metrics: where an agent collects).
+  int NearestAdversary(AgentId id) const { return Nearest(id, /*adversaries=*/true); }
+  int NearestTeammate(AgentId id) const { return Nearest(id, /*adversaries=*/false); }
+
   // For tests and hand-built scenarios: place agents and resources directly.
   void SetPosition(AgentId id, Pos p) { pos_[id] = p; }
   void SetActiveAllies(int active_allies);
@@ -91,6 +96,7 @@ class World {
 
  private:
   int Index(Pos p) const { return p.y * size() + p.x; }
+  int Nearest(AgentId id, bool adversaries) const;
   Pos Clamp(Pos p) const;
 
   WorldConfig config_;

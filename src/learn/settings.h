@@ -17,9 +17,14 @@ namespace forage {
     "training lifetimes; the leader's model is shared at the end of each")                  \
   X(int, episodes_per_lifetime, 40, Range(1, 100000000), "episodes",                        \
     "training episodes per lifetime")                                                        \
+  X(int, total_episodes, 0, Range(0, 100000000), "episodes",                               \
+    "declared training total: when > 0, lifetimes x episodes_per_lifetime must equal it")   \
   X(int, eval_episodes, 50, Range(0, 100000000), "episodes",                                \
     "evaluation episodes after training: epsilon 0, no learning, no sharing")               \
-  X(IntList, seeds, (IntList{0}), NonEmptyList(0), "", "seeds to run, one run per seed")
+  X(IntList, seeds, (IntList{0}), NonEmptyList(0), "", "seeds to run, one run per seed")    \
+  X(int, trace_eval, 0, Range(0, 100000000), "episodes",                                    \
+    "write trace.csv and resources.csv of this many evaluation episodes of each run "       \
+    "(output only: not part of config_sha256)")
 
 #define FORAGE_NETWORK_PARAMS(X)                                                             \
   X(int, conv1_channels, 16, Range(1, 4096), "channels", "output channels of the 3x3 conv (padding 1)") \

@@ -54,6 +54,20 @@ struct QNetImpl : torch::nn::Module {
     return fc2->forward(x);
   }
 
+  // Q-values of one observation, without autograd. The fully connected layers run as
+  // matrix-vector products: OpenBLAS's GEMM packs the whole 3200x128 weight matrix for a
+  // single row, which made the layer five times slower than GEMV (measured 133 vs 27 us).
+  void Infer(const float* obs, float* q) {
+    torch::NoGradGuard no_grad;
+    auto x = torch::from_blob(const_cast<float*>(obs),
+                              {1, shape.in_channels, shape.window, shape.window});
+    x = torch::relu(conv1->forward(x));
+    x = torch::relu(conv2->forward(x));
+    x = torch::relu(torch::addmv(fc1->bias, fc1->weight, x.flatten()));
+    auto out = torch::addmv(fc2->bias, fc2->weight, x);
+    std::memcpy(q, out.data_ptr<float>(), sizeof(float) * shape.outputs());
+  }
+
   QNetShape shape;
   torch::nn::Conv2d conv1;
   torch::nn::Conv2d conv2;
@@ -197,13 +211,7 @@ class DqnLearner {
   Stream& explore_stream() { return explore_stream_; }
 
   // Q-values of one observation (heads x 4 floats) into q.
-  void QValues(const float* obs, float* q) {
-    torch::NoGradGuard no_grad;
-    auto x = torch::from_blob(const_cast<float*>(obs),
-                              {1, shape_.in_channels, shape_.window, shape_.window});
-    auto out = online_->forward(x).contiguous();
-    std::memcpy(q, FloatData(out), sizeof(float) * shape_.outputs());
-  }
+  void QValues(const float* obs, float* q) { online_->Infer(obs, q); }
 
   void Add(const float* obs, const std::int64_t* actions, const float* rewards,
            const float* next_obs) {
@@ -274,13 +282,18 @@ inline float Reward(const StepOutcome& o) { return static_cast<float>(o.reward()
 
 // ---------------------------------------------------------------------------------------
 // Allies of the sharing approach run their fixed networks as one batched computation:
-// grouped convolutions over stacked conv weights and batched matrix products over
-// stacked linear weights. Restacked only at a sharing, when the allies' models change.
+// grouped convolutions over stacked conv weights (one call per layer for the whole
+// team), then a matrix-vector product per network for the linear layers. Restacked only
+// at a sharing, when the allies' models change.
 class StackedAllies {
  public:
   void Stack(const std::vector<QNet>& nets) {
     torch::NoGradGuard no_grad;
     n_ = static_cast<int>(nets.size());
+    fc1_w_.clear();
+    fc1_b_.clear();
+    fc2_w_.clear();
+    fc2_b_.clear();
     if (n_ == 0) return;
     shape_ = nets[0]->shape;
     auto cat = [&](auto get) {
@@ -288,19 +301,16 @@ class StackedAllies {
       for (const auto& n : nets) parts.push_back(get(n));
       return torch::cat(parts, 0).contiguous();
     };
-    auto stack = [&](auto get) {
-      std::vector<torch::Tensor> parts;
-      for (const auto& n : nets) parts.push_back(get(n));
-      return torch::stack(parts, 0).contiguous();
-    };
     w1_ = cat([](const QNet& n) { return n->conv1->weight; });
     b1_ = cat([](const QNet& n) { return n->conv1->bias; });
     w2_ = cat([](const QNet& n) { return n->conv2->weight; });
     b2_ = cat([](const QNet& n) { return n->conv2->bias; });
-    w3_ = stack([](const QNet& n) { return n->fc1->weight.t(); });             // [n, flat, hidden]
-    b3_ = stack([](const QNet& n) { return n->fc1->bias.unsqueeze(0); });      // [n, 1, hidden]
-    w4_ = stack([](const QNet& n) { return n->fc2->weight.t(); });             // [n, hidden, 4]
-    b4_ = stack([](const QNet& n) { return n->fc2->bias.unsqueeze(0); });      // [n, 1, 4]
+    for (const auto& n : nets) {
+      fc1_w_.push_back(n->fc1->weight);
+      fc1_b_.push_back(n->fc1->bias);
+      fc2_w_.push_back(n->fc2->weight);
+      fc2_b_.push_back(n->fc2->bias);
+    }
   }
 
   // obs: n observations back to back; q: n x 4 Q-values.
@@ -311,16 +321,22 @@ class StackedAllies {
     const std::vector<int64_t> zero{0, 0}, one{1, 1}, two{2, 2};
     x = torch::relu(torch::conv2d(x, w1_, b1_, /*stride=*/one, /*padding=*/one, /*dilation=*/one, n_));
     x = torch::relu(torch::conv2d(x, w2_, b2_, /*stride=*/two, /*padding=*/zero, /*dilation=*/one, n_));
-    x = x.view({n_, 1, shape_.flat()});
-    x = torch::relu(torch::baddbmm(b3_, x, w3_));
-    auto out = torch::baddbmm(b4_, x, w4_).contiguous();
-    std::memcpy(q, FloatData(out), sizeof(float) * n_ * kNumActions);
+    x = x.view({n_, shape_.flat()});
+    // Per-network matrix-vector products: batched GEMM over [n,1,flat] rows is slower
+    // than n GEMVs here (measured 585 vs 179 us for 5 networks).
+    for (int i = 0; i < n_; ++i) {
+      auto h = torch::relu(torch::addmv(fc1_b_[i], fc1_w_[i], x[i]));
+      auto out = torch::addmv(fc2_b_[i], fc2_w_[i], h);
+      std::memcpy(q + i * kNumActions, FloatData(out), sizeof(float) * kNumActions);
+    }
   }
 
  private:
   int n_ = 0;
   QNetShape shape_;
-  torch::Tensor w1_, b1_, w2_, b2_, w3_, b3_, w4_, b4_;
+  torch::Tensor w1_, b1_, w2_, b2_;
+  // The networks' own fully connected parameters (shared, read-only between sharings).
+  std::vector<torch::Tensor> fc1_w_, fc1_b_, fc2_w_, fc2_b_;
 };
 
 // ---------------------------------------------------------------------------------------

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "learn/cost_model.h"
 #include "learn/team.h"
 #include "run/files.h"
 #include "run/runner.h"
@@ -50,11 +51,20 @@ int main(int argc, char** argv) {
   simulate->add_option("--trace", sim_trace, "directory for trace.csv, resources.csv, config.toml")
       ->required();
 
-  auto* run = app.add_subcommand("run", "train and evaluate every run of a suite");
-  std::string run_suite;
+  auto* run = app.add_subcommand("run", "train and evaluate every run of one or more suites");
+  std::vector<std::string> run_suites;
   forage::RunnerOptions run_options;
-  run->add_option("suite", run_suite, "suite file (TOML)")->required();
-  run->add_option("--out", run_options.out_dir, "results directory")->required();
+  std::string run_root;
+  run->add_option("suites", run_suites, "suite files (TOML)")->required();
+  auto* out_opt = run->add_option("--out", run_options.out_dir, "results as DIR/<cell>/seed-<k>/");
+  auto* root_opt = run->add_option("--root", run_root, "results as DIR/<suite>/<cell>/seed-<k>/");
+  out_opt->excludes(root_opt);
+  run->callback([&]() {
+    if (!*out_opt && !*root_opt) throw CLI::RequiredError("--out or --root");
+    if (run_suites.size() > 1 && *out_opt) {
+      throw CLI::ValidationError("--out", "several suites need --root (results per suite)");
+    }
+  });
   run->add_option("--jobs", run_options.jobs, "runs at once, one thread each")
       ->check(CLI::Range(1, 256));
   run->add_option("--only", run_options.only, "run ids (CELL/seed-K) to run, others skipped")
@@ -63,6 +73,10 @@ int main(int argc, char** argv) {
   auto* validate = app.add_subcommand("validate", "check suite files without running them");
   std::vector<std::string> validate_files;
   validate->add_option("suites", validate_files, "suite files")->required();
+
+  auto* list = app.add_subcommand("list", "print the cells and runs of suites and their estimated cost");
+  std::vector<std::string> list_files;
+  list->add_option("suites", list_files, "suite files")->required();
 
   auto* params = app.add_subcommand("params", "print every suite key with its default and meaning");
 
@@ -83,9 +97,16 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*run) {
-      const forage::Suite suite = forage::LoadSuite(run_suite);
+      std::vector<forage::Suite> suites;
+      for (const std::string& f : run_suites) suites.push_back(forage::LoadSuite(f));
+      std::vector<const forage::Suite*> pointers;
+      for (const auto& s : suites) pointers.push_back(&s);
+      if (!run_root.empty()) {
+        run_options.out_dir = run_root;
+        run_options.per_suite = true;
+      }
       run_options.progress = ::isatty(2);
-      const int failed = forage::RunSuite(suite, run_options);
+      const int failed = forage::RunSuites(pointers, run_options);
       if (failed) {
         std::fprintf(stderr, "forage: %d run(s) failed\n", failed);
         return 1;
@@ -106,6 +127,22 @@ int main(int argc, char** argv) {
         }
       }
       return bad ? 1 : 0;
+    }
+    if (*list) {
+      double total = 0;
+      for (const std::string& f : list_files) {
+        const forage::Suite s = forage::LoadSuite(f);
+        std::printf("%s (suite %s)\n", f.c_str(), s.name.c_str());
+        for (const auto& c : s.cells) {
+          const double est = forage::EstimateRunSeconds(c.config);
+          total += est * c.config.run.seeds.size();
+          std::printf("  %-48s %-12s %zu run(s)  ~%.0f s each\n", c.name.c_str(),
+                      c.config.run.approach.c_str(), c.config.run.seeds.size(), est);
+        }
+      }
+      std::printf("estimated compute: %.0f s (%.1f min on 2 cores, before sharing identical runs)\n",
+                  total, total / 120);
+      return 0;
     }
     if (*params) {
       std::cout << forage::ParamsMarkdown();

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -15,8 +16,10 @@
 #include "agents/scripted.h"
 #include "core/sha256.h"
 #include "env/world.h"
+#include "learn/cost_model.h"
 #include "learn/team.h"
 #include "run/files.h"
+#include "run/episode.h"
 #include "run/step_timer.h"
 #include "run/trace.h"
 
@@ -44,18 +47,6 @@ std::string JsonString(std::string_view s) {
   return out + "\"";
 }
 
-// Per-agent sums over an episode or a whole training.
-struct AgentTotals {
-  std::int64_t resources = 0;
-  double r_c = 0, r_e = 0, r_a = 0;
-  void Add(const StepOutcome& o) {
-    resources += o.collected;
-    r_c += o.r_c;
-    r_e += o.r_e;
-    r_a += o.r_a;
-  }
-};
-
 // Column names of an agent: leader, ally1.., adv1..
 std::string AgentName(const World& w, AgentId id) {
   switch (w.role(id)) {
@@ -65,12 +56,6 @@ std::string AgentName(const World& w, AgentId id) {
   }
   return "?";
 }
-
-struct EpisodeResult {
-  std::vector<AgentTotals> agents;
-  std::int64_t team = 0, adversaries = 0;
-  double step_seconds = 0;  // mean over the episode's steps
-};
 
 // Per-episode progress shared between the runs in flight.
 struct Progress {
@@ -97,83 +82,6 @@ struct Progress {
 };
 
 Progress* g_progress = nullptr;
-
-class Episode {
- public:
-  Episode(const Config& config, World& world, TeamLearner& learner, const GreedyPolicy& greedy)
-      : config_(config), world_(world), learner_(learner), greedy_(greedy),
-        actions_(world.num_agents()), outcomes_(world.num_agents()) {}
-
-  // Plays one episode from a freshly reset world. With `training`, transitions are
-  // stored and learners update; `timer` (may be null) receives every phase's time.
-  EpisodeResult Play(WorldStreams& streams, double epsilon, bool training, StepTimer* timer,
-                     TraceWriter* trace, int episode);
-
- private:
-  const Config& config_;
-  World& world_;
-  TeamLearner& learner_;
-  const GreedyPolicy& greedy_;
-  std::vector<Action> actions_;
-  std::vector<StepOutcome> outcomes_;
-  std::vector<Action> team_actions_;
-  std::vector<float> obs_, next_obs_;
-};
-
-EpisodeResult Episode::Play(WorldStreams& streams, double epsilon, bool training,
-                            StepTimer* timer, TraceWriter* trace, int episode) {
-  const auto& team = world_.team();
-  const size_t n = team.size();
-  const size_t os = world_.observation_size();
-  obs_.resize(n * os);
-  next_obs_.resize(n * os);
-  team_actions_.resize(n);
-  EpisodeResult result;
-  result.agents.resize(world_.num_agents());
-  if (trace) trace->BeginEpisode(world_, episode);
-  StepTimer local;
-  StepTimer& t = timer ? *timer : local;
-  for (size_t i = 0; i < n; ++i) world_.Observe(team[i], obs_.data() + i * os);
-  double total_step = 0;
-  for (int step = 1; step <= config_.world.env.steps; ++step) {
-    const auto step_start = StepTimer::Clock::now();
-    t.Start();
-    learner_.Act(world_, obs_.data(), epsilon, team_actions_);
-    for (size_t i = 0; i < n; ++i) actions_[team[i]] = team_actions_[i];
-    t.Stop(Phase::kAct);
-    t.Start();
-    for (AgentId id = world_.first_adversary(); id < world_.num_agents(); ++id) {
-      actions_[id] = greedy_.Choose(world_, id, streams.adversaries);
-    }
-    t.Stop(Phase::kAdversaries);
-    t.Start();
-    world_.Step(actions_, streams.contest, outcomes_);
-    t.Stop(Phase::kEnv);
-    t.Start();
-    for (size_t i = 0; i < n; ++i) world_.Observe(team[i], next_obs_.data() + i * os);
-    t.Stop(Phase::kObserve);
-    if (training) {
-      t.Start();
-      learner_.Record(world_, obs_.data(), actions_, outcomes_, next_obs_.data());
-      learner_.Learn();
-      t.Stop(Phase::kLearn);
-    }
-    obs_.swap(next_obs_);
-    const double step_s =
-        std::chrono::duration<double>(StepTimer::Clock::now() - step_start).count();
-    t.Add(Phase::kStep, step_s);
-    total_step += step_s;
-    for (AgentId id = 0; id < world_.num_agents(); ++id) {
-      if (!world_.active(id)) continue;
-      result.agents[id].Add(outcomes_[id]);
-      if (!outcomes_[id].collected) continue;
-      (IsTeam(world_.role(id)) ? result.team : result.adversaries) += 1;
-    }
-    if (trace) trace->AddStep(world_, step, actions_, outcomes_);
-  }
-  result.step_seconds = total_step / config_.world.env.steps;
-  return result;
-}
 
 std::string TrainHeader(const World& w) {
   std::string h = "episode,lifetime,active_allies,epsilon,team_resources,adversary_resources";
@@ -203,10 +111,6 @@ std::string TeamParts(const World& w, const EpisodeResult& r) {
   return row;
 }
 
-std::string RunDir(const std::string& out_dir, const RunRequest& run) {
-  return out_dir + "/" + run.cell->name + "/seed-" + std::to_string(run.seed);
-}
-
 // A value of the manifest's "config" object, from the same declarations as the TOML.
 std::string ConfigJson(const Config& config, std::int64_t seed) {
   std::string out = "{";
@@ -225,22 +129,108 @@ std::string ConfigJson(const Config& config, std::int64_t seed) {
   return out + "}}";
 }
 
+// Per team agent, from training and from evaluation: resources, the reward parts and
+// their shares of the agent's total reward (the paper's Fig. 3), where it collects
+// (mean distance to the nearest adversary and teammate at its collections), and how
+// much ground it covers (distinct cells per episode). Empty fields where undefined.
+std::string RolesCsv(const World& w, const std::vector<AgentTotals>& train,
+                     const std::vector<AgentTotals>& eval) {
+  std::string out =
+      "phase,agent,role,episodes,resources,r_c,r_e,r_a,share_c,share_e,share_a,"
+      "mean_d_adversary,mean_d_teammate,cells_per_episode\n";
+  auto ratio = [](double a, double b) { return b > 0 ? Num(a / b) : std::string(); };
+  for (const auto& [phase, totals] : {std::pair{"train", &train}, std::pair{"eval", &eval}}) {
+    for (AgentId id = 0; id < w.first_adversary(); ++id) {
+      const AgentTotals& a = (*totals)[id];
+      const double total = a.r_c + a.r_e + a.r_a;
+      out += std::string(phase) + "," + std::to_string(id) + "," +
+             std::string(RoleName(w.role(id))) + "," + std::to_string(a.episodes) + "," +
+             std::to_string(a.resources) + "," + Num(a.r_c) + "," + Num(a.r_e) + "," +
+             Num(a.r_a) + "," + ratio(a.r_c, total) + "," + ratio(a.r_e, total) + "," +
+             ratio(a.r_a, total) + "," + ratio(a.d_adversary_sum, a.d_adversary_count) + "," +
+             ratio(a.d_teammate_sum, a.d_teammate_count) + "," +
+             ratio(a.cells_visited, a.episodes) + "\n";
+    }
+  }
+  return out;
+}
+
+// The temporary directory of a run in progress: hidden, and never taken for results.
+std::string TempDirFor(const std::string& final_dir) {
+  const fs::path p(final_dir);
+  return (p.parent_path() / ("." + p.filename().string() + ".tmp-" + std::to_string(::getpid())))
+      .string();
+}
+
+// Writes every file into a hidden temporary directory and renames it into place at the
+// end: an interrupted run leaves nothing that looks like a result.
+void PublishRun(const std::string& final_dir,
+                const std::vector<std::pair<std::string, std::string>>& files) {
+  const std::string tmp_dir = TempDirFor(final_dir);
+  try {
+    MakeDirs(tmp_dir);
+    for (const auto& [name, content] : files) WriteFileAtomic(tmp_dir + "/" + name, content);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(tmp_dir, ec);
+    throw;
+  }
+  std::error_code ec;
+  fs::remove_all(final_dir, ec);  // stale results of another config
+  fs::rename(tmp_dir, final_dir, ec);
+  if (ec) {
+    fs::remove_all(tmp_dir, ec);
+    throw OutputError("cannot move results into " + final_dir + ": " + ec.message());
+  }
+}
+
+// A run whose resolved config equals another's: its results are the other's files, with
+// the manifest naming this suite and cell and the run it is the same as.
+void CopyRun(const RunRequest& from, const RunRequest& to) {
+  std::vector<std::pair<std::string, std::string>> files;
+  for (const auto& entry : fs::directory_iterator(from.dir)) {
+    const std::string name = entry.path().filename().string();
+    std::string text = ReadFile(entry.path().string());
+    if (name == "manifest.json") {
+      auto replace_line = [&](const std::string& key, const std::string& value) {
+        const size_t at = text.find("  \"" + key + "\": ");
+        const size_t end = text.find('\n', at);
+        text.replace(at, end - at, "  \"" + key + "\": " + value + ",");
+      };
+      replace_line("suite", JsonString(to.suite->name));
+      replace_line("cell", JsonString(to.cell->name));
+      text.insert(text.find("  \"config_sha256\""), "  \"same_as\": " + JsonString(from.id) + ",\n");
+    }
+    files.emplace_back(name, text);
+  }
+  PublishRun(to.dir, files);
+}
+
 }  // namespace
 
-std::vector<RunRequest> ExpandRuns(const Suite& suite) {
+std::vector<RunRequest> ExpandRuns(const std::vector<const Suite*>& suites,
+                                   const RunnerOptions& options) {
   std::vector<RunRequest> runs;
-  for (const Cell& cell : suite.cells) {
-    for (std::int64_t seed : cell.config.run.seeds) runs.push_back({&suite, &cell, seed});
+  for (const Suite* suite : suites) {
+    const std::string base = options.per_suite ? options.out_dir + "/" + suite->name : options.out_dir;
+    for (const Cell& cell : suite->cells) {
+      for (std::int64_t seed : cell.config.run.seeds) {
+        RunRequest r{suite, &cell, seed, "", ""};
+        r.id = (options.per_suite ? suite->name + "/" : "") + cell.name + "/seed-" + std::to_string(seed);
+        r.dir = base + "/" + cell.name + "/seed-" + std::to_string(seed);
+        runs.push_back(r);
+      }
+    }
   }
   return runs;
 }
 
 std::string ConfigSha256(const Config& config, std::int64_t seed) {
-  return Sha256Hex(ResolvedToml(config, seed));
+  return Sha256Hex(ResolvedToml(config, seed, /*results_only=*/true));
 }
 
-bool RunComplete(const std::string& out_dir, const RunRequest& run) {
-  const std::string manifest = RunDir(out_dir, run) + "/manifest.json";
+bool RunComplete(const RunRequest& run) {
+  const std::string manifest = run.dir + "/manifest.json";
   std::error_code ec;
   if (!fs::exists(manifest, ec)) return false;
   std::string text;
@@ -254,7 +244,7 @@ bool RunComplete(const std::string& out_dir, const RunRequest& run) {
          text.find("\"status\": \"complete\"") != std::string::npos;
 }
 
-void ExecuteRun(const RunRequest& run, const std::string& out_dir) {
+void ExecuteRun(const RunRequest& run) {
   const Config& config = run.cell->config;
   const auto wall_start = std::chrono::steady_clock::now();
   const double cpu_start = ThreadCpuSeconds();
@@ -263,7 +253,7 @@ void ExecuteRun(const RunRequest& run, const std::string& out_dir) {
   World world(config.world);
   GreedyPolicy greedy(config.world.env.radius);
   std::unique_ptr<TeamLearner> learner = MakeTeamLearner(config, seed);
-  Episode episode_player(config, world, *learner, greedy);
+  EpisodePlayer episode_player(config, world, *learner, greedy);
   StepTimer timer;
 
   // Training.
@@ -286,10 +276,7 @@ void ExecuteRun(const RunRequest& run, const std::string& out_dir) {
         const AgentTotals& a = r.agents[id];
         train_csv += "," + std::to_string(a.resources) + "," + Num(a.r_c) + "," + Num(a.r_e) +
                      "," + Num(a.r_a);
-        train_totals[id].resources += a.resources;
-        train_totals[id].r_c += a.r_c;
-        train_totals[id].r_e += a.r_e;
-        train_totals[id].r_a += a.r_a;
+        train_totals[id].Merge(a);
       }
       train_csv += "," + Num(r.step_seconds) + "\n";
       if (g_progress) g_progress->Tick();
@@ -305,10 +292,13 @@ void ExecuteRun(const RunRequest& run, const std::string& out_dir) {
   std::string eval_csv = EvalHeader(world);
   const int eval_allies = learner->ActiveAllies(config.run.lifetimes);
   int successes = 0;
+  std::vector<AgentTotals> eval_totals(world.num_agents());
+  TraceWriter trace;
   for (int e = 0; e < config.run.eval_episodes; ++e) {
     world.Reset(eval_allies, /*leader_at_centre=*/false, eval_streams.spawn, eval_streams.resources);
     const EpisodeResult r = episode_player.Play(eval_streams, 0.0, /*training=*/false, nullptr,
-                                                nullptr, e);
+                                                e < config.run.trace_eval ? &trace : nullptr, e);
+    for (AgentId id = 0; id < world.num_agents(); ++id) eval_totals[id].Merge(r.agents[id]);
     const bool success = r.team > r.adversaries;
     successes += success;
     eval_csv += std::to_string(e) + "," + std::to_string(r.team) + "," +
@@ -330,6 +320,8 @@ void ExecuteRun(const RunRequest& run, const std::string& out_dir) {
                    std::to_string(a.resources) + "," + Num(a.r_c) + "," + Num(a.r_e) + "," +
                    Num(a.r_a) + "\n";
   }
+
+  std::string roles_csv = RolesCsv(world, train_totals, eval_totals);
 
   const LearnCost c = learner->cost();
   const std::int64_t train_steps =
@@ -368,51 +360,85 @@ void ExecuteRun(const RunRequest& run, const std::string& out_dir) {
     << "  \"blas\": " << JsonString(BlasLibrary()) << ",\n"
     << "  \"blas_core\": " << JsonString(BlasCore()) << ",\n"
     << "  \"threads\": " << TorchThreads() << ",\n"
+    << "  \"openblas_coretype\": " << JsonString(std::getenv("OPENBLAS_CORETYPE") ? std::getenv("OPENBLAS_CORETYPE") : "") << ",\n"
     << "  \"wall_s\": " << Num(wall) << ",\n"
     << "  \"cpu_s\": " << Num(cpu_total) << ",\n"
     << "  \"config\": " << ConfigJson(config, run.seed) << "\n"
     << "}\n";
 
-  // Everything goes into a hidden temporary directory, renamed into place at the end:
-  // an interrupted run leaves nothing that looks like a result.
-  const std::string final_dir = RunDir(out_dir, run);
-  const std::string cell_dir = out_dir + "/" + run.cell->name;
-  const std::string tmp_dir =
-      cell_dir + "/.seed-" + std::to_string(run.seed) + ".tmp-" + std::to_string(::getpid());
-  MakeDirs(tmp_dir);
-  WriteFileAtomic(tmp_dir + "/train.csv", train_csv);
-  WriteFileAtomic(tmp_dir + "/eval.csv", eval_csv);
-  WriteFileAtomic(tmp_dir + "/rewards.csv", rewards_csv);
-  WriteFileAtomic(tmp_dir + "/timing.csv", timer.Csv());
-  WriteFileAtomic(tmp_dir + "/cost.csv", cost_csv);
-  WriteFileAtomic(tmp_dir + "/config.toml", ResolvedToml(config, run.seed));
-  WriteFileAtomic(tmp_dir + "/manifest.json", m.str());
-  std::error_code ec;
-  fs::remove_all(final_dir, ec);  // stale results of another config
-  fs::rename(tmp_dir, final_dir, ec);
-  if (ec) {
-    fs::remove_all(tmp_dir);
-    throw OutputError("cannot move results into " + final_dir + ": " + ec.message());
+  std::vector<std::pair<std::string, std::string>> files = {{"train.csv", train_csv},
+                       {"eval.csv", eval_csv},
+                       {"rewards.csv", rewards_csv},
+                       {"roles.csv", roles_csv},
+                       {"timing.csv", timer.Csv()},
+                       {"cost.csv", cost_csv},
+                       {"config.toml", ResolvedToml(config, run.seed)},
+                       {"manifest.json", m.str()}};
+  if (config.run.trace_eval > 0) {
+    files.emplace_back("trace.csv", trace.TraceCsv());
+    files.emplace_back("resources.csv", trace.ResourcesCsv());
   }
+  PublishRun(run.dir, files);
 }
 
-int RunSuite(const Suite& suite, const RunnerOptions& options) {
-  std::vector<RunRequest> runs;
-  for (const RunRequest& r : ExpandRuns(suite)) {
+int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& options) {
+  std::vector<RunRequest> runs;      // to execute
+  std::vector<std::pair<size_t, RunRequest>> copies;  // (index in runs or SIZE_MAX, copy)
+  std::vector<std::pair<std::string, RunRequest>> done_by_sha;
+  std::vector<std::string> run_sha;
+  for (const RunRequest& r : ExpandRuns(suites, options)) {
     if (!options.only.empty() &&
-        std::find(options.only.begin(), options.only.end(), r.id()) == options.only.end()) {
+        std::find(options.only.begin(), options.only.end(), r.id) == options.only.end()) {
       continue;
     }
-    if (RunComplete(options.out_dir, r)) {
-      std::fprintf(stderr, "skip %s: complete results exist\n", r.id().c_str());
+    const std::string sha = ConfigSha256(r.cell->config, r.seed);
+    if (RunComplete(r)) {
+      std::fprintf(stderr, "skip %s: complete results exist\n", r.id.c_str());
+      done_by_sha.emplace_back(sha, r);
       continue;
     }
+    auto same = std::find(run_sha.begin(), run_sha.end(), sha);
+    if (same != run_sha.end()) {
+      copies.emplace_back(static_cast<size_t>(same - run_sha.begin()), r);
+      continue;
+    }
+    run_sha.push_back(sha);
     runs.push_back(r);
   }
+  // A run identical to one already complete elsewhere is copied, not rerun.
+  for (size_t i = 0; i < runs.size();) {
+    auto it = std::find_if(done_by_sha.begin(), done_by_sha.end(),
+                           [&](const auto& d) { return d.first == run_sha[i]; });
+    if (it == done_by_sha.end()) {
+      ++i;
+      continue;
+    }
+    try {
+      CopyRun(it->second, runs[i]);
+      std::fprintf(stderr, "copy %s: same config as %s\n", runs[i].id.c_str(), it->second.id.c_str());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "forage: run %s failed: %s\n", runs[i].id.c_str(), e.what());
+    }
+    // Copies waiting on this run can copy from the complete one at once.
+    for (auto& c : copies) {
+      if (c.first == i) {
+        try {
+          CopyRun(it->second, c.second);
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "forage: run %s failed: %s\n", c.second.id.c_str(), e.what());
+        }
+        c.first = SIZE_MAX;
+      } else if (c.first != SIZE_MAX && c.first > i) {
+        --c.first;
+      }
+    }
+    runs.erase(runs.begin() + static_cast<long>(i));
+    run_sha.erase(run_sha.begin() + static_cast<long>(i));
+  }
   // Leftovers of interrupted runs are never results; clear them.
-  for (const Cell& cell : suite.cells) {
+  for (const RunRequest& r : ExpandRuns(suites, options)) {
     std::error_code ec;
-    const fs::path dir = options.out_dir + "/" + cell.name;
+    const fs::path dir = fs::path(r.dir).parent_path();
     if (!fs::is_directory(dir, ec)) continue;
     for (const auto& entry : fs::directory_iterator(dir, ec)) {
       const std::string name = entry.path().filename().string();
@@ -421,6 +447,12 @@ int RunSuite(const Suite& suite, const RunnerOptions& options) {
       }
     }
   }
+  // Longest first, so that the last runs to finish are short ones.
+  std::vector<size_t> order(runs.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return EstimateRunSeconds(runs[a].cell->config) > EstimateRunSeconds(runs[b].cell->config);
+  });
   Progress progress;
   progress.enabled = options.progress;
   progress.runs_total = static_cast<int>(runs.size());
@@ -431,20 +463,23 @@ int RunSuite(const Suite& suite, const RunnerOptions& options) {
   g_progress = &progress;
   std::atomic<size_t> next{0};
   std::atomic<int> failures{0};
+  std::vector<char> ok(runs.size(), 0);
   std::mutex print_mu;
   auto worker = [&]() {
     InitLearningThread();
-    for (size_t i = next++; i < runs.size(); i = next++) {
+    for (size_t k = next++; k < order.size(); k = next++) {
+      const RunRequest& run = runs[order[k]];
       try {
-        ExecuteRun(runs[i], options.out_dir);
+        ExecuteRun(run);
+        ok[order[k]] = 1;
         progress.runs_done++;
         std::lock_guard<std::mutex> lock(print_mu);
-        std::fprintf(stderr, "%sdone %s\n", options.progress ? "\r" : "", runs[i].id().c_str());
+        std::fprintf(stderr, "%sdone %s\n", options.progress ? "\r" : "", run.id.c_str());
       } catch (const std::exception& e) {
         failures++;
         std::lock_guard<std::mutex> lock(print_mu);
         std::fprintf(stderr, "%sforage: run %s failed: %s\n", options.progress ? "\r" : "",
-                     runs[i].id().c_str(), e.what());
+                     run.id.c_str(), e.what());
       }
     }
   };
@@ -455,6 +490,20 @@ int RunSuite(const Suite& suite, const RunnerOptions& options) {
   for (auto& t : threads) t.join();
   g_progress = nullptr;
   if (options.progress) std::fprintf(stderr, "\n");
+  for (const auto& [index, copy] : copies) {
+    if (index == SIZE_MAX) continue;
+    if (!ok[index]) {
+      failures++;
+      continue;
+    }
+    try {
+      CopyRun(runs[index], copy);
+      std::fprintf(stderr, "copy %s: same config as %s\n", copy.id.c_str(), runs[index].id.c_str());
+    } catch (const std::exception& e) {
+      failures++;
+      std::fprintf(stderr, "forage: run %s failed: %s\n", copy.id.c_str(), e.what());
+    }
+  }
   return failures;
 }
 

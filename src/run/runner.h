@@ -14,30 +14,41 @@ struct RunRequest {
   const Suite* suite = nullptr;
   const Cell* cell = nullptr;
   std::int64_t seed = 0;
-  std::string id() const { return cell->name + "/seed-" + std::to_string(seed); }
+  std::string dir;  // where its results go
+  std::string id;   // CELL/seed-K, or SUITE/CELL/seed-K when several suites share a root
 };
 
 struct RunnerOptions {
   std::string out_dir;
+  // Results under out_dir/<suite>/<cell>/seed-<k> instead of out_dir/<cell>/seed-<k>.
+  bool per_suite = false;
   int jobs = 2;
   std::vector<std::string> only;  // run ids; empty means all
   bool progress = false;          // a progress line on stderr
 };
 
-// The runs a suite expands to, cells in order, seeds in order.
-std::vector<RunRequest> ExpandRuns(const Suite& suite);
+// The runs of the suites, cells in order, seeds in order.
+std::vector<RunRequest> ExpandRuns(const std::vector<const Suite*>& suites,
+                                   const RunnerOptions& options);
+inline std::vector<RunRequest> ExpandRuns(const Suite& suite, const RunnerOptions& options) {
+  return ExpandRuns(std::vector<const Suite*>{&suite}, options);
+}
 
 // sha256 of the resolved config of one run (its seed included).
 std::string ConfigSha256(const Config& config, std::int64_t seed);
 
-// True when out/<run id>/ holds complete results for the same resolved config.
-bool RunComplete(const std::string& out_dir, const RunRequest& run);
+// True when run.dir holds complete results for the same resolved config.
+bool RunComplete(const RunRequest& run);
 
 // Trains and evaluates one run and writes its files. Throws OutputError.
-void ExecuteRun(const RunRequest& run, const std::string& out_dir);
+void ExecuteRun(const RunRequest& run);
 
-// Runs every requested run that is not already complete. Returns the number of runs that
-// failed (their errors are printed to stderr).
-int RunSuite(const Suite& suite, const RunnerOptions& options);
+// Runs every requested run that is not already complete, longest first. A run whose
+// resolved config equals another's runs once; the other gets a copy of its results.
+// Returns the number of runs that failed (their errors are printed to stderr).
+int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& options);
+inline int RunSuite(const Suite& suite, const RunnerOptions& options) {
+  return RunSuites({&suite}, options);
+}
 
 }  // namespace forage

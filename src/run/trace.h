@@ -19,6 +19,8 @@ class TraceWriter {
                std::span<const StepOutcome> outcomes);
   // Writes dir/trace.csv and dir/resources.csv atomically.
   void Write(const std::string& dir) const;
+  const std::string& TraceCsv() const { return trace_; }
+  const std::string& ResourcesCsv() const { return resources_; }
 
  private:
   int episode_ = 0;

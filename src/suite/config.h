@@ -54,7 +54,11 @@ std::string CheckValue(const ParamSpec& spec, const ParamValue& value);
 // The resolved parameters as TOML, every key, defaults included; `seed` (when >= 0)
 // replaces run.seeds by the one seed of a run, so that the text
 // is itself a suite that reruns that run.
-std::string ResolvedToml(const Config& config, std::int64_t seed = -1);
+// With results_only, keys that change no result (run.trace_eval) are left out: the
+// text config_sha256 is computed from.
+std::string ResolvedToml(const Config& config, std::int64_t seed = -1, bool results_only = false);
+// Keys that change what is written but no result.
+bool OutputOnly(const ParamSpec& spec);
 
 // Markdown table of every parameter: default, unit, valid values, doc.
 std::string ParamsMarkdown();

@@ -1,6 +1,7 @@
 #include "suite/loader.h"
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -30,7 +31,8 @@ std::string ClosestMatch(std::string_view word, const std::vector<std::string>& 
       row[0] = i;
       for (size_t j = 1; j <= b.size(); ++j) {
         const size_t up = row[j];
-        const bool same = std::tolower(a[i - 1]) == std::tolower(b[j - 1]);
+        const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
+                          std::tolower(static_cast<unsigned char>(b[j - 1]));
         row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (same ? 0 : 1)});
         diag = up;
       }
@@ -69,6 +71,7 @@ class Loader {
       Fail(e.source(), "", "TOML syntax error: " + std::string(e.description()));
     }
     Suite suite;
+    const toml::array* sweep = nullptr;
     suite.path = path_;
     suite.name = std::filesystem::path(path_).stem().string();
     Config config;
@@ -78,6 +81,14 @@ class Loader {
         ReadSuiteTable(key, node, suite);
         continue;
       }
+      if (name == "sweep") {
+        if (!node.is_array_of_tables()) {
+          Fail(key.source(), "sweep",
+               "write each sweep axis as its own [[sweep]] table (an array of tables)");
+        }
+        sweep = node.as_array();
+        continue;
+      }
       const auto& tables = AllTables();
       if (std::find(tables.begin(), tables.end(), name) == tables.end()) {
         if (!node.is_table()) {
@@ -85,7 +96,9 @@ class Loader {
         }
         std::vector<std::string> options(tables.begin(), tables.end());
         options.push_back("suite");
-        const std::string near = ClosestMatch(name, options);
+        std::string near = ClosestMatch(name, options);
+        // A longer spelling of a table name ([environment], [enviroment] for [env]).
+        if (near.empty()) near = PrefixMatch(name, options);
         Fail(key.source(), name,
              "unknown table [" + name + "]" +
                  (near.empty() ? "; valid tables: " + Join(options) : "; did you mean [" + near + "]?"));
@@ -93,16 +106,162 @@ class Loader {
       if (!node.is_table()) Fail(key.source(), name, "[" + name + "] must be a table");
       ReadParamTable(name, *node.as_table(), config);
     }
-    Validate(config);
-    suite.cells.push_back(Cell{"default", config});
+    std::vector<Axis> axes;
+    if (sweep) {
+      for (const toml::node& entry : *sweep) axes.push_back(ReadAxis(*entry.as_table()));
+    }
+    ExpandCells(axes, config, suite);
     return suite;
   }
 
  private:
+  // One [[sweep]] table: keys whose listed values vary together (zipped); the cells are
+  // the product of the axes.
+  struct AxisKey {
+    const ParamSpec* spec;
+    std::vector<ParamValue> values;
+    std::vector<toml::source_region> where;
+  };
+  struct Axis {
+    std::vector<AxisKey> keys;
+    std::vector<std::string> names;  // optional names of the values
+    toml::source_region where;
+    size_t size() const { return keys.empty() ? names.size() : keys[0].values.size(); }
+  };
+
+  Axis ReadAxis(const toml::table& t) {
+    Axis axis;
+    axis.where = t.source();
+    size_t length = 0;
+    std::string first_key;
+    auto add = [&](const std::string& path, const toml::node& v, const toml::key& k) {
+      if (path == "name") {
+        const toml::array* a = v.as_array();
+        if (!a) Fail(v.source(), "sweep.name", "expected a list of strings");
+        for (const toml::node& e : *a) {
+          if (!e.is_string()) Fail(e.source(), "sweep.name", "expected a list of strings");
+          axis.names.push_back(*e.value<std::string>());
+        }
+      } else {
+        const size_t dot = path.find('.');
+        const std::string table = dot == std::string::npos ? "" : path.substr(0, dot);
+        const std::string key = dot == std::string::npos ? path : path.substr(dot + 1);
+        const ParamSpec* spec = FindParam(table, key);
+        if (!spec) {
+          std::vector<std::string> paths;
+          for (const ParamSpec& p : AllParams()) paths.push_back(p.path());
+          const std::string near = ClosestMatch(path, paths);
+          Fail(k.source(), "sweep." + path,
+               "unknown parameter '" + path + "' in [[sweep]]; keys are written table.key" +
+                   (near.empty() ? std::string() : "; did you mean '" + near + "'?"));
+        }
+        if (spec->table == "run" && spec->key == "seeds") {
+          Fail(k.source(), "sweep." + path, "seeds are not a sweep axis: list them in [run] seeds");
+        }
+        const toml::array* a = v.as_array();
+        if (!a || a->empty()) Fail(v.source(), "sweep." + path, "expected a non-empty list of values");
+        AxisKey ak{spec, {}, {}};
+        for (const toml::node& e : *a) {
+          ParamValue value = ReadValue(*spec, e);
+          const std::string why = CheckValue(*spec, value);
+          if (!why.empty()) Fail(e.source(), spec->path(), "value " + FormatValue(value) + " " + why);
+          ak.values.push_back(std::move(value));
+          ak.where.push_back(e.source());
+        }
+        axis.keys.push_back(std::move(ak));
+      }
+      const size_t n = path == "name" ? axis.names.size() : axis.keys.back().values.size();
+      if (first_key.empty()) {
+        first_key = path;
+        length = n;
+      } else if (n != length) {
+        Fail(v.source(), "sweep." + path,
+             "lists " + std::to_string(n) + " values but '" + first_key + "' lists " +
+                 std::to_string(length) + ": keys of one [[sweep]] vary together");
+      }
+    };
+    for (auto&& [k, v] : t) {
+      const std::string name(k.str());
+      if (v.is_table()) {  // dotted keys: run.lifetimes = [...] nests a table "run"
+        for (auto&& [k2, v2] : *v.as_table()) add(name + "." + std::string(k2.str()), v2, k2);
+      } else {
+        add(name, v, k);
+      }
+    }
+    if (axis.keys.empty()) Fail(t.source(), "sweep", "a [[sweep]] table lists no parameter");
+    // TOML tables are unordered: name cells in the order the keys are written.
+    std::stable_sort(axis.keys.begin(), axis.keys.end(), [](const AxisKey& a, const AxisKey& b) {
+      const auto& x = a.where[0].begin;
+      const auto& y = b.where[0].begin;
+      return x.line != y.line ? x.line < y.line : x.column < y.column;
+    });
+    return axis;
+  }
+
+  static std::string ValueName(const ParamValue& v) {
+    if (const auto* s = std::get_if<std::string>(&v)) return *s;
+    return FormatValue(v);
+  }
+
+  void ExpandCells(const std::vector<Axis>& axes, const Config& base, Suite& suite) {
+    std::vector<size_t> index(axes.size(), 0);
+    while (true) {
+      Config config = base;
+      std::map<std::string, toml::source_region> where = where_;
+      std::string name;
+      for (size_t a = 0; a < axes.size(); ++a) {
+        const Axis& axis = axes[a];
+        const size_t i = index[a];
+        std::string part;
+        for (const AxisKey& k : axis.keys) {
+          k.spec->set(config, k.values[i]);
+          where[k.spec->path()] = k.where[i];
+          part += (part.empty() ? "" : ",") + std::string(k.spec->key) + "=" + ValueName(k.values[i]);
+        }
+        if (!axis.names.empty()) part = axis.names[i];
+        name += (name.empty() ? "" : ",") + part;
+      }
+      if (name.empty()) name = "default";
+      Validate(config, where);
+      for (const Cell& c : suite.cells) {
+        if (c.name == name) {
+          Fail(axes.empty() ? toml::source_region{} : axes.back().where, "sweep",
+               "two cells are both named '" + name + "'");
+        }
+      }
+      suite.cells.push_back(Cell{name, config});
+      // Next index, last axis fastest.
+      size_t a = axes.size();
+      while (a > 0) {
+        --a;
+        if (++index[a] < axes[a].size()) break;
+        index[a] = 0;
+        if (a == 0) return;
+      }
+      if (axes.empty()) return;
+    }
+  }
+
   static std::string Join(const std::vector<std::string>& items) {
     std::string out;
     for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
     return out;
+  }
+
+  // The longest candidate of 3 or more characters that `word` starts with
+  // (case-insensitively), else "".
+  static std::string PrefixMatch(const std::string& word, const std::vector<std::string>& candidates) {
+    std::string best;
+    for (const std::string& c : candidates) {
+      if (c.size() < 3 || c.size() > word.size() || c.size() <= best.size()) continue;
+      bool prefix = true;
+      for (size_t i = 0; i < c.size() && prefix; ++i) {
+        prefix = std::tolower(static_cast<unsigned char>(word[i])) ==
+                 std::tolower(static_cast<unsigned char>(c[i]));
+      }
+      if (prefix) best = c;
+    }
+    return best;
   }
 
   static std::string WhereKeyBelongs(const std::string& key) {
@@ -208,16 +367,18 @@ class Loader {
     }
   }
 
-  toml::source_region Where(const std::string& path) const {
-    auto it = where_.find(path);
-    if (it != where_.end()) return it->second;
+  static toml::source_region Where(const std::map<std::string, toml::source_region>& where,
+                                   const std::string& path) {
+    auto it = where.find(path);
+    if (it != where.end()) return it->second;
     toml::source_region r;
     r.begin = {1, 1};
     return r;
   }
 
   // Rules between keys.
-  void Validate(Config& config) const {
+  void Validate(Config& config, const std::map<std::string, toml::source_region>& where) const {
+    auto Where = [&](const std::string& path) { return Loader::Where(where, path); };
     EnvParams& env = config.world.env;
     if (env.spawn_sigma < 0 && env.spawn_sigma != -1.0) {
       Fail(Where("env.spawn_sigma"), "env.spawn_sigma", "must be >= 0, or -1 for size/10");
@@ -227,6 +388,23 @@ class Loader {
     std::sort(seeds.begin(), seeds.end());
     if (std::adjacent_find(seeds.begin(), seeds.end()) != seeds.end()) {
       Fail(Where("run.seeds"), "run.seeds", "lists a seed twice");
+    }
+    const RunParams& run = config.run;
+    if (run.total_episodes > 0 && run.training_episodes() != run.total_episodes) {
+      // Name the line where this cell's split is written (a sweep's value, or [run]).
+      const std::string key = where.count("run.lifetimes")               ? "run.lifetimes"
+                              : where.count("run.episodes_per_lifetime") ? "run.episodes_per_lifetime"
+                                                                         : "run.total_episodes";
+      Fail(Where(key), key,
+           "lifetimes x episodes_per_lifetime = " + std::to_string(run.lifetimes) + " x " +
+               std::to_string(run.episodes_per_lifetime) + " = " +
+               std::to_string(run.training_episodes()) + ", not the declared total_episodes " +
+               std::to_string(run.total_episodes) +
+               (key == "run.lifetimes" && where.count("run.episodes_per_lifetime")
+                    ? " (episodes_per_lifetime " + std::to_string(run.episodes_per_lifetime) +
+                          " is at line " +
+                          std::to_string(Where("run.episodes_per_lifetime").begin.line) + ")"
+                    : std::string()));
     }
     if (config.epsilon.min > config.epsilon.start) {
       Fail(Where("epsilon.min"), "epsilon.min", "must not exceed epsilon.start");

@@ -116,23 +116,15 @@ std::string Quote(std::string_view s) {
 std::string FormatCheck(const ParamSpec& spec) {
   const ParamCheck& c = spec.check;
   if (!c.choices.empty()) return std::string(c.choices);
+  const bool integral = spec.kind == ParamKind::kInt || spec.kind == ParamKind::kIntList;
+  auto bound = [&](double v) {
+    return integral ? std::to_string(static_cast<long long>(v)) : FormatDouble(v);
+  };
   std::string out;
   if (std::isfinite(c.min) && std::isfinite(c.max)) {
-    out = FormatDouble(c.min) + " to " + FormatDouble(c.max);
+    out = bound(c.min) + " to " + bound(c.max);
   } else if (std::isfinite(c.min)) {
-    out = ">= " + FormatDouble(c.min);
-  }
-  if (spec.kind == ParamKind::kInt || spec.kind == ParamKind::kIntList) {
-    // Integers read better without ".0".
-    std::string cleaned;
-    for (size_t i = 0; i < out.size(); ++i) {
-      if (out.compare(i, 2, ".0") == 0 && (i + 2 == out.size() || out[i + 2] == ' ')) {
-        ++i;
-        continue;
-      }
-      cleaned += out[i];
-    }
-    out = cleaned;
+    out = ">= " + bound(c.min);
   }
   if (c.non_empty) out = "non-empty list, each " + out;
   return out;
@@ -222,10 +214,13 @@ std::string CheckValue(const ParamSpec& spec, const ParamValue& value) {
   return "";
 }
 
-std::string ResolvedToml(const Config& config, std::int64_t seed) {
+bool OutputOnly(const ParamSpec& spec) { return spec.table == "run" && spec.key == "trace_eval"; }
+
+std::string ResolvedToml(const Config& config, std::int64_t seed, bool results_only) {
   std::ostringstream os;
   std::string_view table;
   for (const ParamSpec& p : AllParams()) {
+    if (results_only && OutputOnly(p)) continue;
     if (p.table != table) {
       os << (table.empty() ? "" : "\n") << "[" << p.table << "]\n";
       table = p.table;

@@ -1,1 +1,185 @@
+// The runner: determinism across repeats and across --jobs, resume, the result files.
 #include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "run/files.h"
+#include "run/runner.h"
+#include "suite/loader.h"
+
+namespace forage {
+namespace {
+namespace fs = std::filesystem;
+
+const char* kTinySuite = R"(
+[suite]
+name = "tiny"
+[env]
+size = 12
+radius = 3
+steps = 15
+allies = 2
+adversaries = 3
+[run]
+approach = "sharing"
+lifetimes = 2
+episodes_per_lifetime = 1
+eval_episodes = 2
+seeds = [0, 1, 2]
+[dqn]
+warmup = 8
+batch_size = 4
+replay_capacity = 100
+)";
+
+std::string TempDir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("forage-runner-test-" + name + "-" +
+                                                  std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p.string();
+}
+
+// A result file without its timing and wall-clock parts: the mean_step_s column of
+// train.csv, the *_cpu_s rows of cost.csv, the wall/cpu and machine lines of the manifest.
+std::string Deterministic(const fs::path& file) {
+  const std::string name = file.filename().string();
+  const std::string text = ReadFile(file.string());
+  if (name == "timing.csv") {
+    // Counts are deterministic, times are not.
+    std::string out;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) out += line.substr(0, line.find(',', line.find(',') + 1)) + "\n";
+    return out;
+  }
+  std::string out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (name == "train.csv") line = line.substr(0, line.rfind(','));
+    if (name == "cost.csv" && line.find("_cpu_s,") != std::string::npos) continue;
+    if (name == "manifest.json" && (line.find("\"wall_s\"") != std::string::npos ||
+                                    line.find("\"cpu_s\"") != std::string::npos)) {
+      continue;
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
+void RequireSameResults(const std::string& a, const std::string& b) {
+  size_t files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(a)) {
+    if (!entry.is_regular_file()) continue;
+    const fs::path rel = fs::relative(entry.path(), a);
+    INFO(rel.string());
+    REQUIRE(fs::exists(fs::path(b) / rel));
+    REQUIRE(Deterministic(entry.path()) == Deterministic(fs::path(b) / rel));
+    ++files;
+  }
+  REQUIRE(files == 3 * 8);
+}
+
+TEST_CASE("a run writes every result file, and the same seed gives the same results") {
+  for (const char* approach : {"sharing", "marl", "centralised"}) {
+    INFO(approach);
+    std::string text = kTinySuite;
+    text.replace(text.find("\"sharing\""), 9, std::string("\"") + approach + "\"");
+    const Suite suite = ParseSuite(text, "tiny.toml");
+    const std::string a = TempDir(std::string("a-") + approach);
+    const std::string b = TempDir(std::string("b-") + approach);
+    RunnerOptions o;
+    o.out_dir = a;
+    o.jobs = 1;
+    REQUIRE(RunSuite(suite, o) == 0);
+    o.out_dir = b;
+    o.jobs = 2;
+    REQUIRE(RunSuite(suite, o) == 0);
+    RequireSameResults(a, b);
+    for (const char* f : {"manifest.json", "train.csv", "eval.csv", "rewards.csv", "roles.csv", "timing.csv",
+                          "cost.csv", "config.toml"}) {
+      REQUIRE(fs::exists(fs::path(a) / "default" / "seed-1" / f));
+    }
+    // Different seeds differ.
+    REQUIRE(Deterministic(fs::path(a) / "default/seed-0/eval.csv") !=
+            Deterministic(fs::path(a) / "default/seed-1/eval.csv"));
+    // The resolved config is itself a suite that reruns the run.
+    const Suite again = LoadSuite((fs::path(a) / "default/seed-1/config.toml").string());
+    REQUIRE(ConfigSha256(again.cells[0].config, 1) == ConfigSha256(suite.cells[0].config, 1));
+    fs::remove_all(a);
+    fs::remove_all(b);
+  }
+}
+
+TEST_CASE("train.csv has a row per training episode with the paper's columns") {
+  const Suite suite = ParseSuite(kTinySuite, "tiny.toml");
+  const std::string dir = TempDir("columns");
+  RunnerOptions o;
+  o.out_dir = dir;
+  o.only = {"default/seed-2"};
+  REQUIRE(RunSuite(suite, o) == 0);
+  REQUIRE(!fs::exists(fs::path(dir) / "default/seed-0"));
+  const std::string train = ReadFile(dir + "/default/seed-2/train.csv");
+  std::istringstream in(train);
+  std::string header;
+  std::getline(in, header);
+  REQUIRE(header.rfind("episode,lifetime,active_allies,epsilon,team_resources,adversary_resources,"
+                       "leader_resources,leader_r_c,leader_r_e,leader_r_a,ally1_resources",
+                       0) == 0);
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) {
+    // Lifetime 0: no allies (active_allies 0); lifetime 1: both allies.
+    REQUIRE(line.rfind(std::to_string(rows) + "," + std::to_string(rows) + "," +
+                           (rows == 0 ? "0," : "2,"),
+                       0) == 0);
+    ++rows;
+  }
+  REQUIRE(rows == 2);
+  const std::string eval = ReadFile(dir + "/default/seed-2/eval.csv");
+  REQUIRE(eval.rfind("episode,team_resources,adversary_resources,success,leader_resources", 0) == 0);
+  const std::string manifest = ReadFile(dir + "/default/seed-2/manifest.json");
+  for (const char* key : {"\"suite\": \"tiny\"", "\"cell\": \"default\"", "\"approach\": \"sharing\"",
+                          "\"seed\": 2", "\"config_sha256\"", "\"torch_version\"", "\"blas\"",
+                          "\"threads\": 1", "\"status\": \"complete\"", "\"wall_s\"", "\"cpu_s\"",
+                          "\"config\": {\"env\": {\"size\": 12"}) {
+    INFO(key);
+    REQUIRE(manifest.find(key) != std::string::npos);
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("complete results of the same config are skipped; a changed config reruns") {
+  Suite suite = ParseSuite(kTinySuite, "tiny.toml");
+  const std::string dir = TempDir("resume");
+  RunnerOptions o;
+  o.out_dir = dir;
+  o.only = {"default/seed-0"};
+  REQUIRE(RunSuite(suite, o) == 0);
+  const RunRequest run = ExpandRuns(suite, o)[0];
+  REQUIRE(RunComplete(run));
+  const auto stamp = fs::last_write_time(dir + "/default/seed-0/manifest.json");
+  REQUIRE(RunSuite(suite, o) == 0);
+  REQUIRE(fs::last_write_time(dir + "/default/seed-0/manifest.json") == stamp);
+  suite.cells[0].config.world.reward.w_ally = 0.25;
+  REQUIRE_FALSE(RunComplete(run));
+  REQUIRE(RunSuite(suite, o) == 0);
+  REQUIRE(RunComplete(run));
+  // Leftovers of an interrupted run are cleared and never taken for results.
+  fs::create_directories(dir + "/default/.seed-1.tmp-999999");
+  REQUIRE(RunSuite(suite, o) == 0);
+  REQUIRE(!fs::exists(dir + "/default/.seed-1.tmp-999999"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("an output directory that cannot be written is a clear error") {
+  const Suite suite = ParseSuite(kTinySuite, "tiny.toml");
+  const std::string file = TempDir("not-a-dir");
+  { std::ofstream(file) << "x"; }
+  RunnerOptions o;
+  o.out_dir = file;  // a file, not a directory
+  o.only = {"default/seed-0"};
+  REQUIRE(RunSuite(suite, o) == 1);
+  fs::remove_all(file);
+}
+
+}  // namespace
+}  // namespace forage

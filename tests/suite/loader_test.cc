@@ -1,1 +1,412 @@
+// The suite loader: every kind of mistake gives a message with file:line:col, the key and
+// a specific hint; defaults, the resolved spawn_sigma, and the ResolvedToml round trip.
 #include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <toml++/toml.h>
+#include <vector>
+
+#include "suite/config.h"
+#include "suite/loader.h"
+
+using namespace forage;
+using Catch::Matchers::Contains;
+
+namespace {
+
+// Parses `text` as x.toml and returns the error; fails the test when there is none.
+SuiteError ErrorOf(const std::string& text) {
+  try {
+    ParseSuite(text, "x.toml");
+  } catch (const SuiteError& e) {
+    return e;
+  }
+  FAIL("no SuiteError for:\n" << text);
+  throw std::logic_error("unreachable");
+}
+
+// The message names the file, line:col and the key, and contains every hint.
+void ExpectError(const std::string& text, int line, int column, const std::string& key,
+                 const std::vector<std::string>& hints) {
+  const SuiteError e = ErrorOf(text);
+  const std::string what = e.what();
+  INFO("text:\n" << text << "\nmessage: " << what);
+  CHECK(e.file() == "x.toml");
+  CHECK(e.line() == line);
+  CHECK(e.column() == column);
+  CHECK(e.key() == key);
+  CHECK_THAT(what, Contains("x.toml:" + std::to_string(line) + ":" + std::to_string(column) + ":"));
+  CHECK_THAT(what, Contains(key));
+  for (const std::string& h : hints) CHECK_THAT(what, Contains(h));
+}
+
+Config Parse(const std::string& text) {
+  const Suite s = ParseSuite(text, "x.toml");
+  REQUIRE(s.cells.size() == 1);
+  return s.cells[0].config;
+}
+
+struct TempDir {
+  std::filesystem::path path;
+  TempDir() {
+    static int counter = 0;
+    path = std::filesystem::temp_directory_path() /
+           ("forage-loader-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    std::filesystem::remove_all(path);
+    std::filesystem::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("Unknown key: did you mean", "[loader]") {
+  ExpectError("[env]\nsise = 5\n", 2, 1, "env.sise", {"unknown key in [env]", "did you mean 'size'"});
+  ExpectError("[env]\nsize = 5\n  densty = 0.2\n", 3, 3, "env.densty", {"did you mean 'density'"});
+  ExpectError("[dqn]\nlerning_rate = 0.1\n", 2, 1, "dqn.lerning_rate",
+              {"did you mean 'learning_rate'"});
+}
+
+TEST_CASE("Unknown key with nothing close lists the valid keys", "[loader]") {
+  ExpectError("[reward]\nbanana = 1\n", 2, 1, "reward.banana",
+              {"unknown key in [reward]", "valid keys: collect, w_adversary, w_ally"});
+}
+
+TEST_CASE("Misspelt table: did you mean", "[loader]") {
+  ExpectError("# a comment\n\n[evn]\nsize = 5\n", 3, 2, "evn", {"unknown table [evn]", "did you mean [env]"});
+  ExpectError("[enviroment]\nsize = 5\n", 1, 2, "enviroment",
+              {"unknown table [enviroment]", "did you mean [env]"});
+  ExpectError("[environment]\nsize = 5\n", 1, 2, "environment", {"did you mean [env]"});
+  ExpectError("[rewards]\ncollect = 1.0\n", 1, 2, "rewards", {"did you mean [reward]"});
+  std::vector<std::string> hints = {"unknown table [zzzzzzzz]", "valid tables: ", "suite"};
+  for (std::string_view t : AllTables()) hints.emplace_back(t);
+  ExpectError("[zzzzzzzz]\n", 1, 2, "zzzzzzzz", hints);
+}
+
+TEST_CASE("Key in the wrong table names the right one", "[loader]") {
+  ExpectError("[env]\nlearning_rate = 0.01\n", 2, 1, "env.learning_rate",
+              {"unknown key in [env]", "'learning_rate' belongs in [dqn]"});
+  ExpectError("[run]\nsize = 10\n", 2, 1, "run.size", {"'size' belongs in [env]"});
+  ExpectError("[dqn]\nw_adversary = 0.1\n", 2, 1, "dqn.w_adversary",
+              {"'w_adversary' belongs in [reward]"});
+}
+
+TEST_CASE("Key at the top level, outside a table", "[loader]") {
+  ExpectError("size = 30\n", 1, 1, "size", {"keys must sit in a table", "'size' belongs in [env]"});
+  ExpectError("\nfoo = 1\n", 2, 1, "foo", {"keys must sit in a table", "no table has a key 'foo'"});
+  ExpectError("env = 5\n", 1, 1, "env", {"[env] must be a table"});
+}
+
+TEST_CASE("Wrong type", "[loader]") {
+  ExpectError("[env]\nsize = \"big\"\n", 2, 8, "env.size", {"expected integer, got a string"});
+  ExpectError("[env]\nsize = 5.5\n", 2, 8, "env.size", {"expected integer, got a float"});
+  ExpectError("[env]\nsteps = true\n", 2, 9, "env.steps", {"expected integer, got a boolean"});
+  ExpectError("[dqn]\nlearning_rate = \"fast\"\n", 2, 17, "dqn.learning_rate",
+              {"expected number, got a string"});
+  ExpectError("[run]\napproach = 3\n", 2, 12, "run.approach", {"expected string, got an integer"});
+  ExpectError("[run]\nseeds = 3\n", 2, 9, "run.seeds", {"expected list of integers, got an integer"});
+  ExpectError("[run]\nseeds = [1, \"a\"]\n", 2, 13, "run.seeds",
+              {"expected a list of integers", "an element of type a string"});
+}
+
+TEST_CASE("An integer is accepted for a float key", "[loader]") {
+  const Config c = Parse("[env]\ndensity = 1\n[reward]\ncollect = 3\n");
+  CHECK(c.world.env.density == 1.0);
+  CHECK(c.world.reward.collect == 3.0);
+}
+
+TEST_CASE("Out of range", "[loader]") {
+  ExpectError("[env]\ndensity = 1.5\n", 2, 11, "env.density",
+              {"value 1.5 is out of range", "0.0 to 1.0"});
+  ExpectError("[env]\ndensity = -0.1\n", 2, 11, "env.density", {"out of range"});
+  ExpectError("[env]\nradius = 0\n", 2, 10, "env.radius",
+              {"value 0 is out of range", "1 to 4096"});
+  ExpectError("[env]\nsize = 1\n", 2, 8, "env.size", {"value 1 is out of range", "2 to 4096"});
+  ExpectError("[env]\nsteps = 0\n", 2, 9, "env.steps", {"out of range"});
+  ExpectError("[env]\nsize = 5000000000\n", 2, 8, "env.size", {"out of range"});
+  ExpectError("[dqn]\ndiscount = 1.01\n", 2, 12, "dqn.discount", {"out of range", "0.0 to 1.0"});
+  ExpectError("[run]\nseeds = [1, -2]\n", 2, 9, "run.seeds", {"element -2 is out of range"});
+}
+
+TEST_CASE("spawn_sigma must be >= 0 or exactly -1", "[loader]") {
+  ExpectError("[env]\nspawn_sigma = -0.5\n", 2, 15, "env.spawn_sigma",
+              {"must be >= 0, or -1 for size/10"});
+}
+
+TEST_CASE("Seeds: empty list, duplicate seed", "[loader]") {
+  ExpectError("[run]\nseeds = []\n", 2, 9, "run.seeds", {"must not be empty"});
+  ExpectError("[run]\n\nseeds = [4, 2, 4]\n", 3, 9, "run.seeds", {"lists a seed twice"});
+}
+
+TEST_CASE("Bad choice of a string key", "[loader]") {
+  ExpectError("[run]\napproach = \"dqn\"\n", 2, 12, "run.approach",
+              {"\"dqn\"", "must be one of sharing|marl|centralised"});
+  ExpectError("[epsilon]\nschedule = \"linear\"\n", 2, 12, "epsilon.schedule",
+              {"must be one of multiplicative|exponential"});
+  ExpectError("[mutation]\nmode = \"Absolute\"\n", 2, 8, "mutation.mode",
+              {"must be one of absolute|relative"});
+}
+
+TEST_CASE("epsilon.min must not exceed epsilon.start", "[loader]") {
+  ExpectError("[epsilon]\nstart = 0.2\nmin = 0.5\n", 3, 7, "epsilon.min",
+              {"must not exceed epsilon.start"});
+}
+
+TEST_CASE("TOML syntax error", "[loader]") {
+  const SuiteError e = ErrorOf("[env]\nsize = 5\ndensity = \n");
+  INFO(e.what());
+  CHECK(e.line() == 3);
+  CHECK(e.key().empty());
+  CHECK_THAT(std::string(e.what()), Contains("x.toml:3:"));
+  CHECK_THAT(std::string(e.what()), Contains("TOML syntax error"));
+
+  const SuiteError unclosed = ErrorOf("[env\nsize = 5\n");
+  CHECK(unclosed.line() == 1);
+  CHECK_THAT(std::string(unclosed.what()), Contains("TOML syntax error"));
+
+  const SuiteError twice = ErrorOf("[env]\nsize = 5\nsize = 6\n");
+  CHECK(twice.line() == 3);
+  CHECK_THAT(std::string(twice.what()), Contains("TOML syntax error"));
+}
+
+TEST_CASE("The [suite] table", "[loader]") {
+  const Suite s = ParseSuite("[suite]\nname = \"mine\"\ndescription = \"a test\"\n", "dir/x.toml");
+  CHECK(s.name == "mine");
+  CHECK(s.description == "a test");
+  CHECK(s.path == "dir/x.toml");
+  ExpectError("[suite]\nnmae = \"a\"\n", 2, 1, "suite.nmae", {"unknown key in [suite]", "did you mean 'name'"});
+  ExpectError("[suite]\nname = 3\n", 2, 8, "suite.name", {"expected a string"});
+  ExpectError("suite = 3\n", 1, 1, "suite", {"[suite] must be a table"});
+}
+
+TEST_CASE("Defaults when keys are omitted", "[loader]") {
+  const Suite s = ParseSuite("", "some/where/x.toml");
+  CHECK(s.name == "x");  // the file's stem
+  REQUIRE(s.cells.size() == 1);
+  CHECK(s.cells[0].name == "default");
+  const Config& c = s.cells[0].config;
+  // SPEC.md: the paper's values and this project's defaults.
+  CHECK(c.world.env.size == 100);
+  CHECK(c.world.env.density == 0.1);
+  CHECK(c.world.env.steps == 200);
+  CHECK(c.world.env.radius == 10);
+  CHECK(c.world.env.spawn_sigma == 10.0);  // size/10
+  CHECK(c.world.env.allies == 4);
+  CHECK(c.world.env.adversaries == 5);
+  CHECK(c.world.reward.collect == 1.0);
+  CHECK(c.world.reward.w_adversary == 0.5);
+  CHECK(c.world.reward.w_ally == 0.5);
+  CHECK(c.run.approach == "sharing");
+  CHECK(c.run.lifetimes == 10);
+  CHECK(c.run.episodes_per_lifetime == 40);
+  CHECK(c.run.training_episodes() == 400);
+  CHECK(c.run.eval_episodes == 50);
+  CHECK(c.run.seeds == IntList{0});
+  CHECK(c.network.conv1_channels == 16);
+  CHECK(c.network.conv2_channels == 32);
+  CHECK(c.network.hidden == 128);
+  CHECK(c.dqn.learning_rate == 0.001);
+  CHECK(c.dqn.discount == 0.8);
+  CHECK(c.dqn.batch_size == 32);
+  CHECK(c.dqn.replay_capacity == 10000);
+  CHECK(c.dqn.warmup == 1000);
+  CHECK(c.dqn.update_every == 4);
+  CHECK(c.dqn.target_update == 250);
+  CHECK(c.dqn.grad_clip == 10.0);
+  CHECK(c.epsilon.schedule == "multiplicative");
+  CHECK(c.epsilon.start == 1.0);
+  CHECK(c.epsilon.decay == 0.995);
+  CHECK(c.epsilon.min == 0.1);
+  CHECK(c.mutation.sigma == 0.01);
+
+  // Setting one key leaves the others at their defaults.
+  const Config one = Parse("[env]\nsteps = 7\n");
+  CHECK(one.world.env.steps == 7);
+  CHECK(one.world.env.size == 100);
+  CHECK(one.dqn.discount == 0.8);
+}
+
+TEST_CASE("spawn_sigma -1 resolves to size/10", "[loader]") {
+  CHECK(Parse("[env]\nsize = 30\n").world.env.spawn_sigma == 3.0);
+  CHECK(Parse("[env]\nsize = 7\nspawn_sigma = -1\n").world.env.spawn_sigma == 0.7);
+  CHECK(Parse("[env]\nsize = 7\nspawn_sigma = -1.0\n").world.env.spawn_sigma == 0.7);
+  CHECK(Parse("[env]\nsize = 30\nspawn_sigma = 0\n").world.env.spawn_sigma == 0.0);
+  CHECK(Parse("[env]\nsize = 30\nspawn_sigma = 4.5\n").world.env.spawn_sigma == 4.5);
+}
+
+TEST_CASE("ResolvedToml round trip", "[loader]") {
+  const std::string text = R"([suite]
+name = "rt"
+
+[env]
+size = 12
+density = 0.123456789012345
+steps = 7
+radius = 3
+spawn_sigma = 2.5
+allies = 2
+adversaries = 3
+
+[reward]
+collect = 2
+w_adversary = -0.25
+w_ally = 1e-7
+
+[run]
+approach = "marl"
+lifetimes = 3
+episodes_per_lifetime = 4
+eval_episodes = 0
+seeds = [5, 3, 9]
+
+[network]
+conv1_channels = 8
+conv2_channels = 4
+hidden = 17
+
+[dqn]
+learning_rate = 0.01
+discount = 0.3
+batch_size = 5
+replay_capacity = 77
+warmup = 6
+update_every = 2
+target_update = 9
+grad_clip = 0
+huber_delta = 0.1
+
+[epsilon]
+schedule = "exponential"
+start = 0.9
+decay = 0.01
+min = 0.05
+
+[mutation]
+sigma = 0.1
+mode = "relative"
+)";
+  const Config a = Parse(text);
+  // What was written is what was read.
+  CHECK(a.world.env.size == 12);
+  CHECK(a.world.env.density == 0.123456789012345);
+  CHECK(a.world.reward.w_ally == 1e-7);
+  CHECK(a.run.seeds == IntList{5, 3, 9});
+  CHECK(a.run.approach == "marl");
+  CHECK(a.epsilon.schedule == "exponential");
+  CHECK(a.mutation.mode == "relative");
+  CHECK(a.dqn.huber_delta == 0.1);
+
+  const std::string resolved = ResolvedToml(a);
+  INFO(resolved);
+  const Config b = Parse(resolved);
+  for (const ParamSpec& p : AllParams()) {
+    INFO(p.path());
+    CHECK(p.get(a) == p.get(b));
+  }
+  CHECK(ResolvedToml(b) == resolved);
+
+  SECTION("with one seed") {
+    const Config one = Parse(ResolvedToml(a, 3));
+    CHECK(one.run.seeds == IntList{3});
+    CHECK(one.world.env.size == 12);
+  }
+}
+
+TEST_CASE("ResolvedToml includes every key, and only known keys", "[loader]") {
+  const Config defaults = Parse("");
+  const toml::table root = toml::parse(ResolvedToml(defaults));
+  size_t keys = 0;
+  for (auto&& [table, node] : root) {
+    REQUIRE(node.is_table());
+    keys += node.as_table()->size();
+    for (auto&& [key, value] : *node.as_table()) {
+      INFO(table.str() << "." << key.str());
+      CHECK(FindParam(table.str(), key.str()) != nullptr);
+    }
+  }
+  CHECK(keys == AllParams().size());
+  CHECK(root.size() == AllTables().size());
+  for (const ParamSpec& p : AllParams()) {
+    INFO(p.path());
+    CHECK(root[p.table][p.key].node() != nullptr);
+  }
+  // Registry sanity: the tables a suite file has.
+  CHECK(AllTables() == std::vector<std::string_view>{"env", "reward", "run", "network", "dqn",
+                                                      "epsilon", "mutation"});
+}
+
+TEST_CASE("ClosestMatch", "[loader]") {
+  const std::vector<std::string> keys = {"size", "steps", "density", "radius"};
+  CHECK(ClosestMatch("sise", keys) == "size");
+  CHECK(ClosestMatch("SIZE", keys) == "size");
+  CHECK(ClosestMatch("radious", keys) == "radius");
+  CHECK(ClosestMatch("zzzzzzzz", keys).empty());
+  CHECK(ClosestMatch("x", {}).empty());
+}
+
+TEST_CASE("LoadSuite: files, a missing file, a directory", "[loader]") {
+  TempDir dir;
+  SECTION("a file") {
+    const std::string path = (dir.path / "mine.toml").string();
+    std::ofstream(path) << "[env]\nsize = 9\n";
+    const Suite s = LoadSuite(path);
+    CHECK(s.name == "mine");
+    CHECK(s.path == path);
+    CHECK(s.cells[0].config.world.env.size == 9);
+  }
+  SECTION("an error in a file names the file") {
+    const std::string path = (dir.path / "bad.toml").string();
+    std::ofstream(path) << "[env]\nsise = 9\n";
+    try {
+      LoadSuite(path);
+      FAIL("no error");
+    } catch (const SuiteError& e) {
+      CHECK_THAT(std::string(e.what()), Contains(path + ":2:1:"));
+      CHECK_THAT(std::string(e.what()), Contains("did you mean 'size'"));
+    }
+  }
+  SECTION("a missing file") {
+    const std::string path = (dir.path / "none.toml").string();
+    try {
+      LoadSuite(path);
+      FAIL("no error");
+    } catch (const SuiteError& e) {
+      CHECK(e.file() == path);
+      CHECK_THAT(std::string(e.what()), Contains(path));
+      CHECK_THAT(std::string(e.what()), Contains("no such file"));
+    }
+  }
+  SECTION("a directory") {
+    try {
+      LoadSuite(dir.path.string());
+      FAIL("no error");
+    } catch (const SuiteError& e) {
+      CHECK_THAT(std::string(e.what()), Contains(dir.path.string()));
+      CHECK_THAT(std::string(e.what()), Contains("is a directory"));
+    }
+  }
+}
+
+TEST_CASE("The shipped suites load", "[loader]") {
+  const Suite quick = LoadSuite(std::string(FORAGE_SOURCE_DIR) + "/suites/quick.toml");
+  CHECK(quick.name == "quick");
+  const Config& c = quick.cells[0].config;
+  CHECK(c.world.env.size == 30);
+  CHECK(c.world.env.steps == 50);
+  CHECK(c.world.env.radius == 5);
+  CHECK(c.world.env.spawn_sigma == 3.0);
+  CHECK(c.dqn.warmup == 200);
+  for (const auto& entry :
+       std::filesystem::recursive_directory_iterator(std::string(FORAGE_SOURCE_DIR) + "/suites")) {
+    if (entry.path().extension() != ".toml") continue;
+    INFO(entry.path());
+    CHECK_NOTHROW(LoadSuite(entry.path().string()));
+  }
+}
