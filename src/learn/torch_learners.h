@@ -250,6 +250,7 @@ class DqnLearner {
   }
 
   int64_t updates() const { return updates_; }
+  int batch_size() const { return params_.batch_size; }
 
  private:
   DqnParams params_;
@@ -260,6 +261,13 @@ class DqnLearner {
   Stream sample_stream_, explore_stream_;
   int64_t steps_ = 0, updates_ = 0;
 };
+
+inline void UpdateIfDue(DqnLearner& learner, LearnCost& cost) {
+  if (!learner.UpdateDue()) return;
+  learner.Update();
+  cost.updates++;
+  cost.update_samples += learner.batch_size();
+}
 
 // epsilon-greedy over a row of 4 Q-values. The uniform draw is always made so that the
 // stream's use does not depend on the network's output.
@@ -378,12 +386,7 @@ class SharingTeam final : public TeamLearner {
     leader_.Add(obs, &a, &r, next_obs);
   }
 
-  void Learn() override {
-    if (!leader_.UpdateDue()) return;
-    leader_.Update();
-    cost_.updates++;
-    cost_.update_samples += config_.dqn.batch_size;
-  }
+  void Learn() override { UpdateIfDue(leader_, cost_); }
 
   void EndLifetime(int lifetime) override {
     allies_.clear();
@@ -457,12 +460,7 @@ class MarlTeam final : public TeamLearner {
   }
 
   void Learn() override {
-    for (auto& l : learners_) {
-      if (!l->UpdateDue()) continue;
-      l->Update();
-      cost_.updates++;
-      cost_.update_samples += config_.dqn.batch_size;
-    }
+    for (auto& l : learners_) UpdateIfDue(*l, cost_);
   }
 
   void EndLifetime(int) override {}
@@ -521,12 +519,7 @@ class CentralisedTeam final : public TeamLearner {
     learner_.Add(obs, a.data(), r.data(), next_obs);
   }
 
-  void Learn() override {
-    if (!learner_.UpdateDue()) return;
-    learner_.Update();
-    cost_.updates++;
-    cost_.update_samples += config_.dqn.batch_size;
-  }
+  void Learn() override { UpdateIfDue(learner_, cost_); }
 
   void EndLifetime(int) override {}
   LearnCost cost() const override { return cost_; }

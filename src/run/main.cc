@@ -45,7 +45,8 @@ int main(int argc, char** argv) {
   std::uint64_t sim_seed = 0;
   simulate->add_option("suite", sim_suite, "suite file (TOML)")->required();
   simulate->add_option("--episodes", sim_episodes, "episodes to play")->check(CLI::PositiveNumber);
-  simulate->add_option("--seed", sim_seed, "seed of the run's random streams");
+  simulate->add_option("--seed", sim_seed, "seed of the run's random streams")
+      ->check(CLI::Range(std::uint64_t{0}, static_cast<std::uint64_t>(INT64_MAX)));
   simulate->add_option("--team-policy", sim_policy, "scripted policy of the team")
       ->check(CLI::IsMember({"greedy", "random"}));
   simulate->add_option("--trace", sim_trace, "directory for trace.csv, resources.csv, config.toml")

@@ -407,7 +407,9 @@ class Loader {
                     : std::string()));
     }
     if (config.epsilon.min > config.epsilon.start) {
-      Fail(Where("epsilon.min"), "epsilon.min", "must not exceed epsilon.start");
+      // Name the key the file wrote: min, or start when min is left at its default.
+      const std::string key = where.count("epsilon.min") ? "epsilon.min" : "epsilon.start";
+      Fail(Where(key), key, "epsilon.min must not exceed epsilon.start");
     }
   }
 

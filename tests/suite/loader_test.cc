@@ -157,6 +157,9 @@ TEST_CASE("Bad choice of a string key", "[loader]") {
 TEST_CASE("epsilon.min must not exceed epsilon.start", "[loader]") {
   ExpectError("[epsilon]\nstart = 0.2\nmin = 0.5\n", 3, 7, "epsilon.min",
               {"must not exceed epsilon.start"});
+  // With min left at its default (0.1), the error names the key the file wrote.
+  ExpectError("[epsilon]\nstart = 0.05\n", 2, 9, "epsilon.start",
+              {"must not exceed epsilon.start"});
 }
 
 TEST_CASE("TOML syntax error", "[loader]") {
