@@ -14,7 +14,7 @@ DEPS := g++ cmake make git python3 libtorch-dev libcli11-dev libtomlplusplus-dev
 
 PAPER_SUITES := suites/paper/sharing.toml suites/paper/approaches.toml suites/paper/paper-lr.toml
 
-.PHONY: deps build test bench clean params-doc reproduce reproduce-quick plots plots-quick
+.PHONY: deps build test ci golden bench clean params-doc reproduce reproduce-quick plots plots-quick
 
 deps:
 	@bash ci/deps.sh $(DEPS)
@@ -27,6 +27,24 @@ build: deps $(BUILD)/CMakeCache.txt
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure
+
+# CI regression checks: determinism across --jobs, the golden set (also part of make test).
+ci: build
+	bash ci/regression.sh $(BUILD)/forage $(PYTHON)
+
+# A single-node Slurm cluster on this machine (Debian's slurmctld, slurmd, munge; needs
+# root): forage submit runs the quick suite there, byte-identical to a local run. Not
+# part of make test.
+.PHONY: test-slurm
+test-slurm: build
+	bash ci/slurm_test.sh
+
+# Refresh the golden set deliberately, and say why in the commit.
+golden: build
+	rm -rf tests/golden/quick.new
+	$(BUILD)/forage run suites/quick.toml --out tests/golden/quick.new --jobs $(JOBS)
+	rm -rf tests/golden/quick && mv tests/golden/quick.new tests/golden/quick
+	@echo "golden set refreshed: say why in the commit message"
 
 bench: build
 	@mkdir -p results/bench

@@ -413,3 +413,91 @@ TEST_CASE("The shipped suites load", "[loader]") {
     CHECK_NOTHROW(LoadSuite(entry.path().string()));
   }
 }
+
+// ---------------------------------------------------------------------------------------
+// Sweeps: [[sweep]] axes, their product, the cell names, and the errors of a sweep.
+
+TEST_CASE("without a sweep a suite is one cell named default", "[sweep]") {
+  const Suite s = ParseSuite("[run]\nseeds = [3, 4]\n", "x.toml");
+  REQUIRE(s.cells.size() == 1);
+  CHECK(s.cells[0].name == "default");
+  CHECK(s.cells[0].config.run.seeds == IntList{3, 4});
+}
+
+TEST_CASE("a sweep's axes multiply; keys of one axis vary together", "[sweep]") {
+  const Suite s = ParseSuite(
+      "[run]\ntotal_episodes = 400\n"
+      "[[sweep]]\n\"run.lifetimes\" = [2, 10]\n\"run.episodes_per_lifetime\" = [200, 40]\n"
+      "[[sweep]]\nreward.w_ally = [0.0, 1.5]\n",
+      "x.toml");
+  REQUIRE(s.cells.size() == 4);
+  // First axis outermost; names in the order the keys are written, from their values.
+  CHECK(s.cells[0].name == "lifetimes=2,episodes_per_lifetime=200,w_ally=0.0");
+  CHECK(s.cells[1].name == "lifetimes=2,episodes_per_lifetime=200,w_ally=1.5");
+  CHECK(s.cells[2].name == "lifetimes=10,episodes_per_lifetime=40,w_ally=0.0");
+  CHECK(s.cells[3].name == "lifetimes=10,episodes_per_lifetime=40,w_ally=1.5");
+  CHECK(s.cells[2].config.run.lifetimes == 10);
+  CHECK(s.cells[2].config.run.episodes_per_lifetime == 40);
+  CHECK(s.cells[3].config.world.reward.w_ally == 1.5);
+  CHECK(s.cells[0].config.world.reward.w_ally == 0.0);
+}
+
+TEST_CASE("a sweep axis may name its values", "[sweep]") {
+  const Suite s = ParseSuite(
+      "[[sweep]]\n\"run.approach\" = [\"sharing\", \"marl\"]\nname = [\"ours\", \"baseline\"]\n",
+      "x.toml");
+  REQUIRE(s.cells.size() == 2);
+  CHECK(s.cells[0].name == "ours");
+  CHECK(s.cells[1].name == "baseline");
+  CHECK(s.cells[1].config.run.approach == "marl");
+}
+
+TEST_CASE("a split that does not multiply to the declared total names its line", "[sweep]") {
+  const std::string text =
+      "[run]\ntotal_episodes = 400\n"
+      "[[sweep]]\n"
+      "\"run.lifetimes\" = [2, 4, 8]\n"
+      "\"run.episodes_per_lifetime\" = [200, 100, 60]\n";
+  const SuiteError e = ErrorOf(text);
+  INFO(e.what());
+  CHECK(e.line() == 4);  // the lifetimes value 8 ...
+  CHECK(e.column() == 26);
+  CHECK_THAT(std::string(e.what()), Contains("8 x 60 = 480"));
+  CHECK_THAT(std::string(e.what()), Contains("total_episodes 400"));
+  CHECK_THAT(std::string(e.what()), Contains("line 5"));  // ... and where 60 stands
+}
+
+TEST_CASE("sweep errors", "[sweep]") {
+  ExpectError("[[sweep]]\n\"run.lifetimes\" = [2, 4]\n\"run.episodes_per_lifetime\" = [1]\n", 3,
+              31, "sweep.run.episodes_per_lifetime", {"lists 1 values", "vary together"});
+  ExpectError("[[sweep]]\n\"run.lifetime\" = [2, 4]\n", 2, 1, "sweep.run.lifetime",
+              {"unknown parameter", "did you mean 'run.lifetimes'?"});
+  ExpectError("[[sweep]]\n\"run.seeds\" = [[1], [2]]\n", 2, 1, "sweep.run.seeds",
+              {"not a sweep axis"});
+  ExpectError("[[sweep]]\n\"env.density\" = [0.1, 1.5]\n", 2, 24, "env.density",
+              {"value 1.5", "out of range"});
+  ExpectError("[[sweep]]\n\"env.size\" = []\n", 2, 14, "sweep.env.size", {"non-empty list"});
+  ExpectError("[sweep]\n\"env.size\" = [10]\n", 1, 2, "sweep", {"[[sweep]]"});
+  ExpectError("[[sweep]]\n\"run.approach\" = [\"marl\", \"marl\"]\n", 1, 1, "sweep",
+              {"two cells are both named 'approach=marl'"});
+}
+
+TEST_CASE("the paper suites expand to the cells SPEC lists", "[sweep]") {
+  const std::string dir = FORAGE_SOURCE_DIR "/suites/paper/";
+  const Suite sharing = LoadSuite(dir + "sharing.toml");
+  REQUIRE(sharing.cells.size() == 6);
+  for (const Cell& c : sharing.cells) {
+    CHECK(c.config.run.training_episodes() == 400);
+    CHECK(c.config.run.eval_episodes == 50);
+    CHECK(c.config.run.seeds.size() == 5);
+    CHECK(c.config.run.approach == "sharing");
+  }
+  CHECK(sharing.cells[4].name == "lifetimes=10,episodes_per_lifetime=40");
+  const Suite approaches = LoadSuite(dir + "approaches.toml");
+  REQUIRE(approaches.cells.size() == 3);
+  const Suite paper_lr = LoadSuite(dir + "paper-lr.toml");
+  REQUIRE(paper_lr.cells.size() == 3);
+  for (const Cell& c : paper_lr.cells) CHECK(c.config.dqn.learning_rate == 0.01);
+  // The 10 x 40 sharing cell is the same run in two suites: same resolved config.
+  CHECK(ResolvedToml(sharing.cells[4].config, 0) == ResolvedToml(approaches.cells[0].config, 0));
+}

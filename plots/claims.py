@@ -1,0 +1,594 @@
+#!/usr/bin/python3
+"""Check the paper's claims against a forage results root and write the report.
+
+    /usr/bin/python3 plots/claims.py --root results --out results/claims [--compare-split 10,40]
+
+Writes OUT.md (the report), OUT.csv (one row per claim and learning rate) and cost.csv
+beside them (the cost of training per approach). Every claim is evaluated at SPEC's default
+learning rate (0.001) and at the paper's 0.01, side by side, from the seeds of each cell:
+the unit of replication is the seed, and every interval is a percentile bootstrap 95% CI
+over seeds (results.N_BOOT resamples, fixed numpy seed, so the report is deterministic).
+
+Verdicts: `holds`, `does not hold`, `not significant` (the CI straddles the threshold, or
+there is a single seed and so no CI), and `no data`. Each claim's rule is printed in the
+report. Nothing here is tuned toward the paper: a claim that does not reproduce is
+reported as not holding.
+"""
+
+import argparse
+import csv
+import datetime
+import math
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import results as R  # noqa: E402
+
+HOLDS, FAILS, NS, NODATA = "holds", "does not hold", "not significant", "no data"
+LRS = (0.001, 0.01)
+EXPLORER_GAP_PP = 10.0
+RATIO_BAND = (0.15, 0.25)
+
+RULES = {
+    "a": "Per split: W = mean over seeds of the team's evaluation wins (episodes where the team "
+         "collects more than the adversaries), M = mean over seeds of (team - adversary) "
+         "resources per agent per evaluation episode. Wins part: holds if the CI lower bound of "
+         "W > E/2 (E evaluation episodes), does not hold if the CI upper bound <= E/2. "
+         "Collection part: holds if the CI lower bound of M > 0, does not hold if the upper "
+         "bound <= 0. A split holds if both parts hold, does not hold if either does not hold, "
+         "else not significant. The overall row (every split) holds if every split holds and "
+         "does not hold if any split does not hold.",
+    "b1": "Splits ordered by sharing frequency (number of lifetimes). Least-squares slope of W "
+          "(mean wins) against log2(lifetimes) over every split except the most frequent one, "
+          "bootstrapped by resampling the seeds of each split: holds if the CI lower bound > 0, "
+          "does not hold if the CI upper bound <= 0.",
+    "b2": "D = W(best of the other splits, by mean) - W(most frequent split): holds if the CI "
+          "lower bound of D > 0, does not hold if the upper bound <= 0.",
+    "b3": "B = the interior split (neither the least nor the most frequent) with the highest "
+          "mean W; D1 = W(B) - W(least frequent), D2 = W(B) - W(most frequent): holds if both CI "
+          "lower bounds > 0, does not hold if either CI upper bound <= 0, else not significant. "
+          "(B is chosen on the same data, which slightly favours the claim.)",
+    "c": "Training reward totals (rewards.csv) at the comparison split. Per seed, each team "
+         "agent's Ra share = Rc wa Ra / (Rc + Rc we Re + Rc wa Ra); G = highest ally Ra share "
+         "minus the highest Ra share of the other four team agents (leader included), in "
+         "percentage points. Holds if the CI lower bound of mean G > 10, does not hold if the "
+         "CI upper bound <= 10. The count of seeds with G > 10 is reported.",
+    "d1": "Team wins per approach (sharing at the comparison split). Holds if the CIs of both "
+          "MARL - sharing and MARL - centralised have lower bound > 0; does not hold if either "
+          "upper bound <= 0; else not significant.",
+    "d2": "Team resources per agent per evaluation episode (mean over episodes, per seed). "
+          "Holds if the CIs of both sharing - MARL and sharing - centralised have lower bound > "
+          "0; does not hold if either upper bound <= 0; else not significant.",
+    "d3": "D = team wins (centralised) - team wins (sharing). 'Equal' means the 95% CI of D "
+          "includes 0: holds if it does, does not hold if it excludes 0. (With few seeds this "
+          "is a weak test: absence of a difference, not evidence of equality.)",
+    "e1": "Ratio of mean training step wall times (timing.csv, phase step) sharing / MARL, "
+          "CI by resampling the seeds of each approach: holds if the CI overlaps [0.15, 0.25], "
+          "does not hold if it lies wholly outside.",
+    "e2": "Holds if the CIs of both sharing - centralised and MARL - centralised mean step "
+          "times have lower bound > 0; does not hold if either upper bound <= 0; else not "
+          "significant.",
+}
+
+PAPER = {
+    "a": "All cases of model sharing outperform the adversarial agents, all winning more than "
+         "50% of games and averaging more resources collected per agent.",
+    "b1": "Performance rises with model-sharing frequency ...",
+    "b2": "... but the highest frequency (20 x 20) does not continue the trend ...",
+    "b3": "... which suggests an optimal frequency exists.",
+    "c": "In 10 x 40, Ally 1 receives 78.64% of its total reward from Ra, more than 10% greater "
+         "than the next highest (an explorer emerges).",
+    "d1": "MARL shows the highest team success.",
+    "d2": "Single-agent learning (model sharing) has the highest mean resource collection.",
+    "d3": "Centralised DQN performs equally to single-agent learning in success rate.",
+    "e1": "The single-agent step time is about 20% of MARL's.",
+    "e2": "Centralised DQN is the fastest per step.",
+}
+
+
+# ------------------------------------------------------------------------ verdict rules
+
+def verdict_greater(ci, threshold):
+    """'value > threshold': holds if CI lo > t, does not hold if CI hi <= t."""
+    if ci is None or ci.n == 0 or math.isnan(ci.est):
+        return NODATA
+    if not ci.defined():
+        return NS
+    if ci.lo > threshold:
+        return HOLDS
+    if ci.hi <= threshold:
+        return FAILS
+    return NS
+
+
+def verdict_all(verdicts):
+    """Conjunction: does not hold if any part does not hold, holds if all hold."""
+    verdicts = list(verdicts)
+    if not verdicts or any(v == NODATA for v in verdicts):
+        return NODATA
+    if any(v == FAILS for v in verdicts):
+        return FAILS
+    if all(v == HOLDS for v in verdicts):
+        return HOLDS
+    return NS
+
+
+def verdict_equal(ci):
+    """'equal': holds if the CI of the difference includes 0."""
+    if ci is None or ci.n == 0 or math.isnan(ci.est):
+        return NODATA
+    if not ci.defined():
+        return NS
+    return HOLDS if ci.lo <= 0.0 <= ci.hi else FAILS
+
+
+def verdict_overlap(ci, band):
+    """Holds if the CI overlaps [band lo, band hi]."""
+    if ci is None or ci.n == 0 or math.isnan(ci.est):
+        return NODATA
+    if not ci.defined():
+        return NS
+    return HOLDS if ci.lo <= band[1] and ci.hi >= band[0] else FAILS
+
+
+# ------------------------------------------------------------------ per-seed quantities
+
+def wins(runs):
+    w = [R.eval_wins(r) for r in runs]
+    return np.array([x[0] for x in w if x is not None], dtype=float)
+
+
+def collection(runs):
+    """Team resources per agent per evaluation episode, mean over episodes, per seed."""
+    p = [R.eval_per_agent(r) for r in runs]
+    return np.array([x[0].mean() for x in p if x is not None], dtype=float)
+
+
+def margin(runs):
+    p = [R.eval_per_agent(r) for r in runs]
+    return np.array([x[0].mean() - x[1].mean() for x in p if x is not None], dtype=float)
+
+
+def n_eval(runs):
+    return max(r.eval_episodes for r in runs)
+
+
+def step_means(runs):
+    t = [R.timing_row(r, "step") for r in runs]
+    return np.array([x["mean_s"] for x in t if x is not None], dtype=float)
+
+
+def explorer_gaps(runs):
+    """Per seed: (G in percentage points, top ally Ra share %, name of the top ally)."""
+    out = []
+    for r in runs:
+        s = R.reward_shares(r)
+        if not s:
+            continue
+        a = {name: 100.0 * v[2] for name, v in s.items() if not math.isnan(v[2])}
+        allies = {k: v for k, v in a.items() if k != "leader"}
+        if not allies or len(a) < 2:
+            continue
+        top = max(sorted(allies), key=lambda k: allies[k])
+        rest = max(v for k, v in a.items() if k != top)
+        out.append((a[top] - rest, a[top], top))
+    return out
+
+
+def slope_vs_log(xs, groups):
+    """Bootstrap CI of the least-squares slope of the group means against xs."""
+    x = np.asarray(xs, dtype=float)
+    xc = x - x.mean()
+    den = float((xc ** 2).sum())
+
+    def stat(*means):  # K scalars (the estimate) or K arrays of B resampled means
+        m = np.stack([np.asarray(v, dtype=float) for v in means])
+        return np.tensordot(xc, m, axes=1) / den
+
+    return R.bootstrap(groups, stat=stat)
+
+
+# ----------------------------------------------------------------------------- claims
+
+def row(cid, lr, claim, measured, ci, n, verdict, detail=""):
+    return {"id": cid, "lr": lr, "claim": claim, "paper": PAPER[cid.split(".")[0]],
+            "rule": RULES[cid.split(".")[0]], "measured": measured,
+            "estimate": None if ci is None else ci.est, "ci_lo": None if ci is None else ci.lo,
+            "ci_hi": None if ci is None else ci.hi, "n_seeds": n, "verdict": verdict,
+            "detail": detail}
+
+
+def nodata(cid, lr, claim, why):
+    return row(cid, lr, claim, "no data (%s)" % why, None, 0, NODATA)
+
+
+def claims_a(res, lr):
+    rows = []
+    splits = res.sharing_splits(lr)
+    verdicts = []
+    for k in splits:
+        runs = res.groups[k]
+        E = n_eval(runs)
+        w, m = R.mean_ci(wins(runs)), R.mean_ci(margin(runs))
+        v = verdict_all([verdict_greater(w, E / 2.0), verdict_greater(m, 0.0)])
+        verdicts.append(v)
+        rows.append(row("a." + k.split(), lr, "sharing %d x %d wins > %g of %d and collects more "
+                        "per agent than the adversaries" % (k.lifetimes, k.epl, E / 2.0, E),
+                        "wins %s of %d; team - adversary per agent %s" % (w.fmt(1), E, m.fmt(2)),
+                        w, len(runs), v))
+    if not splits:
+        return [nodata("a", lr, "every sharing split wins > half and out-collects", "no sharing runs")]
+    n_hold = sum(v == HOLDS for v in verdicts)
+    summary = row("a", lr, "every sharing split wins more than half of the evaluation episodes "
+                  "and collects more per agent than the adversaries",
+                  "%d of %d splits hold (%s)" % (n_hold, len(splits),
+                                                 ", ".join(k.split() for k in splits)),
+                  None, min(len(res.groups[k]) for k in splits), verdict_all(verdicts))
+    return [summary] + rows
+
+
+def claims_b(res, lr):
+    splits = res.sharing_splits(lr)
+    t1 = "team wins rise with sharing frequency (splits below the most frequent)"
+    t2 = "the most frequent split wins less than the best other split"
+    t3 = "an interior optimum: the best split is neither the least nor the most frequent"
+    if len(splits) < 3:
+        why = "%d sharing split(s) at this learning rate, need 3" % len(splits)
+        return [nodata("b1", lr, t1, why), nodata("b2", lr, t2, why), nodata("b3", lr, t3, why)]
+    W = [wins(res.groups[k]) for k in splits]
+    means = [w.mean() for w in W]
+    names = [k.split() for k in splits]
+    n = min(len(w) for w in W)
+    seq = ", ".join("%s %.1f" % (s, m) for s, m in zip(names, means))
+    rows = []
+    # b1: slope over every split but the most frequent.
+    lts = [math.log2(k.lifetimes) for k in splits[:-1]]
+    sl = slope_vs_log(lts, W[:-1])
+    rows.append(row("b1", lr, t1, "slope %s wins per doubling of lifetimes (mean wins: %s)"
+                    % (sl.fmt(2), seq), sl, n, verdict_greater(sl, 0.0)))
+    # b2: best of the others minus the most frequent.
+    others = list(range(len(splits) - 1))
+    b = max(others, key=lambda i: (means[i], -i))
+    d = R.diff_ci(W[b], W[-1])
+    rows.append(row("b2", lr, t2, "W(%s) - W(%s) = %s" % (names[b], names[-1], d.fmt(1)), d, n,
+                    verdict_greater(d, 0.0)))
+    # b3: interior optimum.
+    interior = list(range(1, len(splits) - 1))
+    bi = max(interior, key=lambda i: (means[i], -i))
+    d1, d2 = R.diff_ci(W[bi], W[0]), R.diff_ci(W[bi], W[-1])
+    overall = int(np.argmax(means))
+    v = verdict_all([verdict_greater(d1, 0.0), verdict_greater(d2, 0.0)])
+    rows.append(row("b3", lr, t3, "best by mean: %s; best interior %s: - %s = %s, - %s = %s"
+                    % (names[overall], names[bi], names[0], d1.fmt(1), names[-1], d2.fmt(1)),
+                    None, n, v))
+    return rows
+
+
+def claims_c(res, lr, split):
+    t = "in %d x %d one ally takes > 10 points more of its reward from Ra than any other team " \
+        "agent" % split
+    runs = res.get("sharing", lr, split)
+    if not runs:
+        return [nodata("c", lr, t, "no sharing %d x %d runs" % split)]
+    g = explorer_gaps(runs)
+    if not g:
+        return [nodata("c", lr, t, "no rewards.csv")]
+    gaps = np.array([x[0] for x in g])
+    ci = R.mean_ci(gaps)
+    top = R.mean_ci(np.array([x[1] for x in g]))
+    k = int(np.sum(gaps > EXPLORER_GAP_PP))
+    return [row("c", lr, t, "G = %s points; top ally's Ra share %s%% (paper 78.64%%); explorer "
+                "(G > 10) in %d of %d seeds" % (ci.fmt(1), top.fmt(1), k, len(g)), ci, len(g),
+                verdict_greater(ci, EXPLORER_GAP_PP),
+                detail="top ally per seed: " + ", ".join(x[2] for x in g))]
+
+
+def claims_d(res, lr, split):
+    t1, t2, t3 = ("MARL has the highest team success count",
+                  "single-agent learning (sharing) has the highest mean collection",
+                  "centralised has equal success to single-agent learning")
+    g = dict(res.approach_groups(lr, split))
+    missing = [a for a in R.APPROACH_ORDER if a not in g]
+    if missing:
+        why = "missing: " + ", ".join(missing)
+        return [nodata("d1", lr, t1, why), nodata("d2", lr, t2, why), nodata("d3", lr, t3, why)]
+    n = min(len(v) for v in g.values())
+    W = {a: wins(g[a]) for a in g}
+    C = {a: collection(g[a]) for a in g}
+    wm = ", ".join("%s %s" % (R.APPROACH_SHORT[a], R.mean_ci(W[a]).fmt(1)) for a in R.APPROACH_ORDER)
+    cm = ", ".join("%s %s" % (R.APPROACH_SHORT[a], R.mean_ci(C[a]).fmt(2)) for a in R.APPROACH_ORDER)
+    d1a, d1b = R.diff_ci(W["marl"], W["sharing"]), R.diff_ci(W["marl"], W["centralised"])
+    d2a, d2b = R.diff_ci(C["sharing"], C["marl"]), R.diff_ci(C["sharing"], C["centralised"])
+    d3 = R.diff_ci(W["centralised"], W["sharing"])
+    return [
+        row("d1", lr, t1, "wins: %s; MARL - sharing %s, MARL - centralised %s"
+            % (wm, d1a.fmt(1), d1b.fmt(1)), None, n,
+            verdict_all([verdict_greater(d1a, 0), verdict_greater(d1b, 0)])),
+        row("d2", lr, t2, "per agent per episode: %s; sharing - MARL %s, sharing - centralised %s"
+            % (cm, d2a.fmt(2), d2b.fmt(2)), None, n,
+            verdict_all([verdict_greater(d2a, 0), verdict_greater(d2b, 0)])),
+        row("d3", lr, t3, "centralised - sharing wins = %s" % d3.fmt(1), d3, n, verdict_equal(d3)),
+    ]
+
+
+def claims_e(res, lr, split):
+    t1, t2 = ("single-agent step time is about 20% of MARL's", "centralised is the fastest per step")
+    g = dict(res.approach_groups(lr, split))
+    S = {a: step_means(g[a]) for a in g}
+    rows = []
+    if "sharing" in S and "marl" in S and len(S["sharing"]) and len(S["marl"]):
+        r = R.ratio_ci(S["sharing"], S["marl"])
+        cpu = {a: np.array([c["train_cpu_s"] for c in (x.cost for x in g[a]) if c and
+                            "train_cpu_s" in c]) for a in ("sharing", "marl")}
+        det = ""
+        if len(cpu["sharing"]) and len(cpu["marl"]):
+            det = "training CPU-time ratio sharing / MARL = %s" % R.ratio_ci(cpu["sharing"],
+                                                                             cpu["marl"]).fmt(2)
+        rows.append(row("e1", lr, t1, "ratio %s (sharing %s ms, MARL %s ms)"
+                        % (r.fmt(3), R.mean_ci(S["sharing"] * 1e3).fmt(3),
+                           R.mean_ci(S["marl"] * 1e3).fmt(3)), r,
+                        min(len(S["sharing"]), len(S["marl"])), verdict_overlap(r, RATIO_BAND),
+                        detail=det))
+    else:
+        rows.append(nodata("e1", lr, t1, "need sharing and MARL timing"))
+    if all(a in S and len(S[a]) for a in R.APPROACH_ORDER):
+        da, db = R.diff_ci(S["sharing"], S["centralised"]), R.diff_ci(S["marl"], S["centralised"])
+        ms = ", ".join("%s %s ms" % (R.APPROACH_SHORT[a], R.mean_ci(S[a] * 1e3).fmt(3))
+                       for a in R.APPROACH_ORDER)
+        rows.append(row("e2", lr, t2, "%s; sharing - centralised %s ms, MARL - centralised %s ms"
+                        % (ms, R.CI(da.est * 1e3, da.lo * 1e3, da.hi * 1e3, da.n).fmt(3),
+                           R.CI(db.est * 1e3, db.lo * 1e3, db.hi * 1e3, db.n).fmt(3)), None,
+                        min(len(S[a]) for a in S),
+                        verdict_all([verdict_greater(da, 0), verdict_greater(db, 0)])))
+    else:
+        rows.append(nodata("e2", lr, t2, "need timing of all three approaches"))
+    return rows
+
+
+def evaluate(res, lr, split):
+    """Every claim at one learning rate: list of row dicts."""
+    return (claims_a(res, lr) + claims_b(res, lr) + claims_c(res, lr, split)
+            + claims_d(res, lr, split) + claims_e(res, lr, split))
+
+
+# ------------------------------------------------------------------------------ costs
+
+COST_METRICS = ("train_cpu_s", "updates", "act_forwards", "bytes_shared", "central_obs_bytes",
+                "training_steps", "parameters_trained")
+
+
+def cost_rows(res, lrs, split):
+    out = []
+    for lr in lrs:
+        groups = [(a, runs) for a, runs in res.approach_groups(lr, split)]
+        groups += [("sharing", res.groups[k]) for k in res.sharing_splits(lr)
+                   if (k.lifetimes, k.epl) != tuple(split)]
+        for a, runs in groups:
+            costs = [r.cost for r in runs if r.cost]
+            if not costs:
+                continue
+            d = {"approach": a, "split": runs[0].key.split() or "", "lr": lr,
+                 "n_seeds": len(costs)}
+            for m in COST_METRICS:
+                v = np.array([c.get(m, math.nan) for c in costs], dtype=float)
+                d[m] = float(np.nanmean(v)) if np.any(~np.isnan(v)) else math.nan
+            d["bytes_communicated"] = d["bytes_shared"] + d["central_obs_bytes"]
+            ci = R.mean_ci(np.array([c.get("train_cpu_s", math.nan) for c in costs]))
+            d["train_cpu_s_lo"], d["train_cpu_s_hi"] = ci.lo, ci.hi
+            out.append(d)
+    return out
+
+
+# ----------------------------------------------------------------------------- report
+
+def fmt_num(v, digits=0):
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return ""
+    if digits == 0:
+        return "{:,.0f}".format(v)
+    return ("{:,.%df}" % digits).format(v)
+
+
+def machine_facts(runs):
+    facts = []
+    for key in ("torch_version", "blas", "blas_core", "threads", "openblas_coretype"):
+        vals = {}
+        for r in runs:
+            v = r.manifest.get(key)
+            vals[str(v)] = vals.get(str(v), 0) + 1
+        facts.append((key, ", ".join("%s (%d runs)" % (v, n) if len(vals) > 1 else v
+                                     for v, n in sorted(vals.items()))))
+    return facts
+
+
+def manifest_dates(runs):
+    ts = []
+    for r in runs:
+        try:
+            ts.append(os.path.getmtime(os.path.join(r.path, "manifest.json")))
+        except OSError:
+            pass
+    if not ts:
+        return None
+    f = lambda t: datetime.datetime.fromtimestamp(t, datetime.timezone.utc).strftime(  # noqa
+        "%Y-%m-%d %H:%M UTC")
+    return f(min(ts)), f(max(ts))
+
+
+def md_escape(s):
+    return str(s).replace("|", "\\|").replace("\n", " ")
+
+
+def write_report(res, rows_by_lr, costs, split, out_md, root, lrs):
+    now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    L = []
+    L.append("# forage: the paper's claims, checked")
+    L.append("")
+    dates = manifest_dates(res.runs)
+    L.append("Produced %s by `plots/claims.py` from the results root `%s`%s." % (
+        now, root, "" if not dates else " (run manifests written %s to %s)" % dates))
+    L.append("")
+    L.append("- Runs: %d complete run directories, %d unique after deduplicating copies (same "
+             "config_sha256), %d used." % (getattr(res, "n_found", len(res.runs)),
+                                           getattr(res, "n_unique", len(res.runs)), len(res.runs)))
+    if not res.runs:
+        L.append("- No complete runs under this root: every claim below has no data.")
+    for k, v in machine_facts(res.runs) if res.runs else []:
+        L.append("- %s: %s" % (k, v))
+    load = [r.manifest["cpu_s"] / r.manifest["wall_s"] for r in res.runs
+            if r.manifest.get("cpu_s") and r.manifest.get("wall_s")]
+    if load:
+        L.append("- Load: cpu_s / wall_s per run from %.2f to %.2f (median %.2f); 1.00 means the "
+                 "run had its core to itself, lower means it waited for the CPU and its wall "
+                 "times (Fig. 6, claims e1-e2) include that wait." % (
+                     min(load), max(load), float(np.median(load))))
+    L.append("- Comparison split for claims c-e (sharing): %d x %d." % split)
+    L.append("- Statistics: seeds are the unit; 95%% CIs are percentile bootstraps over seeds "
+             "(%d resamples, numpy seed %d); differences and ratios between cells resample each "
+             "cell's seeds independently." % (R.N_BOOT, R.BOOT_SEED))
+    if res.runs:
+        env = res.runs[0].config.get("env", {})
+        L.append("- World: %s x %s grid, %s steps per episode, %s allies, %s adversaries, "
+                 "%s training episodes, %s evaluation episodes." % (
+                     env.get("size"), env.get("size"), env.get("steps"), env.get("allies"),
+                     env.get("adversaries"), res.runs[0].config.get("run", {}).get("total_episodes"),
+                     res.runs[0].eval_episodes))
+    L.append("")
+    L.append("## Seeds per cell")
+    L.append("")
+    L.append("| cell | " + " | ".join("lr %g" % lr for lr in lrs) + " |")
+    L.append("|---|" + "---|" * len(lrs))
+    labels = []
+    for k in res.keys():
+        lab = k.label()
+        if lab not in labels:
+            labels.append(lab)
+    for lab in labels:
+        cells = []
+        for lr in lrs:
+            runs = [rs for k, rs in res.groups.items() if k.label() == lab and np.isclose(k.lr, lr)]
+            cells.append("%d (seeds %s)" % (len(runs[0]), ",".join(str(r.seed) for r in runs[0]))
+                         if runs else "-")
+        L.append("| %s | %s |" % (lab, " | ".join(cells)))
+    L.append("")
+    L.append("## Claims")
+    L.append("")
+    L.append("| id | claim | " + " | ".join("lr %g: measured [95%% CI] | verdict" % lr
+                                            for lr in lrs) + " |")
+    L.append("|---|---|" + "---|---|" * len(lrs))
+    ids = []
+    for lr in lrs:
+        for r in rows_by_lr[lr]:
+            if r["id"] not in ids:
+                ids.append(r["id"])
+    for cid in ids:
+        cells, claim = [], ""
+        for lr in lrs:
+            r = next((x for x in rows_by_lr[lr] if x["id"] == cid), None)
+            if r is None:
+                cells += ["-", NODATA]
+            else:
+                claim = claim or r["claim"]
+                m = r["measured"] + ("; " + r["detail"] if r["detail"] else "")
+                cells += [md_escape(m), "**%s**" % r["verdict"]]
+        L.append("| %s | %s | %s |" % (cid, md_escape(claim), " | ".join(cells)))
+    L.append("")
+    L.append("## What the paper says, and the rule for each verdict")
+    L.append("")
+    for cid in ("a", "b1", "b2", "b3", "c", "d1", "d2", "d3", "e1", "e2"):
+        L.append("- **%s** - paper: %s  \n  rule: %s" % (cid, PAPER[cid], RULES[cid]))
+    L.append("")
+    L.append("Verdicts: `holds` / `does not hold` as the rule says; `not significant` when the "
+             "CI straddles the threshold or a cell has a single seed (no CI); `no data` when the "
+             "cells are missing from the root. W is in evaluation episodes won (of E).")
+    L.append("")
+    L.append("## Cost of training (mean over seeds)")
+    L.append("")
+    L.append("bytes communicated = bytes_shared (model copies sent to the allies, sharing) + "
+             "central_obs_bytes (the team's observations gathered by the centralised learner); "
+             "MARL communicates nothing. Forward passes = act_forwards (network evaluations to "
+             "choose actions). Full table in `cost.csv`.")
+    L.append("")
+    L.append("| approach | split | lr | seeds | training CPU s [95% CI] | optimiser updates | "
+             "forward passes | bytes communicated | parameters trained |")
+    L.append("|---|---|---|---|---|---|---|---|---|")
+    for c in costs:
+        ci = R.CI(c["train_cpu_s"], c["train_cpu_s_lo"], c["train_cpu_s_hi"], c["n_seeds"])
+        L.append("| %s | %s | %g | %d | %s | %s | %s | %s | %s |" % (
+            R.APPROACH_SHORT.get(c["approach"], c["approach"]), c["split"] or "-", c["lr"],
+            c["n_seeds"], ci.fmt(1), fmt_num(c["updates"]), fmt_num(c["act_forwards"]),
+            fmt_num(c["bytes_communicated"]), fmt_num(c["parameters_trained"])))
+    if res.notes:
+        L.append("")
+        L.append("## Notes from loading")
+        L.append("")
+        for n in res.notes:
+            L.append("- " + md_escape(n))
+    L.append("")
+    with open(out_md, "w") as f:
+        f.write("\n".join(L))
+
+
+CSV_FIELDS = ("id", "lr", "claim", "paper", "rule", "measured", "estimate", "ci_lo", "ci_hi",
+              "n_seeds", "verdict", "detail")
+COST_FIELDS = ("approach", "split", "lr", "n_seeds", "train_cpu_s", "train_cpu_s_lo",
+               "train_cpu_s_hi", "updates", "act_forwards", "bytes_shared", "central_obs_bytes",
+               "bytes_communicated", "training_steps", "parameters_trained")
+
+
+def _cell(v):
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return "" if math.isnan(v) else "%.10g" % v
+    return v
+
+
+def write_csv(path, fields, rows):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(fields)
+        for r in rows:
+            w.writerow([_cell(r.get(k)) for k in fields])
+
+
+def run(root, out, split=(10, 40), lrs=LRS):
+    """Evaluate and write OUT.md, OUT.csv and cost.csv; returns {lr: rows}."""
+    res = R.load_root(root)
+    if out.endswith(".md") or out.endswith(".csv"):
+        out = os.path.splitext(out)[0]
+    d = os.path.dirname(out)
+    if d:
+        os.makedirs(d, exist_ok=True)
+    rows_by_lr = {lr: evaluate(res, lr, split) for lr in lrs}
+    costs = cost_rows(res, lrs, split)
+    write_report(res, rows_by_lr, costs, split, out + ".md", root, lrs)
+    write_csv(out + ".csv", CSV_FIELDS, [r for lr in lrs for r in rows_by_lr[lr]])
+    write_csv(os.path.join(d, "cost.csv"), COST_FIELDS, costs)
+    return rows_by_lr, out
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--root", required=True)
+    p.add_argument("--out", required=True, help="output prefix: writes OUT.md, OUT.csv and "
+                   "cost.csv in OUT's directory")
+    p.add_argument("--compare-split", default="10,40", help="sharing split L,E for claims c-e")
+    p.add_argument("--lrs", default=",".join("%g" % x for x in LRS),
+                   help="learning rates side by side (default 0.001,0.01)")
+    a = p.parse_args(argv)
+    lrs = tuple(float(x) for x in a.lrs.split(","))
+    rows_by_lr, out = run(a.root, a.out, R.parse_split(a.compare_split), lrs)
+    for lr in lrs:
+        for r in rows_by_lr[lr]:
+            if "." not in r["id"]:
+                print("lr %-6g %-4s %-16s %s" % (lr, r["id"], r["verdict"], r["measured"]))
+    print("wrote %s.md, %s.csv, %s" % (out, out, os.path.join(os.path.dirname(out), "cost.csv")))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

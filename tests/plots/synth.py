@@ -1,0 +1,143 @@
+"""Hand-made results roots for the plots tests: run directories written from Python with
+exactly the layout the C++ runner writes (manifest.json, eval.csv, train.csv, rewards.csv,
+timing.csv, cost.csv), with numbers chosen by the test so the expected verdicts are known.
+"""
+
+import hashlib
+import json
+import os
+
+TEAM = ["leader", "ally1", "ally2", "ally3", "ally4"]
+ADVS = ["adv1", "adv2", "adv3", "adv4", "adv5"]
+
+
+def config(approach, lifetimes, epl, lr, seed, eval_episodes=50, size=100):
+    return {
+        "env": {"size": size, "density": 0.1, "steps": 200, "radius": 10, "spawn_sigma": 10.0,
+                "allies": 4, "adversaries": 5},
+        "reward": {"collect": 1.0, "w_adversary": 0.5, "w_ally": 0.5},
+        "run": {"approach": approach, "lifetimes": lifetimes, "episodes_per_lifetime": epl,
+                "total_episodes": lifetimes * epl, "eval_episodes": eval_episodes,
+                "seeds": [seed], "trace_eval": 0},
+        "network": {"conv1_channels": 16, "conv2_channels": 32, "hidden": 128},
+        "dqn": {"learning_rate": lr, "discount": 0.8},
+        "epsilon": {"schedule": "multiplicative", "start": 1.0, "decay": 0.995, "min": 0.1},
+        "mutation": {"sigma": 0.01, "mode": "absolute"},
+    }
+
+
+def _csv(path, header, rows):
+    with open(path, "w") as f:
+        f.write(",".join(header) + "\n")
+        for r in rows:
+            f.write(",".join(str(x) for x in r) + "\n")
+
+
+def write_run(root, suite, cell, approach, seed, *, lifetimes=10, epl=40, lr=0.001,
+              team_eval, adv_eval, rewards=None, step_mean_s=0.002, step_var_s=1e-6,
+              cost=None, status="complete", size=100, train_episodes=None, same_as=None):
+    """One run directory. team_eval / adv_eval: per evaluation episode team and adversary
+    totals. rewards: 5 tuples (r_c, r_e, r_a) for leader, ally1..4. Returns its path."""
+    d = os.path.join(root, suite, cell, "seed-%d" % seed)
+    os.makedirs(d, exist_ok=True)
+    cfg = config(approach, lifetimes, epl, lr, seed, eval_episodes=len(team_eval), size=size)
+    sha = hashlib.sha256(json.dumps(cfg, sort_keys=True).encode()).hexdigest()
+    successes = sum(1 for t, a in zip(team_eval, adv_eval) if t > a)
+    m = {"suite": suite, "cell": cell, "approach": approach, "seed": seed}
+    if same_as:
+        m["same_as"] = same_as
+    m.update({"config_sha256": sha, "status": status, "training_episodes": lifetimes * epl,
+              "eval_episodes": len(team_eval), "eval_successes": successes,
+              "torch_version": "1.13.0", "blas": "libopenblas-test.so", "blas_core": "TestCore",
+              "threads": 1, "openblas_coretype": "TestCore", "wall_s": 1.0, "cpu_s": 1.0,
+              "config": cfg})
+    with open(os.path.join(d, "manifest.json"), "w") as f:
+        json.dump(m, f, indent=2)
+    # eval.csv: the leader holds the whole team total, adv1 the adversaries' total.
+    header = ["episode", "team_resources", "adversary_resources", "success"]
+    header += [a + "_resources" for a in TEAM + ADVS]
+    header += [a + s for a in TEAM for s in ("_r_c", "_r_e", "_r_a")]
+    rows = []
+    for i, (t, a) in enumerate(zip(team_eval, adv_eval)):
+        rows.append([i, t, a, int(t > a), t, 0, 0, 0, 0, a, 0, 0, 0, 0] + [0] * 15)
+    _csv(os.path.join(d, "eval.csv"), header, rows)
+    # train.csv: a short, plausible learning curve.
+    n = train_episodes or lifetimes * epl
+    header = ["episode", "lifetime", "active_allies", "epsilon", "team_resources",
+              "adversary_resources"]
+    header += [a + s for a in TEAM for s in ("_resources", "_r_c", "_r_e", "_r_a")]
+    header += ["mean_step_s"]
+    rows = []
+    for i in range(n):
+        lt = i // epl if approach == "sharing" else 0
+        rows.append([i, lt, 0 if (approach == "sharing" and lt == 0) else 4, 1.0,
+                     10 + i % 7 + seed, 50 - i % 5] + [0] * 20 + [step_mean_s])
+    _csv(os.path.join(d, "train.csv"), header, rows)
+    if rewards is not None:
+        _csv(os.path.join(d, "rewards.csv"), ["agent", "role", "resources", "r_c", "r_e", "r_a"],
+             [[i, "leader" if i == 0 else "ally", int(rc), rc, re, ra]
+              for i, (rc, re, ra) in enumerate(rewards)])
+    _csv(os.path.join(d, "timing.csv"), ["phase", "count", "mean_s", "var_s", "p50_s", "p99_s"],
+         [["observe", 80000, 1e-6, 1e-12, 1e-6, 2e-6],
+          ["step", 80000, step_mean_s, step_var_s, step_mean_s, 3 * step_mean_s]])
+    c = {"training_steps": 80000, "learners": 1, "parameters_trained": 100000, "updates": 19750,
+         "update_samples": 632000, "act_forwards": 400000, "sharings": 9,
+         "params_per_copy": 100000, "bytes_shared": 14400000, "central_obs_bytes": 0,
+         "central_obs_bytes_per_step": 0, "train_cpu_s": 100.0, "total_cpu_s": 110.0}
+    c.update(cost or {})
+    _csv(os.path.join(d, "cost.csv"), ["metric", "value", "unit"], [[k, v, "x"] for k, v in c.items()])
+    return d
+
+
+def episodes(wins, n=50, win_value=30, loss_value=20, adv=25):
+    """Team and adversary totals over n episodes with `wins` team wins."""
+    team = [win_value] * wins + [loss_value] * (n - wins)
+    return team, [adv] * n
+
+
+SPLITS = [(2, 200), (4, 100), (5, 80), (8, 50), (10, 40), (20, 20)]
+NOISE = [-1, 0, 1, 0, 2]  # per-seed offsets, 5 seeds
+
+
+def paper_like_root(root, lr=0.001, seeds=5):
+    """A root where every claim of the paper holds (numbers chosen by hand)."""
+    split_wins = {(2, 200): 30, (4, 100): 32, (5, 80): 34, (8, 50): 37, (10, 40): 40, (20, 20): 33}
+    explorer = [(10, 10, 10), (5, 5, 40), (10, 10, 10), (10, 10, 11), (10, 10, 9)]
+    for (L, E), w in split_wins.items():
+        for s in range(seeds):
+            t, a = episodes(w + NOISE[s], win_value=60, loss_value=20)
+            write_run(root, "sharing", "lifetimes=%d,episodes_per_lifetime=%d" % (L, E), "sharing",
+                      s, lifetimes=L, epl=E, lr=lr, team_eval=t, adv_eval=a,
+                      rewards=[(rc, re, ra + 0.1 * s) for rc, re, ra in explorer],
+                      step_mean_s=0.002 * (1 + 0.01 * s))
+    for s in range(seeds):
+        t, a = episodes(45 + NOISE[s] // 2, win_value=26, loss_value=20)
+        write_run(root, "approaches", "approach=marl", "marl", s, lr=lr, team_eval=t, adv_eval=a,
+                  rewards=[(10, 10, 10)] * 5, step_mean_s=0.010 * (1 + 0.01 * s),
+                  cost={"learners": 5, "updates": 98750, "bytes_shared": 0, "train_cpu_s": 500.0 + s})
+        # centralised: the same wins as sharing 10x40 on average (40), seeds permuted.
+        t, a = episodes(40 + NOISE[(s + 2) % 5], win_value=26, loss_value=20)
+        write_run(root, "approaches", "approach=centralised", "centralised", s, lr=lr, team_eval=t,
+                  adv_eval=a, rewards=[(10, 10, 10)] * 5, step_mean_s=0.001 * (1 + 0.01 * s),
+                  cost={"bytes_shared": 0, "central_obs_bytes": 1000 + s, "train_cpu_s": 50.0})
+
+
+def failing_root(root, lr=0.001, seeds=5):
+    """A root where every claim fails clearly."""
+    # Wins fall with sharing frequency up to 10 x 40, then 20 x 20 is the best; the team
+    # always wins fewer than half and is out-collected.
+    split_wins = {(2, 200): 20, (4, 100): 17, (5, 80): 14, (8, 50): 11, (10, 40): 8, (20, 20): 22}
+    flat = [(10, 10, 10), (10, 10, 10.5), (10, 10, 10), (10, 10, 9.5), (10, 10, 10)]
+    for (L, E), w in split_wins.items():
+        for s in range(seeds):
+            t, a = episodes(w + NOISE[s], win_value=26, loss_value=10)
+            write_run(root, "sharing", "L%d-E%d" % (L, E), "sharing", s, lifetimes=L, epl=E, lr=lr,
+                      team_eval=t, adv_eval=a, rewards=[(rc, re, ra + 0.1 * s) for rc, re, ra in flat],
+                      step_mean_s=0.005 * (1 + 0.01 * s))
+    for s in range(seeds):
+        t, a = episodes(2 + NOISE[s] + 1, win_value=26, loss_value=1)
+        write_run(root, "approaches", "marl", "marl", s, lr=lr, team_eval=t, adv_eval=a,
+                  rewards=flat, step_mean_s=0.010 * (1 + 0.01 * s))
+        t, a = episodes(30 + NOISE[s], win_value=100, loss_value=1)
+        write_run(root, "approaches", "centralised", "centralised", s, lr=lr, team_eval=t,
+                  adv_eval=a, rewards=flat, step_mean_s=0.020 * (1 + 0.01 * s))

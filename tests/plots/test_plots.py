@@ -1,0 +1,374 @@
+"""Tests of plots/: the loader, the bootstrap helpers, make_figures and the claims report.
+
+    cd /work/main && /usr/bin/python3 -m unittest discover -s tests/plots -v
+
+Fixtures: tests/plots/fixtures/root is a copy of a real quick-suite results root (small
+world, 2 seeds, every cell); synthetic roots are written by synth.py into temp dirs with
+numbers chosen so the expected verdicts are known.
+"""
+
+import contextlib
+import csv
+import io
+import json
+import os
+import shutil
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(REPO, "plots"))
+sys.path.insert(0, HERE)
+
+import claims  # noqa: E402
+import make_figures  # noqa: E402
+import results as R  # noqa: E402
+import synth  # noqa: E402
+
+FIXTURE = os.path.join(HERE, "fixtures", "root")
+FIGS = ["fig1_sharing_resources", "fig2_sharing_successes", "fig3_reward_breakdown",
+        "fig4_approach_resources", "fig5_approach_successes", "fig6_step_time", "learning_curves"]
+
+
+def quiet():
+    return contextlib.redirect_stderr(io.StringIO())
+
+
+class TempDir(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="forage-plots-test-")
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+
+# ---------------------------------------------------------------------------- statistics
+
+class BootstrapTest(unittest.TestCase):
+    def test_identical_values_give_zero_width_ci(self):
+        ci = R.mean_ci([3.7] * 5)
+        self.assertAlmostEqual(ci.est, 3.7)
+        self.assertAlmostEqual(ci.lo, 3.7)
+        self.assertAlmostEqual(ci.hi, 3.7)
+        self.assertTrue(ci.lo <= ci.est <= ci.hi)
+
+    def test_ci_contains_mean_and_has_width(self):
+        v = [1.0, 4.0, 2.0, 8.0, 5.0]
+        ci = R.mean_ci(v)
+        self.assertAlmostEqual(ci.est, 4.0)
+        self.assertLess(ci.lo, 4.0)
+        self.assertGreater(ci.hi, 4.0)
+        self.assertGreaterEqual(ci.lo, 1.0)   # a mean of resampled values stays in range
+        self.assertLessEqual(ci.hi, 8.0)
+        self.assertEqual(ci.n, 5)
+
+    def test_deterministic(self):
+        v = np.random.default_rng(3).normal(size=7)
+        a, b = R.mean_ci(v), R.mean_ci(v)
+        self.assertEqual((a.lo, a.hi), (b.lo, b.hi))
+
+    def test_ci_narrows_with_less_spread(self):
+        wide = R.mean_ci([0.0, 10.0, 5.0, 2.0, 8.0])
+        narrow = R.mean_ci([4.9, 5.1, 5.0, 5.0, 5.0])
+        self.assertLess(narrow.hi - narrow.lo, wide.hi - wide.lo)
+
+    def test_single_seed_has_no_ci(self):
+        ci = R.mean_ci([2.0])
+        self.assertEqual(ci.est, 2.0)
+        self.assertFalse(ci.defined())
+        self.assertEqual(R.mean_ci([]).n, 0)
+
+    def test_difference_and_ratio(self):
+        a, b = [10.0, 11.0, 12.0], [1.0, 2.0, 3.0]
+        d = R.diff_ci(a, b)
+        self.assertAlmostEqual(d.est, 9.0)
+        self.assertGreater(d.lo, 0.0)
+        same = R.diff_ci(a, list(reversed(a)))
+        self.assertTrue(same.lo <= 0.0 <= same.hi)
+        r = R.ratio_ci([1.0, 1.0, 1.0], [5.0, 5.0, 5.0])
+        self.assertAlmostEqual(r.est, 0.2)
+        self.assertAlmostEqual(r.lo, 0.2)
+
+    def test_within_seed_variance(self):
+        per_seed = [[1.0, 2.0, 3.0], [2.0, 2.0, 2.0]]  # sample variances 1 and 0
+        np.testing.assert_allclose(R.within_seed_variance(per_seed), [1.0, 0.0])
+        self.assertAlmostEqual(R.mean_within_seed_variance(per_seed).est, 0.5)
+
+    def test_moving_average(self):
+        np.testing.assert_allclose(R.moving_average([2, 4, 6, 8], 2), [2, 3, 5, 7])
+        np.testing.assert_allclose(R.moving_average([1, 2, 3], 1), [1, 2, 3])
+
+    def test_curve_band_contains_mean(self):
+        c = np.array([[1, 2, 3], [3, 4, 5], [2, 3, 4]], dtype=float)
+        m, lo, hi = R.bootstrap_curves(c)
+        np.testing.assert_allclose(m, [2, 3, 4])
+        self.assertTrue(np.all(lo <= m) and np.all(m <= hi))
+
+    def test_parse_split(self):
+        self.assertEqual(R.parse_split("10,40"), (10, 40))
+        self.assertEqual(R.parse_split("4x6"), (4, 6))
+        with self.assertRaises(ValueError):
+            R.parse_split("10")
+
+
+# -------------------------------------------------------------------------------- loader
+
+class LoaderTest(TempDir):
+    def test_fixture_root_groups_by_config(self):
+        with quiet():
+            res = R.load_root(FIXTURE)
+        self.assertEqual(len(res.runs), 20)
+        self.assertEqual(res.lrs(), [0.001, 0.01])
+        self.assertEqual([k.split() for k in res.sharing_splits(0.001)], ["2x12", "4x6", "8x3"])
+        self.assertEqual(len(res.get("marl", 0.01)), 2)
+        self.assertEqual([a for a, _ in res.approach_groups(0.001, (4, 6))],
+                         ["sharing", "marl", "centralised"])
+        self.assertEqual(res.get("sharing", 0.001, (10, 40)), [])
+
+    def test_skips_hidden_incomplete_and_duplicates(self):
+        root = os.path.join(self.tmp, "root")
+        shutil.copytree(FIXTURE, root)
+        src = os.path.join(root, "quick", "marl,lr=0.001", "seed-0")
+        # A copy of an identical run in another suite (the runner's same_as): deduplicated.
+        dup = os.path.join(root, "other", "anything-at-all", "seed-0")
+        shutil.copytree(src, dup)
+        with open(os.path.join(dup, "manifest.json")) as f:
+            m = json.load(f)
+        m["same_as"] = "quick/marl,lr=0.001/seed-0"
+        with open(os.path.join(dup, "manifest.json"), "w") as f:
+            json.dump(m, f)
+        # A hidden temp dir (a run being written) and an unfinished run: ignored.
+        hid = os.path.join(root, ".tmp-run", "x", "seed-5")
+        shutil.copytree(src, hid)
+        with open(os.path.join(hid, "manifest.json")) as f:
+            m = json.load(f)
+        m["seed"], m["config_sha256"] = 5, "e" * 64
+        with open(os.path.join(hid, "manifest.json"), "w") as f:
+            json.dump(m, f)
+        inc = os.path.join(root, "quick", "marl,lr=0.001", "seed-7")
+        shutil.copytree(src, inc)
+        with open(os.path.join(inc, "manifest.json")) as f:
+            m = json.load(f)
+        m["status"], m["seed"], m["config_sha256"] = "running", 7, "f" * 64
+        with open(os.path.join(inc, "manifest.json"), "w") as f:
+            json.dump(m, f)
+        # A broken manifest: ignored.
+        os.makedirs(os.path.join(root, "quick", "broken", "seed-0"))
+        with open(os.path.join(root, "quick", "broken", "seed-0", "manifest.json"), "w") as f:
+            f.write("{not json")
+        with quiet():
+            res = R.load_root(root)
+        self.assertEqual(len(res.runs), 20)
+        marl = res.get("marl", 0.001)
+        self.assertEqual([r.seed for r in marl], [0, 1])
+        self.assertTrue(all(r.same_as is None for r in marl))
+
+    def test_other_settings_not_pooled(self):
+        root = os.path.join(self.tmp, "root")
+        t, a = synth.episodes(30)
+        for s in range(3):
+            synth.write_run(root, "main", "c", "marl", s, team_eval=t, adv_eval=a)
+        synth.write_run(root, "sens", "c", "marl", 9, team_eval=t, adv_eval=a, size=50)
+        with quiet():
+            res = R.load_root(root)
+        self.assertEqual([r.seed for r in res.get("marl", 0.001)], [0, 1, 2])
+        self.assertTrue(any("not pooled" in n for n in res.notes))
+
+    def test_per_run_numbers(self):
+        root = os.path.join(self.tmp, "root")
+        team, adv = [30, 25, 10, 40], [25, 25, 20, 5]   # a win, a tie, a loss, a win
+        d = synth.write_run(root, "s", "c", "sharing", 0, team_eval=team, adv_eval=adv,
+                            rewards=[(10, 20, 10), (5, 5, 40), (4, 1, 5), (10, 10, 0), (0, 0, 0)])
+        with quiet():
+            run = R.load_root(root).runs[0]
+        self.assertEqual(run.path, d)
+        self.assertEqual(R.eval_wins(run), (2.0, 1.0, 4))
+        t, a = R.eval_per_agent(run)
+        np.testing.assert_allclose(t, [6, 5, 2, 8])
+        np.testing.assert_allclose(a, [5, 5, 4, 1])
+        sh = R.reward_shares(run)
+        np.testing.assert_allclose(sh["leader"], [0.25, 0.5, 0.25])
+        np.testing.assert_allclose(sh["ally1"], [0.1, 0.1, 0.8])
+        self.assertTrue(np.isnan(sh["ally4"][2]))
+        self.assertEqual(R.timing_row(run)["mean_s"], 0.002)
+        self.assertEqual(run.cost["updates"], 19750)
+        # Explorer margin: ally1 80% minus the next highest (ally2, 50%) = 30 points.
+        (g, top, name), = claims.explorer_gaps([run])
+        self.assertAlmostEqual(g, 30.0)
+        self.assertAlmostEqual(top, 80.0)
+        self.assertEqual(name, "ally1")
+
+    def test_missing_root(self):
+        with quiet():
+            res = R.load_root(os.path.join(self.tmp, "nope"))
+        self.assertEqual(res.runs, [])
+
+
+# --------------------------------------------------------------------------- make_figures
+
+class FiguresTest(TempDir):
+    def test_fixture_root_writes_every_figure(self):
+        out = os.path.join(self.tmp, "out")
+        with quiet(), contextlib.redirect_stdout(io.StringIO()):
+            rc = make_figures.main(["--root", FIXTURE, "--out", out, "--compare-split", "4,6"])
+        self.assertEqual(rc, 0)
+        for name in FIGS + [f + "_lr0.01" for f in FIGS]:
+            for ext in ("png", "pdf"):
+                path = os.path.join(out, name + "." + ext)
+                self.assertTrue(os.path.isfile(path), path)
+                self.assertGreater(os.path.getsize(path), 5000, path)
+        with open(os.path.join(out, "fig1_sharing_resources.png"), "rb") as f:
+            self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
+        with open(os.path.join(out, "fig6_step_time.pdf"), "rb") as f:
+            self.assertEqual(f.read(5), b"%PDF-")
+
+    def test_partial_root_skips_with_notes(self):
+        root = os.path.join(self.tmp, "root")
+        os.makedirs(os.path.join(root, "quick"))
+        shutil.copytree(os.path.join(FIXTURE, "quick", "marl,lr=0.001"),
+                        os.path.join(root, "quick", "marl,lr=0.001"))
+        out = os.path.join(self.tmp, "out")
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err):
+            written = make_figures.make_all(root, out, compare_split=(4, 6))
+        names = {os.path.basename(w) for w in written}
+        self.assertEqual(names, {"learning_curves.png", "learning_curves.pdf"})
+        self.assertIn("skipped", err.getvalue())
+
+    def test_empty_root(self):
+        with quiet():
+            self.assertEqual(make_figures.make_all(self.tmp, os.path.join(self.tmp, "o")), [])
+
+    def test_six_splits_layout(self):
+        root = os.path.join(self.tmp, "root")
+        synth.paper_like_root(root, seeds=3)
+        out = os.path.join(self.tmp, "out")
+        with quiet():
+            res = R.load_root(root)
+        groups = [("%d x %d" % (k.lifetimes, k.epl), res.groups[k]) for k in res.sharing_splits(0.001)]
+        self.assertEqual(len(groups), 6)
+        os.makedirs(out)
+        written = []
+        make_figures.fig_successes(groups, "split", "test", out, "f2", written)
+        self.assertEqual(len(written), 2)
+
+
+# --------------------------------------------------------------------------------- claims
+
+def verdicts(rows):
+    return {r["id"]: r["verdict"] for r in rows}
+
+
+class ClaimsTest(TempDir):
+    def run_claims(self, root, split=(10, 40)):
+        out = os.path.join(self.tmp, "report", "claims")
+        with quiet():
+            rows_by_lr, _ = claims.run(root, out, split)
+        return rows_by_lr, out
+
+    def test_every_claim_holds_on_paper_like_data(self):
+        root = os.path.join(self.tmp, "root")
+        synth.paper_like_root(root)
+        # The approaches suite's sharing 10x40 is a copy of the sharing suite's: deduplicated.
+        for s in range(5):
+            src = os.path.join(root, "sharing", "lifetimes=10,episodes_per_lifetime=40", "seed-%d" % s)
+            shutil.copytree(src, os.path.join(root, "approaches", "approach=sharing", "seed-%d" % s))
+        rows, out = self.run_claims(root)
+        v = verdicts(rows[0.001])
+        for cid in ("a", "b1", "b2", "b3", "c", "d1", "d2", "d3", "e1", "e2"):
+            self.assertEqual(v[cid], claims.HOLDS, (cid, [r for r in rows[0.001] if r["id"] == cid]))
+        for L, E in synth.SPLITS:
+            self.assertEqual(v["a.%dx%d" % (L, E)], claims.HOLDS)
+        # No runs at the paper's learning rate: every claim there has no data.
+        self.assertTrue(all(r["verdict"] == claims.NODATA for r in rows[0.01]))
+        # The explorer margin: ally1 has 40/50 = 80% from Ra, every other agent 1/3 or so.
+        c = next(r for r in rows[0.001] if r["id"] == "c")
+        self.assertGreater(c["estimate"], 40.0)
+        self.assertLess(c["estimate"], 50.0)
+        self.assertEqual(c["n_seeds"], 5)
+        # The step-time ratio is 0.2 by construction.
+        e1 = next(r for r in rows[0.001] if r["id"] == "e1")
+        self.assertAlmostEqual(e1["estimate"], 0.2, places=6)
+        # The report files.
+        with open(out + ".md") as f:
+            md = f.read()
+        self.assertIn("**holds**", md)
+        self.assertIn("rule:", md)
+        self.assertIn("torch_version: 1.13.0", md)
+        self.assertIn("| sharing 10 x 40 | 5 (seeds 0,1,2,3,4) |", md)
+        self.assertIn("Runs: 45 complete run directories, 40 unique", md)
+        with open(out + ".csv") as f:
+            table = list(csv.DictReader(f))
+        self.assertEqual({r["verdict"] for r in table if r["lr"] == "0.001"}, {claims.HOLDS})
+        # cost.csv: MARL's training CPU seconds are 500..504 by construction, mean 502.
+        with open(os.path.join(os.path.dirname(out), "cost.csv")) as f:
+            cost = list(csv.DictReader(f))
+        marl = next(r for r in cost if r["approach"] == "marl" and r["lr"] == "0.001")
+        self.assertAlmostEqual(float(marl["train_cpu_s"]), 502.0)
+        self.assertAlmostEqual(float(marl["updates"]), 98750.0)
+        cen = next(r for r in cost if r["approach"] == "centralised")
+        self.assertAlmostEqual(float(cen["bytes_communicated"]), 1002.0)
+
+    def test_every_claim_fails_on_contrary_data(self):
+        root = os.path.join(self.tmp, "root")
+        synth.failing_root(root)
+        rows, _ = self.run_claims(root)
+        v = verdicts(rows[0.001])
+        for cid in ("a", "b1", "b2", "b3", "c", "d1", "d2", "d3", "e1", "e2"):
+            self.assertEqual(v[cid], claims.FAILS, (cid, [r for r in rows[0.001] if r["id"] == cid]))
+
+    def test_straddling_threshold_is_not_significant(self):
+        root = os.path.join(self.tmp, "root")
+        for s, w in enumerate([20, 30, 22, 28, 26]):   # mean 25.2 of 50: straddles 25
+            t, a = synth.episodes(w, win_value=26, loss_value=24)
+            synth.write_run(root, "x", "y", "sharing", s, team_eval=t, adv_eval=a,
+                            rewards=[(10, 10, 10)] * 5)
+        rows, _ = self.run_claims(root)
+        r = next(x for x in rows[0.001] if x["id"] == "a.10x40")
+        self.assertEqual(r["verdict"], claims.NS)
+        self.assertLess(r["ci_lo"], 25.0)
+        self.assertGreater(r["ci_hi"], 25.0)
+        v = verdicts(rows[0.001])
+        self.assertEqual(v["a"], claims.NS)
+        self.assertEqual(v["b1"], claims.NODATA)   # one split only
+        self.assertEqual(v["d1"], claims.NODATA)   # no MARL, no centralised
+
+    def test_single_seed_is_not_significant(self):
+        root = os.path.join(self.tmp, "root")
+        t, a = synth.episodes(45, win_value=60)
+        synth.write_run(root, "x", "y", "sharing", 0, lr=0.01, team_eval=t, adv_eval=a,
+                        rewards=[(5, 5, 40)] + [(10, 10, 10)] * 4)
+        rows, _ = self.run_claims(root)
+        v = verdicts(rows[0.01])
+        self.assertEqual(v["a.10x40"], claims.NS)
+        self.assertEqual(v["c"], claims.NS)
+
+    def test_verdict_rules(self):
+        ci = lambda e, lo, hi: R.CI(e, lo, hi, 5)  # noqa: E731
+        self.assertEqual(claims.verdict_greater(ci(30, 26, 34), 25), claims.HOLDS)
+        self.assertEqual(claims.verdict_greater(ci(25, 25, 25), 25), claims.FAILS)
+        self.assertEqual(claims.verdict_greater(ci(20, 15, 24), 25), claims.FAILS)
+        self.assertEqual(claims.verdict_greater(ci(25, 20, 30), 25), claims.NS)
+        self.assertEqual(claims.verdict_equal(ci(1, -1, 3)), claims.HOLDS)
+        self.assertEqual(claims.verdict_equal(ci(3, 1, 5)), claims.FAILS)
+        self.assertEqual(claims.verdict_overlap(ci(0.3, 0.24, 0.4), (0.15, 0.25)), claims.HOLDS)
+        self.assertEqual(claims.verdict_overlap(ci(0.5, 0.4, 0.6), (0.15, 0.25)), claims.FAILS)
+        self.assertEqual(claims.verdict_all([claims.HOLDS, claims.NS]), claims.NS)
+        self.assertEqual(claims.verdict_all([claims.HOLDS, claims.FAILS]), claims.FAILS)
+        self.assertEqual(claims.verdict_all([claims.HOLDS, claims.HOLDS]), claims.HOLDS)
+
+    def test_quick_fixture_report(self):
+        rows, out = self.run_claims(FIXTURE, split=(4, 6))
+        # In the quick world the team never beats the greedy adversaries.
+        self.assertEqual(verdicts(rows[0.001])["a"], claims.FAILS)
+        self.assertTrue(os.path.isfile(out + ".md"))
+        with open(out + ".csv") as f:
+            self.assertGreater(len(list(csv.DictReader(f))), 20)
+
+
+if __name__ == "__main__":
+    unittest.main()
