@@ -82,7 +82,9 @@ def read_roles(path):
         if not r.get("phase"):
             continue
         d = {"phase": r["phase"].strip(), "role": (r.get("role") or "").strip(),
-             "agent": int(float(r["agent"])), "episodes": int(_float(r.get("episodes")) or 0)}
+             "agent": int(float(r["agent"]))}
+        eps = _float(r.get("episodes"))
+        d["episodes"] = 0 if math.isnan(eps) else int(eps)
         for k, v in r.items():
             if k not in d and k is not None:
                 d[k] = _float(v)
@@ -106,11 +108,13 @@ def reward_shares(rows, phase):
 def differentiation(values):
     """values: {agent id: share (fraction)}. Returns (top agent, index in percentage points):
     the highest share minus the second highest. NaN values are ignored; (None, NaN) with
-    fewer than two agents left. Ties go to the lower agent id (index 0)."""
+    fewer than two agents left. A tie at the top has no top agent: (None, 0.0)."""
     v = sorted(((a, float(s)) for a, s in values.items() if s is not None and not math.isnan(s)),
                key=lambda t: (-t[1], t[0]))
     if len(v) < 2:
         return None, math.nan
+    if v[0][1] == v[1][1]:
+        return None, 0.0
     return v[0][0], 100.0 * (v[0][1] - v[1][1])
 
 
@@ -172,6 +176,56 @@ def explorer_index(run_dir, phase="train"):
     """(top agent, explorer index in points) of one run and phase, (None, NaN) when absent."""
     x = run_index(run_dir).get(phase)
     return (None, math.nan) if x is None else (x["explorer_agent"], x["explorer_index_pts"])
+
+
+def trace_behaviour(rows):
+    """The behaviour columns recomputed from trace rows (dicts with episode, step, agent,
+    role, x, y, collected, as plots/replay.py's read_trace gives), for the team agents:
+    {agent: {"episodes", "resources", "resources_per_episode", "mean_d_adversary",
+    "mean_d_teammate", "cells_per_episode"}}. At every step where a team agent has
+    collected = 1, the Manhattan distance to the nearest adversary and to the nearest other
+    team agent at that step's positions; cells = distinct cells the agent stood on in an
+    episode (its start cell included). The runner computes the same from the evaluation
+    episodes, so a run traced over all of them (run.trace_eval = run.eval_episodes) must
+    agree with its roles.csv eval rows (a test checks this)."""
+    team = ("leader", "ally")
+    at = {}
+    for r in rows:
+        at.setdefault((r["episode"], r["step"]), []).append(r)
+    acc = {}
+    for (_, _), rs in at.items():
+        for r in rs:
+            if r["role"] not in team or r["collected"] != 1:
+                continue
+            a = acc.setdefault(r["agent"], {"resources": 0, "da": [], "dt": [], "parts": [0.0] * 3})
+            a["resources"] += 1
+            for i, k in enumerate(("r_c", "r_e", "r_a")):
+                a["parts"][i] += float(r.get(k, 0.0))
+            da = [abs(o["x"] - r["x"]) + abs(o["y"] - r["y"]) for o in rs if o["role"] not in team]
+            dt = [abs(o["x"] - r["x"]) + abs(o["y"] - r["y"]) for o in rs
+                  if o["role"] in team and o["agent"] != r["agent"]]
+            if da:
+                a["da"].append(min(da))
+            if dt:
+                a["dt"].append(min(dt))
+    cells = {}
+    for r in rows:
+        if r["role"] in team:
+            cells.setdefault(r["agent"], {}).setdefault(r["episode"], set()).add((r["x"], r["y"]))
+    out = {}
+    for agent, per_ep in sorted(cells.items()):
+        a = acc.get(agent, {"resources": 0, "da": [], "dt": [], "parts": [0.0] * 3})
+        n = len(per_ep)
+        tot = sum(a["parts"])
+        shares = {s: (p / tot if tot > 0 else math.nan) for s, p in zip(SHARES, a["parts"])}
+        out[agent] = dict(shares, **{
+            "episodes": n, "resources": a["resources"],
+            "resources_per_episode": a["resources"] / n if n else math.nan,
+            "mean_d_adversary": sum(a["da"]) / len(a["da"]) if a["da"] else math.nan,
+            "mean_d_teammate": sum(a["dt"]) / len(a["dt"]) if a["dt"] else math.nan,
+            "cells_per_episode": sum(len(c) for c in per_ep.values()) / n if n else math.nan,
+        })
+    return out
 
 
 def _manifest(d):
