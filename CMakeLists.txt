@@ -35,6 +35,7 @@ add_library(forage_sim STATIC
   src/learn/cost_model.cc
   src/run/files.cc
   src/run/simulate.cc
+  src/run/slurm.cc
 )
 target_include_directories(forage_sim PUBLIC src)
 target_link_libraries(forage_sim PUBLIC tomlplusplus::tomlplusplus Threads::Threads)
@@ -63,6 +64,7 @@ add_executable(forage_tests_sim
   tests/agents/scripted_test.cc
   tests/suite/loader_test.cc
   tests/run/simulate_test.cc
+  tests/run/slurm_test.cc
 )
 target_link_libraries(forage_tests_sim PRIVATE forage_sim Catch2::Catch2)
 target_compile_definitions(forage_tests_sim PRIVATE FORAGE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -86,3 +88,5 @@ add_executable(forage_bench
 )
 target_link_libraries(forage_bench PRIVATE forage_runner benchmark::benchmark benchmark::benchmark_main)
 add_test(NAME resume COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/resume_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
+add_test(NAME regression COMMAND bash ${CMAKE_SOURCE_DIR}/ci/regression.sh $<TARGET_FILE:forage> /usr/bin/python3)
+add_test(NAME plots COMMAND /usr/bin/python3 -m unittest discover -s tests/plots WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

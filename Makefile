@@ -10,11 +10,11 @@ CMAKE_FLAGS ?=
 # thread setting governs BLAS too.
 DEPS := g++ cmake make git python3 libtorch-dev libcli11-dev libtomlplusplus-dev catch2 \
         libbenchmark-dev libbenchmark-tools libopenblas0-openmp python3-matplotlib \
-        python3-numpy python3-pil
+        python3-numpy python3-pil python3-scipy
 
 PAPER_SUITES := suites/paper/sharing.toml suites/paper/approaches.toml suites/paper/paper-lr.toml
 
-.PHONY: deps build test ci golden bench clean params-doc reproduce reproduce-quick plots plots-quick
+.PHONY: deps build test ci golden bench bench-baseline clean params-doc reproduce reproduce-quick plots plots-quick
 
 deps:
 	@bash ci/deps.sh $(DEPS)
@@ -49,7 +49,13 @@ golden: build
 bench: build
 	@mkdir -p results/bench
 	$(BUILD)/forage_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
-	  --benchmark_out=results/bench/bench.json --benchmark_out_format=json
+	  --benchmark_out=results/bench/bench.json.tmp --benchmark_out_format=json
+	mv results/bench/bench.json.tmp results/bench/bench.json
+	$(PYTHON) ci/bench_compare.py bench/baseline.json results/bench/bench.json
+
+# Make the last `make bench` the committed baseline (say in the commit on what machine).
+bench-baseline:
+	cp results/bench/bench.json bench/baseline.json
 
 params-doc: build
 	$(BUILD)/forage params > docs/params.md
@@ -82,3 +88,23 @@ plots-quick: deps
 
 clean:
 	rm -rf $(BUILD)
+
+# Where roles emerge (issue 7): the reward weights we x wa over {0, 0.5, 1, 2}^2 and the
+# mutation sigma over 0.01-0.3 (two suite files: the sweeps of one file multiply), sharing
+# 10 x 40, 3 seeds; over an hour of training (the estimate is printed first). Resumable.
+# Then the role index of every run (results/roles_index.csv) and the figures.
+SENS_SUITES := suites/sensitivity.toml suites/sensitivity-sigma.toml
+.PHONY: sensitivity replay-demo
+sensitivity: build
+	@echo "== make sensitivity: $$($(BUILD)/forage list $(SENS_SUITES) | tail -n 1)"
+	@start=$$(date +%s); \
+	$(BUILD)/forage run $(SENS_SUITES) --root results --jobs 2 && \
+	$(PYTHON) plots/roles.py --root results --out results/roles_index.csv && \
+	$(PYTHON) plots/sensitivity.py --root results --out plots/out/sensitivity --seeds 0,1,2 && \
+	echo "== make sensitivity took $$(( ($$(date +%s) - start) / 60 )) min"
+
+# One episode of scripted (greedy) teams on the quick world, traced and replayed: a GIF
+# and a PNG of the trajectories under plots/out/replay-demo/. Seconds.
+replay-demo: build
+	$(BUILD)/forage simulate suites/quick.toml --episodes 1 --seed 0 --trace plots/out/replay-demo
+	$(PYTHON) plots/replay.py plots/out/replay-demo --episode 0 --out plots/out/replay-demo/replay-ep0

@@ -11,6 +11,9 @@
 #include "run/files.h"
 #include "run/runner.h"
 #include "run/simulate.h"
+// ---- slurm (issue 6) ----
+#include "run/slurm.h"
+// ---- end slurm ----
 #include "suite/loader.h"
 
 namespace {
@@ -81,6 +84,31 @@ int main(int argc, char** argv) {
 
   auto* params = app.add_subcommand("params", "print every suite key with its default and meaning");
 
+  // ---- slurm (issue 6): `forage submit` and `forage status`, see src/run/slurm.h ----
+  auto* submit = app.add_subcommand(
+      "submit", "run a suite on Slurm: one job array, a task per run (tiny runs share one)");
+  std::string submit_suite;
+  forage::SubmitOptions submit_options;
+  bool submit_dry_run = false;
+  submit->add_option("suite", submit_suite, "suite file (TOML)")->required();
+  submit->add_option("--out", submit_options.out_dir, "results as DIR/<cell>/seed-<k>/, as forage run --out")
+      ->required();
+  submit->add_option("--partition", submit_options.partition, "Slurm partition (default: the cluster's)");
+  submit->add_option("--time", submit_options.time, "time limit of each array task, as sbatch --time");
+  submit->add_option("--array-limit", submit_options.array_limit, "at most N tasks at once (--array=...%N)")
+      ->check(CLI::PositiveNumber);
+  submit->add_option("--runs-per-task", submit_options.runs_per_task,
+                     "K runs per task (default: runs estimated under 60 s share tasks of about 60 s)")
+      ->check(CLI::PositiveNumber);
+  submit->add_flag("--dry-run", submit_dry_run, "print the batch script; write and submit nothing");
+  auto* status_cmd = app.add_subcommand(
+      "status", "which runs of a results directory are done, running, interrupted, failed or missing");
+  std::string status_dir, status_suite;
+  status_cmd->add_option("dir", status_dir, "results directory (the --out of forage run or submit)")
+      ->required();
+  status_cmd->add_option("suite", status_suite, "suite file (TOML): report exactly its runs");
+  // ---- end slurm ----
+
   CLI11_PARSE(app, argc, argv);
   if (version) {
     std::cout << VersionText();
@@ -107,6 +135,9 @@ int main(int argc, char** argv) {
         run_options.per_suite = true;
       }
       run_options.progress = ::isatty(2);
+      // ---- slurm (issue 6): cell names hold commas, which --only splits at ----
+      run_options.only = forage::RejoinRunIds(run_options.only);
+      // ---- end slurm ----
       const int failed = forage::RunSuites(pointers, run_options);
       if (failed) {
         std::fprintf(stderr, "forage: %d run(s) failed\n", failed);
@@ -149,6 +180,38 @@ int main(int argc, char** argv) {
       std::cout << forage::ParamsMarkdown();
       return 0;
     }
+    // ---- slurm (issue 6): `forage submit` and `forage status` ----
+    if (*submit) {
+      const forage::Suite suite = forage::LoadSuite(submit_suite);
+      submit_options.out_dir = forage::AbsolutePath(submit_options.out_dir);
+      submit_options.suite_path = forage::AbsolutePath(submit_suite);
+      submit_options.forage_binary = forage::SelfExecutable(argv[0]);
+      submit_options.suite_name = suite.name;
+      forage::RunnerOptions where;
+      where.out_dir = submit_options.out_dir;
+      std::vector<forage::PlannedRun> planned;
+      for (const forage::RunRequest& r : forage::ExpandRuns(suite, where)) {
+        planned.push_back({r.id, forage::EstimateRunSeconds(r.cell->config), forage::RunComplete(r)});
+      }
+      return forage::SubmitCommand(planned, submit_options, submit_dry_run, argv[0]);
+    }
+    if (*status_cmd) {
+      forage::StatusOptions so;
+      if (!status_suite.empty()) {
+        const forage::Suite suite = forage::LoadSuite(status_suite);
+        forage::RunnerOptions where;
+        where.out_dir = status_dir;
+        so.expected.emplace();
+        for (const forage::RunRequest& r : forage::ExpandRuns(suite, where)) {
+          so.expected->push_back({r.id, forage::ConfigSha256(r.cell->config, r.seed)});
+        }
+      } else if (::access(status_dir.c_str(), F_OK) != 0) {
+        throw forage::OutputError("no results directory " + status_dir);
+      }
+      std::cout << forage::StatusTable(forage::ScanStatus(status_dir, so));
+      return 0;
+    }
+    // ---- end slurm ----
     std::cout << app.help();
     return 0;
   } catch (const forage::SuiteError& e) {

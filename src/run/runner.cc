@@ -1,5 +1,6 @@
 #include "run/runner.h"
 
+#include <signal.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -435,16 +436,19 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
     runs.erase(runs.begin() + static_cast<long>(i));
     run_sha.erase(run_sha.begin() + static_cast<long>(i));
   }
-  // Leftovers of interrupted runs are never results; clear them.
+  // Leftovers of interrupted runs are never results; clear them, unless their process
+  // is still alive (another array task or `forage run` writing its results).
   for (const RunRequest& r : ExpandRuns(suites, options)) {
     std::error_code ec;
     const fs::path dir = fs::path(r.dir).parent_path();
+    const std::string prefix = "." + fs::path(r.dir).filename().string() + ".tmp-";
     if (!fs::is_directory(dir, ec)) continue;
     for (const auto& entry : fs::directory_iterator(dir, ec)) {
       const std::string name = entry.path().filename().string();
-      if (name.rfind(".seed-", 0) == 0 && name.find(".tmp-") != std::string::npos) {
-        fs::remove_all(entry.path(), ec);
-      }
+      if (name.rfind(prefix, 0) != 0) continue;
+      const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+      const bool alive = pid > 0 && pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) == 0;
+      if (!alive) fs::remove_all(entry.path(), ec);
     }
   }
   // Longest first, so that the last runs to finish are short ones.

@@ -121,10 +121,12 @@ class Loader {
     const ParamSpec* spec;
     std::vector<ParamValue> values;
     std::vector<toml::source_region> where;
+    toml::source_region list_where;
   };
   struct Axis {
     std::vector<AxisKey> keys;
     std::vector<std::string> names;  // optional names of the values
+    toml::source_region names_where;
     toml::source_region where;
     size_t size() const { return keys.empty() ? names.size() : keys[0].values.size(); }
   };
@@ -132,12 +134,11 @@ class Loader {
   Axis ReadAxis(const toml::table& t) {
     Axis axis;
     axis.where = t.source();
-    size_t length = 0;
-    std::string first_key;
     auto add = [&](const std::string& path, const toml::node& v, const toml::key& k) {
       if (path == "name") {
         const toml::array* a = v.as_array();
         if (!a) Fail(v.source(), "sweep.name", "expected a list of strings");
+        axis.names_where = v.source();
         for (const toml::node& e : *a) {
           if (!e.is_string()) Fail(e.source(), "sweep.name", "expected a list of strings");
           axis.names.push_back(*e.value<std::string>());
@@ -160,7 +161,7 @@ class Loader {
         }
         const toml::array* a = v.as_array();
         if (!a || a->empty()) Fail(v.source(), "sweep." + path, "expected a non-empty list of values");
-        AxisKey ak{spec, {}, {}};
+        AxisKey ak{spec, {}, {}, v.source()};
         for (const toml::node& e : *a) {
           ParamValue value = ReadValue(*spec, e);
           const std::string why = CheckValue(*spec, value);
@@ -169,15 +170,6 @@ class Loader {
           ak.where.push_back(e.source());
         }
         axis.keys.push_back(std::move(ak));
-      }
-      const size_t n = path == "name" ? axis.names.size() : axis.keys.back().values.size();
-      if (first_key.empty()) {
-        first_key = path;
-        length = n;
-      } else if (n != length) {
-        Fail(v.source(), "sweep." + path,
-             "lists " + std::to_string(n) + " values but '" + first_key + "' lists " +
-                 std::to_string(length) + ": keys of one [[sweep]] vary together");
       }
     };
     for (auto&& [k, v] : t) {
@@ -195,6 +187,17 @@ class Loader {
       const auto& y = b.where[0].begin;
       return x.line != y.line ? x.line < y.line : x.column < y.column;
     });
+    // Keys of one axis vary together: every list as long as the first one written.
+    const AxisKey& first = axis.keys[0];
+    const std::string first_path = first.spec->path();
+    auto check_length = [&](size_t n, const toml::source_region& where, const std::string& key) {
+      if (n == first.values.size()) return;
+      Fail(where, "sweep." + key,
+           "lists " + std::to_string(n) + " values but '" + first_path + "' lists " +
+               std::to_string(first.values.size()) + ": keys of one [[sweep]] vary together");
+    };
+    for (const AxisKey& k : axis.keys) check_length(k.values.size(), k.list_where, k.spec->path());
+    if (!axis.names.empty()) check_length(axis.names.size(), axis.names_where, "name");
     return axis;
   }
 

@@ -164,9 +164,14 @@ TEST_CASE("complete results of the same config are skipped; a changed config rer
   REQUIRE(RunSuite(suite, o) == 0);
   REQUIRE(RunComplete(run));
   // Leftovers of an interrupted run are cleared and never taken for results.
+  // Leftovers of a dead process are cleared and never taken for results; those of a
+  // live one (another task writing its results) are left alone.
   fs::create_directories(dir + "/default/.seed-1.tmp-999999");
+  const std::string live = dir + "/default/.seed-2.tmp-" + std::to_string(::getppid());
+  fs::create_directories(live);
   REQUIRE(RunSuite(suite, o) == 0);
   REQUIRE(!fs::exists(dir + "/default/.seed-1.tmp-999999"));
+  REQUIRE(fs::exists(live));
   fs::remove_all(dir);
 }
 

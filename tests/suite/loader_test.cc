@@ -474,7 +474,7 @@ TEST_CASE("sweep errors", "[sweep]") {
               {"unknown parameter", "did you mean 'run.lifetimes'?"});
   ExpectError("[[sweep]]\n\"run.seeds\" = [[1], [2]]\n", 2, 1, "sweep.run.seeds",
               {"not a sweep axis"});
-  ExpectError("[[sweep]]\n\"env.density\" = [0.1, 1.5]\n", 2, 24, "env.density",
+  ExpectError("[[sweep]]\n\"env.density\" = [0.1, 1.5]\n", 2, 23, "env.density",
               {"value 1.5", "out of range"});
   ExpectError("[[sweep]]\n\"env.size\" = []\n", 2, 14, "sweep.env.size", {"non-empty list"});
   ExpectError("[sweep]\n\"env.size\" = [10]\n", 1, 2, "sweep", {"[[sweep]]"});
