@@ -51,7 +51,8 @@ bench: build
 	$(BUILD)/forage_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
 	  --benchmark_out=results/bench/bench.json.tmp --benchmark_out_format=json
 	mv results/bench/bench.json.tmp results/bench/bench.json
-	$(PYTHON) ci/bench_compare.py bench/baseline.json results/bench/bench.json
+	@if [ -f bench/baseline.json ]; then $(PYTHON) ci/bench_compare.py bench/baseline.json results/bench/bench.json; \
+	else echo "no bench/baseline.json yet: make bench-baseline makes this run the baseline"; fi
 
 # Make the last `make bench` the committed baseline (say in the commit on what machine).
 bench-baseline:
@@ -108,3 +109,31 @@ sensitivity: build
 replay-demo: build
 	$(BUILD)/forage simulate suites/quick.toml --episodes 1 --seed 0 --trace plots/out/replay-demo
 	$(PYTHON) plots/replay.py plots/out/replay-demo --episode 0 --out plots/out/replay-demo/replay-ep0
+
+# Per-timestep timing (Fig. 6 in one run, one approach at a time) and the scaling study.
+.PHONY: timing scaling
+timing: build
+	$(BUILD)/forage run suites/timing.toml --root results --jobs 1
+	$(PYTHON) plots/timing_scaling.py timing --root results/timing --out plots/out/timing
+
+scaling: build
+	@echo "== make scaling: $$($(BUILD)/forage list suites/scaling.toml | tail -n 1)"
+	$(BUILD)/forage run suites/scaling.toml --root results --jobs 1
+	$(PYTHON) plots/timing_scaling.py scaling --root results/scaling --out plots/out/scaling
+
+# The torch-free and LibTorch tests, the CLI and resume shell tests under AddressSanitizer
+# and UndefinedBehaviorSanitizer, in their own build directory (build-sanitize). Prints
+# its build and run times and "N passed, M failed". SANITIZE_JOBS=1: each LibTorch
+# translation unit takes about 1 GB to compile.
+SANITIZE_JOBS ?= 1
+FUZZ_SECONDS ?= 60
+.PHONY: test-sanitize fuzz
+test-sanitize: deps
+	SANITIZE_JOBS=$(SANITIZE_JOBS) bash ci/sanitize.sh build-sanitize
+
+# libFuzzer on the suite loader (clang-14; Debian's libclang-rt-14-dev) for FUZZ_SECONDS,
+# on a corpus under build-fuzz/ seeded from suites/, tests/data/ and tests/fuzz/corpus/.
+# Prints executions, exec/s, corpus size and what it found (build-fuzz/findings/).
+fuzz: deps
+	@bash ci/deps.sh clang-14 libclang-rt-14-dev
+	bash ci/fuzz.sh $(FUZZ_SECONDS)

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 
@@ -36,6 +37,9 @@ std::string VersionText() {
 
 int main(int argc, char** argv) {
   TuneMalloc();
+  // Past a file-size limit, write() then fails with EFBIG and the run ends with a clear
+  // error, instead of the process being killed mid-write by SIGXFSZ.
+  std::signal(SIGXFSZ, SIG_IGN);
   forage::InitLearningThread();
   CLI::App app{"forage: a reproducible benchmark of model sharing in robotic foraging teams"};
   app.require_subcommand(0, 1);

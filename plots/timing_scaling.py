@@ -1,0 +1,192 @@
+#!/usr/bin/python3
+"""Per-timestep timing (suites/timing.toml) and the scaling study (suites/scaling.toml).
+
+  timing_scaling.py timing  --root results/timing  --out plots/out/timing
+  timing_scaling.py scaling --root results/scaling --out plots/out/scaling
+
+timing: a table per phase (observe, act, adversaries, env, learn, share, step) and
+approach, mean and variance of the wall time, with the ratios single-agent / MARL and
+centralised / single-agent taken in the same run; Fig. 6 (mean and variance of the step
+time per approach) as PNG and PDF; timing.md and timing.csv.
+
+scaling: cost per training time step (mean wall time of `step`, and CPU seconds per step)
+and bytes communicated per training episode (model sharing: parameter bytes sent to the
+allies; centralised: observation bytes sent to the central learner; MARL: none) against
+the number of team agents, with a least-squares slope per approach; scaling.md, .csv and
+a figure. README shows the numbers.
+"""
+import argparse
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from results import APPROACH_ORDER, APPROACH_SHORT, find_run_dirs, read_csv  # noqa: E402
+
+PHASES = ("observe", "act", "adversaries", "env", "learn", "share", "step")
+MARKERS = {"sharing": "o", "marl": "s", "centralised": "^"}
+LINES = {"sharing": "-", "marl": "--", "centralised": ":"}
+
+
+def runs(root):
+    out = []
+    for d in find_run_dirs(root):
+        with open(os.path.join(d, "manifest.json")) as f:
+            m = json.load(f)
+        if m.get("status") != "complete":
+            continue
+        t = read_csv(os.path.join(d, "timing.csv"))
+        c = read_csv(os.path.join(d, "cost.csv"))
+        phases = {}
+        if t is not None:
+            for i, p in enumerate(t["phase"]):
+                phases[str(p)] = {k: float(t[k][i]) for k in ("count", "mean_s", "var_s")}
+        cost = {str(k): float(v) for k, v in zip(c["metric"], c["value"])} if c else {}
+        out.append({"dir": d, "m": m, "approach": m["approach"], "phases": phases, "cost": cost,
+                    "team": 1 + int(m["config"]["env"]["allies"]),
+                    "episodes": int(m["training_episodes"])})
+    return out
+
+
+def save(fig, out, name):
+    os.makedirs(out, exist_ok=True)
+    for ext in ("png", "pdf"):
+        fig.savefig(os.path.join(out, name + "." + ext), dpi=130, bbox_inches="tight")
+    plt.close(fig)
+
+
+def timing(root, out):
+    rs = {r["approach"]: r for r in runs(root)}
+    present = [a for a in APPROACH_ORDER if a in rs]
+    if not present:
+        print("timing: no complete runs under %s" % root, file=sys.stderr)
+        return 1
+    lines = ["# Per-timestep timing", "",
+             "From `%s` (one run per approach, one thread each). Wall time per phase of a"
+             " training time step, in microseconds: mean (variance in us^2)." % root, "",
+             "| phase | " + " | ".join(APPROACH_SHORT[a] for a in present) + " |",
+             "|---|" + "---|" * len(present)]
+    rows = [["phase", "approach", "count", "mean_s", "var_s"]]
+    for p in PHASES:
+        cells = []
+        for a in present:
+            ph = rs[a]["phases"].get(p)
+            if ph is None:
+                cells.append("-")
+                continue
+            cells.append("%.1f (%.3g)" % (ph["mean_s"] * 1e6, ph["var_s"] * 1e12))
+            rows.append([p, a, "%d" % ph["count"], repr(ph["mean_s"]), repr(ph["var_s"])])
+        lines.append("| %s | %s |" % (p, " | ".join(cells)))
+    step = {a: rs[a]["phases"]["step"]["mean_s"] for a in present if "step" in rs[a]["phases"]}
+    lines.append("")
+    if "sharing" in step and "marl" in step:
+        lines.append("- single-agent / MARL step time: **%.3f** (the paper reports about 0.2)"
+                     % (step["sharing"] / step["marl"]))
+    if "sharing" in step and "centralised" in step:
+        lines.append("- centralised / single-agent step time: **%.3f** (the paper: centralised is "
+                     "the fastest, i.e. below 1)" % (step["centralised"] / step["sharing"]))
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(out, "timing.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    with open(os.path.join(out, "timing.csv"), "w") as f:
+        f.write("\n".join(",".join(r) for r in rows) + "\n")
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.6))
+    x = np.arange(len(present))
+    means = [rs[a]["phases"]["step"]["mean_s"] * 1e3 for a in present]
+    sds = [np.sqrt(rs[a]["phases"]["step"]["var_s"]) * 1e3 for a in present]
+    for i, a in enumerate(present):
+        a1.bar(x[i], means[i], color="white", edgecolor="black", hatch=["//", "..", "xx"][i])
+        a2.bar(x[i], sds[i] ** 2, color="white", edgecolor="black", hatch=["//", "..", "xx"][i])
+    for ax, lab in ((a1, "mean step time (ms)"), (a2, "variance of step time (ms$^2$)")):
+        ax.set_xticks(x, [APPROACH_SHORT[a] for a in present])
+        ax.set_ylabel(lab)
+        ax.set_xlabel("approach")
+    title = "Fig. 6: wall time of one training time step"
+    if "sharing" in step and "marl" in step:
+        title += " (single-agent / MARL = %.2f)" % (step["sharing"] / step["marl"])
+    fig.suptitle(title)
+    save(fig, out, "fig6_timing_suite")
+    print("\n".join(lines))
+    return 0
+
+
+def fit(xs, ys):
+    if len(xs) < 2:
+        return float("nan"), float("nan")
+    slope, intercept = np.polyfit(np.asarray(xs, float), np.asarray(ys, float), 1)
+    return slope, intercept
+
+
+def scaling(root, out):
+    rs = runs(root)
+    if not rs:
+        print("scaling: no complete runs under %s" % root, file=sys.stderr)
+        return 1
+    table = [["approach", "team_agents", "step_ms", "cpu_ms_per_step", "bytes_per_episode"]]
+    series = {}
+    for r in sorted(rs, key=lambda r: (r["approach"], r["team"])):
+        steps = r["cost"].get("training_steps", 0) or 1
+        step_ms = r["phases"].get("step", {}).get("mean_s", float("nan")) * 1e3
+        cpu_ms = r["cost"].get("train_cpu_s", float("nan")) / steps * 1e3
+        sent = r["cost"].get("bytes_shared", 0) + r["cost"].get("central_obs_bytes", 0)
+        per_ep = sent / max(1, r["episodes"])
+        series.setdefault(r["approach"], []).append((r["team"], step_ms, cpu_ms, per_ep))
+        table.append([r["approach"], str(r["team"]), "%.4g" % step_ms, "%.4g" % cpu_ms, "%.6g" % per_ep])
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(out, "scaling.csv"), "w") as f:
+        f.write("\n".join(",".join(r) for r in table) + "\n")
+    lines = ["# Scaling with the team size", "",
+             "| approach | team agents | step (ms) | CPU per step (ms) | bytes sent per episode |",
+             "|---|---|---|---|---|"]
+    for row in table[1:]:
+        lines.append("| %s | %s | %s | %s | %s |" % tuple(row))
+    lines += ["", "Least-squares slopes against the number of team agents:", ""]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
+    for a in APPROACH_ORDER:
+        if a not in series:
+            continue
+        pts = sorted(series[a])
+        n = [p[0] for p in pts]
+        cpu = [p[2] for p in pts]
+        sent = [p[3] for p in pts]
+        s_cpu, _ = fit(n, cpu)
+        s_sent, _ = fit(n, sent)
+        lines.append("- %s: %.3g ms of CPU per step per added agent; %.4g bytes per episode per "
+                     "added agent" % (APPROACH_SHORT[a], s_cpu, s_sent))
+        lab = "%s (slope %.2g ms/agent)" % (APPROACH_SHORT[a], s_cpu)
+        a1.plot(n, cpu, LINES[a], marker=MARKERS[a], color="black", label=lab, mfc="white")
+        a2.plot(n, [max(v, 1) for v in sent], LINES[a], marker=MARKERS[a], color="black",
+                label="%s (slope %.3g B/agent)" % (APPROACH_SHORT[a], s_sent), mfc="white")
+    a1.set_xlabel("team agents (as many adversaries)")
+    a1.set_ylabel("CPU time per training step (ms)")
+    a2.set_xlabel("team agents (as many adversaries)")
+    a2.set_ylabel("bytes communicated per episode\n(log scale; MARL sends none)")
+    a2.set_yscale("log")
+    for ax in (a1, a2):
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+    fig.suptitle("Cost of the three approaches against the team size")
+    save(fig, out, "scaling")
+    with open(os.path.join(out, "scaling.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+def main(argv):
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("what", choices=("timing", "scaling"))
+    p.add_argument("--root", required=True)
+    p.add_argument("--out", required=True)
+    a = p.parse_args(argv)
+    return timing(a.root, a.out) if a.what == "timing" else scaling(a.root, a.out)
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Output that cannot be written ends with a clear error, a non-zero exit, and earlier
+# results left intact: a directory on a read-only file system, a parent that is a file,
+# and a full disk simulated with a file-size limit (ulimit -f).
+# Usage: output_errors_test.sh FORAGE REPO_DIR
+set -u
+forage=$1
+repo=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+passed=0
+failed=0
+check() {  # check NAME CONDITION...
+  local name=$1
+  shift
+  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $name"; failed=$((failed + 1)); fi
+}
+
+# One short run of the tiny suite.
+suite=$work/one.toml
+sed 's/^seeds = .*/seeds = [0]/' "$repo/tests/data/tiny.toml" > "$suite"
+only=sharing/seed-0
+
+# A read-only file system (/proc).
+"$forage" run "$suite" --out /proc/forage-results --only "$only" > "$work/ro.out" 2>&1
+rc=$?
+check "read-only: non-zero exit" test $rc -ne 0
+check "read-only: message names the directory" grep -q "cannot create directory /proc/forage-results" "$work/ro.out"
+
+# A parent that is a file.
+touch "$work/file"
+"$forage" run "$suite" --out "$work/file/results" --only "$only" > "$work/nd.out" 2>&1
+rc=$?
+check "not a directory: non-zero exit" test $rc -ne 0
+check "not a directory: message" grep -q "Not a directory" "$work/nd.out"
+
+# A full disk: earlier complete results survive a failed rerun.
+"$forage" run "$suite" --out "$work/res" --only "$only" > /dev/null 2>&1
+check "first run complete" grep -q '"status": "complete"' "$work/res/sharing/seed-0/manifest.json"
+before=$(cat "$work/res/sharing/seed-0"/*.csv | md5sum)
+sed 's/^adversaries = .*/adversaries = 2/' "$suite" > "$work/changed.toml"  # another config: reruns
+(ulimit -f 1; "$forage" run "$work/changed.toml" --out "$work/res" --only "$only") > "$work/full.out" 2>&1
+rc=$?
+check "full disk: non-zero exit" test $rc -ne 0
+check "full disk: message says why" grep -q "File too large" "$work/full.out"
+after=$(cat "$work/res/sharing/seed-0"/*.csv | md5sum)
+check "full disk: earlier results intact" test "$before" = "$after"
+check "full disk: no temporary directory left" test -z "$(ls -A "$work/res/sharing" | grep tmp)"
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]
