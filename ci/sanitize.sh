@@ -13,19 +13,19 @@ build=${1:-$repo/build-sanitize}
 jobs=${SANITIZE_JOBS:-1}
 tests=(sim learn cli resume)
 
-# ASan: the LibTorch, OpenBLAS and libgomp shared libraries are not instrumented, so
-# ASan only checks our code and what it hands them. Leak checking stays on: torch's
-# static registries are reachable at exit, which LeakSanitizer does not report.
-# detect_odr_violation=0 would be needed only if an instrumented copy of a global is
-# linked twice, which this build does not do. Options are kept explicit here so a failure
-# is reproducible by hand with the same environment.
+# LibTorch, OpenBLAS and libgomp are shared libraries built without sanitizers: ASan
+# checks our code and what it hands them (its malloc interposes on theirs too). No
+# suppression and no relaxed option is needed: leak checking stays on (torch's static
+# registries are still reachable at exit, which LeakSanitizer does not report) and ODR
+# checking too (no instrumented global is linked twice). The stricter checks below cost
+# little; halt_on_error makes the first report fail the test.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=0:halt_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 
 start=$(date +%s)
+mkdir -p "$build"
 nice -n 10 cmake -S "$repo" -B "$build" -DFORAGE_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  >"$build.configure.log" 2>&1 || { cat "$build.configure.log"; echo "0 passed, 1 failed"; exit 1; }
-rm -f "$build.configure.log"
+  >"$build/configure.log" 2>&1 || { cat "$build/configure.log"; echo "0 passed, 1 failed"; exit 1; }
 if ! nice -n 10 cmake --build "$build" -j "$jobs" --target forage_tests_sim forage_tests_learn forage; then
   echo "== sanitize: build failed"
   echo "0 passed, 1 failed"

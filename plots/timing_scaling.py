@@ -172,6 +172,7 @@ def scaling(root, out):
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
     fig.suptitle("Cost of the three approaches against the team size")
+    fig.subplots_adjust(wspace=0.4)
     save(fig, out, "scaling")
     with open(os.path.join(out, "scaling.md"), "w") as f:
         f.write("\n".join(lines) + "\n")

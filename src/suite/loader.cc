@@ -393,11 +393,23 @@ class Loader {
       Fail(Where("run.seeds"), "run.seeds", "lists a seed twice");
     }
     const RunParams& run = config.run;
+    // Name the line where this cell's split is written (a sweep's value, or [run]).
+    const std::string split_key = where.count("run.lifetimes")               ? "run.lifetimes"
+                                  : where.count("run.episodes_per_lifetime") ? "run.episodes_per_lifetime"
+                                                                             : "run.total_episodes";
+    // The product in 64 bits: training_episodes() is an int, and the factors may each be
+    // up to 1e6 and 1e8. A run trains at most as many episodes as total_episodes may declare.
+    const std::int64_t max_episodes =
+        static_cast<std::int64_t>(FindParam("run", "total_episodes")->check.max);
+    const std::int64_t product = static_cast<std::int64_t>(run.lifetimes) * run.episodes_per_lifetime;
+    if (product > max_episodes) {
+      Fail(Where(split_key), split_key,
+           "lifetimes x episodes_per_lifetime = " + std::to_string(run.lifetimes) + " x " +
+               std::to_string(run.episodes_per_lifetime) + " = " + std::to_string(product) +
+               " training episodes; at most " + std::to_string(max_episodes));
+    }
     if (run.total_episodes > 0 && run.training_episodes() != run.total_episodes) {
-      // Name the line where this cell's split is written (a sweep's value, or [run]).
-      const std::string key = where.count("run.lifetimes")               ? "run.lifetimes"
-                              : where.count("run.episodes_per_lifetime") ? "run.episodes_per_lifetime"
-                                                                         : "run.total_episodes";
+      const std::string& key = split_key;
       Fail(Where(key), key,
            "lifetimes x episodes_per_lifetime = " + std::to_string(run.lifetimes) + " x " +
                std::to_string(run.episodes_per_lifetime) + " = " +

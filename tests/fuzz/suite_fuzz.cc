@@ -9,6 +9,10 @@
 //    one cell, whose resolved text is the same text again (a fixed point), so config.toml
 //    reruns the run and config_sha256 is stable. The same for ResolvedToml(config) (all
 //    seeds) and the results-only text config_sha256 is computed from.
+//  - What `forage list`, `make reproduce` and the runner derive from every cell is defined:
+//    training_episodes() and EstimateRunSeconds() (UBSan catches an overflow), and the
+//    estimate is a finite number >= 0.
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +20,7 @@
 #include <string>
 #include <string_view>
 
+#include "learn/cost_model.h"
 #include "suite/config.h"
 #include "suite/loader.h"
 
@@ -63,6 +68,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, size_t size) {
     Finding("non-std exception escaped ParseSuite", "");
   }
   if (suite.cells.empty()) Finding("a parsed suite has no cell", std::string(text));
+  for (const forage::Cell& cell : suite.cells) {
+    if (cell.config.run.training_episodes() <= 0) Finding("a cell trains no episode", cell.name);
+    const double seconds = forage::EstimateRunSeconds(cell.config);
+    if (!std::isfinite(seconds) || seconds < 0) {
+      Finding("the run estimate is not a finite number >= 0",
+              cell.name + ": " + std::to_string(seconds));
+    }
+  }
   try {
     for (size_t i = 0; i < suite.cells.size() && i < kMaxCells; ++i) {
       const forage::Cell& cell = suite.cells[i];

@@ -501,3 +501,19 @@ TEST_CASE("the paper suites expand to the cells SPEC lists", "[sweep]") {
   // The 10 x 40 sharing cell is the same run in two suites: same resolved config.
   CHECK(ResolvedToml(sharing.cells[4].config, 0) == ResolvedToml(approaches.cells[0].config, 0));
 }
+
+// Found by the fuzz target (tests/fuzz/suite_fuzz.cc): lifetimes x episodes_per_lifetime
+// was computed in int (training_episodes()), and the factors' own ranges let it overflow,
+// undefined behaviour, while checking it against total_episodes.
+TEST_CASE("a split of more training episodes than a run may have is an error, not an overflow",
+          "[loader]") {
+  ExpectError("[run]\nlifetimes = 1000000\nepisodes_per_lifetime = 100000000\ntotal_episodes = 1\n",
+              2, 13, "run.lifetimes",
+              {"1000000 x 100000000 = 100000000000000 training episodes", "at most 100000000"});
+  ExpectError("[run]\nepisodes_per_lifetime = 100000000\n", 2, 25, "run.episodes_per_lifetime",
+              {"= 1000000000 training episodes", "at most 100000000"});
+  ExpectError("[[sweep]]\n\"run.lifetimes\" = [1, 3000]\n\"run.episodes_per_lifetime\" = [5, 1000000]\n",
+              2, 23, "run.lifetimes", {"3000 x 1000000 = 3000000000"});
+  const Config most = Parse("[run]\nlifetimes = 1\nepisodes_per_lifetime = 100000000\n");
+  CHECK(most.run.training_episodes() == 100000000);
+}
