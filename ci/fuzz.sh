@@ -125,7 +125,7 @@ found=$(find "$out/findings" -type f -newer "$marker" | sort)
 echo "fuzz: ${execs:-?} executions, ${rate:-?} exec/s, ${cov:-cov: ?}, corpus $before -> $after inputs"
 if [ -n "$found" ] || [ "$status" -ne 0 ]; then
   echo "fuzz: FOUND something (libFuzzer exit $status); the report:"
-  grep -E 'ERROR|SUMMARY|suite_fuzz finding|runtime error|#[0-9]+ 0x' "$log" | head -n 40
+  grep -E 'ERROR|SUMMARY|suite_fuzz finding|toml\+\+ assertion failed|runtime error|#[0-9]+ 0x' "$log" | head -n 40
   for f in $found; do echo "fuzz: saved $f (reproduce: $out/suite_fuzz $f)"; done
   exit 1
 fi

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <toml++/toml.h>
 
@@ -206,7 +207,19 @@ class Loader {
     return FormatValue(v);
   }
 
+  // More cells than any experiment has (each is a run per seed): the product of a few
+  // short [[sweep]] lists in a small file would otherwise take hours and all the memory.
+  static constexpr size_t kMaxCells = 100000;
+
   void ExpandCells(const std::vector<Axis>& axes, const Config& base, Suite& suite) {
+    size_t count = 1;  // saturates at kMaxCells + 1; each axis lists fewer than 2^32 values
+    for (const Axis& axis : axes) count = std::min(count * axis.size(), kMaxCells + 1);
+    if (count > kMaxCells) {
+      Fail(axes.back().where, "sweep",
+           "the " + std::to_string(axes.size()) + " [[sweep]] axes expand to more than " +
+               std::to_string(kMaxCells) + " cells (the product of their lengths)");
+    }
+    std::set<std::string> names;
     std::vector<size_t> index(axes.size(), 0);
     while (true) {
       Config config = base;
@@ -226,11 +239,9 @@ class Loader {
       }
       if (name.empty()) name = "default";
       Validate(config, where);
-      for (const Cell& c : suite.cells) {
-        if (c.name == name) {
-          Fail(axes.empty() ? toml::source_region{} : axes.back().where, "sweep",
-               "two cells are both named '" + name + "'");
-        }
+      if (!names.insert(name).second) {
+        Fail(axes.empty() ? toml::source_region{} : axes.back().where, "sweep",
+             "two cells are both named '" + name + "'");
       }
       suite.cells.push_back(Cell{name, config});
       // Next index, last axis fastest.

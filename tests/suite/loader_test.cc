@@ -502,18 +502,47 @@ TEST_CASE("the paper suites expand to the cells SPEC lists", "[sweep]") {
   CHECK(ResolvedToml(sharing.cells[4].config, 0) == ResolvedToml(approaches.cells[0].config, 0));
 }
 
-// Found by the fuzz target (tests/fuzz/suite_fuzz.cc): lifetimes x episodes_per_lifetime
-// was computed in int (training_episodes()), and the factors' own ranges let it overflow,
-// undefined behaviour, while checking it against total_episodes.
-TEST_CASE("a split of more training episodes than a run may have is an error, not an overflow",
+// Found with the fuzz target (tests/fuzz/suite_fuzz.cc, UBSan) on a hand-made input:
+// lifetimes x episodes_per_lifetime was computed in int (training_episodes()) while checking
+// it against total_episodes, and the factors' own ranges let it overflow: undefined
+// behaviour, there and in `forage list`'s estimate.
+TEST_CASE("a split of more training episodes than a run may have is an error and no overflow",
           "[loader]") {
   ExpectError("[run]\nlifetimes = 1000000\nepisodes_per_lifetime = 100000000\ntotal_episodes = 1\n",
               2, 13, "run.lifetimes",
               {"1000000 x 100000000 = 100000000000000 training episodes", "at most 100000000"});
   ExpectError("[run]\nepisodes_per_lifetime = 100000000\n", 2, 25, "run.episodes_per_lifetime",
               {"= 1000000000 training episodes", "at most 100000000"});
-  ExpectError("[[sweep]]\n\"run.lifetimes\" = [1, 3000]\n\"run.episodes_per_lifetime\" = [5, 1000000]\n",
-              2, 23, "run.lifetimes", {"3000 x 1000000 = 3000000000"});
+  ExpectError(
+      "[[sweep]]\n\"run.lifetimes\" = [1, 3000]\n\"run.episodes_per_lifetime\" = [5, 1000000]\n", 2,
+      23, "run.lifetimes", {"3000 x 1000000 = 3000000000"});
   const Config most = Parse("[run]\nlifetimes = 1\nepisodes_per_lifetime = 100000000\n");
   CHECK(most.run.training_episodes() == 100000000);
+}
+
+// Found by the fuzz target (a timeout): the duplicate-name check compared every pair of
+// cells, so a small file of eight 4-value [[sweep]] tables (65536 cells) took 4.7 s to load,
+// twice as many cells four times as long, and a few more axes hung and took all the memory.
+// Names are now checked in a set, and more than 100000 cells is an error before any is made.
+TEST_CASE("sweeps that expand to more than 100000 cells are an error", "[sweep]") {
+  const std::vector<std::string> keys = {
+      "env.size",       "env.steps",          "env.radius",
+      "env.allies",     "env.adversaries",    "run.eval_episodes",
+      "run.trace_eval", "network.conv1_channels", "network.conv2_channels",
+      "network.hidden", "dqn.batch_size",     "dqn.replay_capacity",
+      "dqn.warmup",     "dqn.update_every",   "dqn.target_update",
+      "reward.collect", "reward.w_ally"};
+  auto sweeps = [&](size_t n) {
+    std::string text;
+    for (size_t i = 0; i < n; ++i) text += "[[sweep]]\n\"" + keys[i] + "\" = [2, 3]\n";
+    return text;
+  };
+  // 2^17 = 131072 cells: the error names the last [[sweep]] table.
+  ExpectError(sweeps(17), 33, 1, "sweep",
+              {"the 17 [[sweep]] axes expand to more than 100000 cells"});
+  // 2^10 = 1024 cells load, each with its own name.
+  const Suite s = ParseSuite(sweeps(10), "x.toml");
+  REQUIRE(s.cells.size() == 1024);
+  CHECK(s.cells.back().name == "size=3,steps=3,radius=3,allies=3,adversaries=3,eval_episodes=3,"
+                               "trace_eval=3,conv1_channels=3,conv2_channels=3,hidden=3");
 }

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# `make plots` on the committed results: the figures and the claims report are drawn
+# without error (into a temporary directory, so the committed outputs are not touched).
+set -eu
+repo=$1
+python=${2:-/usr/bin/python3}
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+cd "$repo"
+"$python" plots/make_figures.py --root results --out "$out/figures" > "$out/figures.log" 2>&1 ||
+  { cat "$out/figures.log"; echo "0 passed, 1 failed"; exit 1; }
+"$python" plots/claims.py --root results --out "$out/claims" > "$out/claims.log" 2>&1 ||
+  { cat "$out/claims.log"; echo "1 passed, 1 failed"; exit 1; }
+n=$(ls "$out/figures"/*.png 2>/dev/null | wc -l)
+[ -s "$out/claims.md" ] && [ "$n" -gt 0 ] || { echo "1 passed, 1 failed"; exit 1; }
+echo "2 passed, 0 failed"
