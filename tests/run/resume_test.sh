@@ -14,18 +14,6 @@ failed=0
 ok() { passed=$((passed + 1)); }
 bad() { echo "FAIL: $*"; failed=$((failed + 1)); }
 
-# Results without timing: drop mean_step_s (last column of train.csv), timing values,
-# *_cpu_s rows of cost.csv and the wall/cpu lines of the manifest.
-strip() {
-  case "$1" in
-    */train.csv) sed 's/,[^,]*$//' "$1" ;;
-    */timing.csv) cut -d, -f1,2 "$1" ;;
-    */cost.csv) grep -v '_cpu_s,' "$1" ;;
-    */manifest.json) grep -v -e '"wall_s"' -e '"cpu_s"' "$1" ;;
-    *) cat "$1" ;;
-  esac
-}
-
 # Every result directory is either complete (manifest last, all files) or absent.
 check_no_partial() {
   local root=$1 label=$2
@@ -53,15 +41,12 @@ for delay in 0.3 1 2 3; do
   n=$(ls -d "$out"/*/seed-* 2>/dev/null | wc -l)
   [ "$n" -eq 9 ] && ok || bad "after resume ${delay}s: $n of 9 runs"
   ls -a "$out"/*/ | grep -q '\.tmp-' && bad "leftover temporary directory after resume" || ok
-  same=1
-  for f in $(cd "$work/ref" && find . -type f | sort); do
-    if ! cmp -s <(strip "$work/ref/$f") <(strip "$out/$f"); then
-      bad "after kill at ${delay}s, $f differs from the uninterrupted run"
-      same=0
-      break
-    fi
-  done
-  [ $same -eq 1 ] && ok
+  # The comparison of ci/compare_results.py: every file, timing columns apart.
+  if /usr/bin/python3 "$repo/ci/compare_results.py" "$work/ref" "$out" > /dev/null; then
+    ok
+  else
+    bad "after kill at ${delay}s, results differ from the uninterrupted run"
+  fi
 done
 
 # A second run over complete results does nothing.
