@@ -65,14 +65,18 @@ params-doc: build
 # Resumable: complete runs are skipped, so after an interruption run it again.
 reproduce: build
 	@echo "== make reproduce: $$($(BUILD)/forage list $(PAPER_SUITES) | tail -n 1)"
+	@mkdir -p results && $(BUILD)/forage list --csv $(PAPER_SUITES) > results/.estimates.csv.tmp && \
+	  mv results/.estimates.csv.tmp results/estimates.csv
 	@start=$$(date +%s); \
 	$(BUILD)/forage run $(PAPER_SUITES) --root results --jobs $(JOBS) && \
 	$(MAKE) --no-print-directory plots && \
-	echo "== make reproduce took $$(( ($$(date +%s) - start) / 60 )) min"
+	echo "== make reproduce took $$(( ($$(date +%s) - start) / 60 )) min (runs already complete were skipped; results/compute.md has every run's CPU time against its floor)"
 
 # The same pipeline on a small world, in a couple of minutes.
 reproduce-quick: build
 	@echo "== make reproduce-quick: $$($(BUILD)/forage list suites/quick.toml | tail -n 1)"
+	@mkdir -p results-quick && $(BUILD)/forage list --csv suites/quick.toml > results-quick/.estimates.csv.tmp && \
+	  mv results-quick/.estimates.csv.tmp results-quick/estimates.csv
 	@start=$$(date +%s); \
 	$(BUILD)/forage run suites/quick.toml --root results-quick --jobs $(JOBS) && \
 	$(MAKE) --no-print-directory plots-quick && \
@@ -82,10 +86,14 @@ reproduce-quick: build
 plots: deps
 	$(PYTHON) plots/make_figures.py --root results --out plots/out
 	$(PYTHON) plots/claims.py --root results --out results/claims
+	@if [ -f results/estimates.csv ]; then \
+	  $(PYTHON) plots/compute_floor.py --root results --estimates results/estimates.csv --out results/compute | tail -n 4; fi
 
 plots-quick: deps
 	$(PYTHON) plots/make_figures.py --root results-quick --out plots/out-quick --compare-split 4,6
 	$(PYTHON) plots/claims.py --root results-quick --out results-quick/claims --compare-split 4,6
+	@if [ -f results-quick/estimates.csv ]; then \
+	  $(PYTHON) plots/compute_floor.py --root results-quick --estimates results-quick/estimates.csv --out results-quick/compute | tail -n 4; fi
 
 clean:
 	rm -rf $(BUILD)

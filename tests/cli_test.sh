@@ -173,4 +173,20 @@ expect "params exits 0" test "$rc" -eq 0
 expect "params lists env.size" has "$out" '`env.size`'
 expect "params lists run.seeds" has "$out" '`run.seeds`'
 
+# --- list --csv ----------------------------------------------------------------------------
+# One row per cell; cell names hold commas, so they are quoted; the estimates are the ones
+# of the plain listing.
+run list --csv suites/paper/sharing.toml
+expect "list --csv exits 0" test "$rc" -eq 0
+expect "list --csv header" has_line "$out" '^suite,cell,approach,runs,estimated_s$'
+expect "list --csv quotes a cell name with commas" \
+  has_line "$out" '^"sharing","lifetimes=10,episodes_per_lifetime=40",sharing,5,[0-9]+\.[0-9]{3}$'
+expect "list --csv has one row per cell" test "$(printf '%s\n' "$out" | wc -l)" -eq 7
+csv_est=$(printf '%s\n' "$out" | grep 'lifetimes=2,' | sed 's/.*,//; s/\..*//')
+run list suites/paper/sharing.toml
+plain_est=$(printf '%s\n' "$out" | grep 'lifetimes=2,' | sed 's/.*~\([0-9]*\) s each/\1/')
+expect "list --csv agrees with list" test "$(( csv_est - plain_est ))" -ge -1 -a "$(( csv_est - plain_est ))" -le 1
+run list --csv tests/data/bad/unknown_key.toml
+expect "list --csv of a bad suite fails" test "$rc" -ne 0
+
 finish

@@ -18,6 +18,13 @@
 #include "suite/loader.h"
 
 namespace {
+// A CSV field, quoted (RFC 4180): cell names hold commas.
+std::string CsvField(const std::string& v) {
+  std::string out = "\"";
+  for (char ch : v) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return out + "\"";
+}
+
 
 // Page faults cost about 10 us each on these machines. With glibc's defaults every
 // tensor over 128 KiB is mapped afresh per call; keep freed memory in the heap instead.
@@ -85,6 +92,10 @@ int main(int argc, char** argv) {
   auto* list = app.add_subcommand("list", "print the cells and runs of suites and their estimated cost");
   std::vector<std::string> list_files;
   list->add_option("suites", list_files, "suite files")->required();
+  bool list_csv = false;
+  list->add_flag("--csv", list_csv,
+                 "print CSV (suite,cell,approach,runs,estimated_s): the per-run floor that "
+                 "plots/claims.py compares measured CPU time against");
 
   auto* params = app.add_subcommand("params", "print every suite key with its default and meaning");
 
@@ -166,16 +177,23 @@ int main(int argc, char** argv) {
     }
     if (*list) {
       double total = 0;
+      if (list_csv) std::printf("suite,cell,approach,runs,estimated_s\n");
       for (const std::string& f : list_files) {
         const forage::Suite s = forage::LoadSuite(f);
-        std::printf("%s (suite %s)\n", f.c_str(), s.name.c_str());
+        if (!list_csv) std::printf("%s (suite %s)\n", f.c_str(), s.name.c_str());
         for (const auto& c : s.cells) {
           const double est = forage::EstimateRunSeconds(c.config);
           total += est * c.config.run.seeds.size();
-          std::printf("  %-48s %-12s %zu run(s)  ~%.0f s each\n", c.name.c_str(),
-                      c.config.run.approach.c_str(), c.config.run.seeds.size(), est);
+          if (list_csv) {
+            std::printf("%s,%s,%s,%zu,%.3f\n", CsvField(s.name).c_str(), CsvField(c.name).c_str(),
+                        c.config.run.approach.c_str(), c.config.run.seeds.size(), est);
+          } else {
+            std::printf("  %-48s %-12s %zu run(s)  ~%.0f s each\n", c.name.c_str(),
+                        c.config.run.approach.c_str(), c.config.run.seeds.size(), est);
+          }
         }
       }
+      if (list_csv) return 0;
       std::printf("estimated compute: %.0f s (%.1f min on 2 cores, before sharing identical runs)\n",
                   total, total / 120);
       return 0;

@@ -13,4 +13,12 @@ cd "$repo"
   { cat "$out/claims.log"; echo "1 passed, 1 failed"; exit 1; }
 n=$(ls "$out/figures"/*.png 2>/dev/null | wc -l)
 [ -s "$out/claims.md" ] && [ "$n" -gt 0 ] || { echo "1 passed, 1 failed"; exit 1; }
-echo "2 passed, 0 failed"
+# The compute report, as make plots draws it when make reproduce left its estimates.
+if [ -f results/estimates.csv ]; then
+  "$python" plots/compute_floor.py --root results --estimates results/estimates.csv \
+    --out "$out/compute" > "$out/compute.log" 2>&1 && grep -q "x the floor" "$out/compute.md" ||
+    { cat "$out/compute.log"; echo "2 passed, 1 failed"; exit 1; }
+  echo "3 passed, 0 failed"
+else
+  echo "2 passed, 0 failed"
+fi

@@ -25,6 +25,7 @@ sys.path.insert(0, os.path.join(REPO, "plots"))
 sys.path.insert(0, HERE)
 
 import claims  # noqa: E402
+import compute_floor  # noqa: E402
 import make_figures  # noqa: E402
 import results as R  # noqa: E402
 import synth  # noqa: E402
@@ -368,6 +369,60 @@ class ClaimsTest(TempDir):
         self.assertTrue(os.path.isfile(out + ".md"))
         with open(out + ".csv") as f:
             self.assertGreater(len(list(csv.DictReader(f))), 20)
+
+
+class ComputeFloorTest(TempDir):
+    """Measured CPU against the cost model's floor, on runs whose seconds the test sets."""
+
+    def run_with(self, suite, cell, approach, seed, cpu, wall, same_as=None):
+        team, adv = synth.episodes(10, n=4)
+        d = synth.write_run(self.tmp, suite, cell, approach, seed, team_eval=team,
+                            adv_eval=adv, same_as=same_as)
+        path = os.path.join(d, "manifest.json")
+        with open(path) as f:
+            m = json.load(f)
+        m["cpu_s"], m["wall_s"] = cpu, wall
+        with open(path, "w") as f:
+            json.dump(m, f)
+
+    def test_ratios_count_each_run_once(self):
+        est = os.path.join(self.tmp, "estimates.csv")
+        with open(est, "w") as f:
+            f.write('suite,cell,approach,runs,estimated_s\n'
+                    '"s","a=1,b=2",sharing,2,100.000\n'
+                    '"s","approach=marl",marl,1,400.000\n'
+                    '"t","a=1,b=2",sharing,2,100.000\n')
+        self.run_with("s", "a=1,b=2", "sharing", 0, cpu=110, wall=120)
+        self.run_with("s", "a=1,b=2", "sharing", 1, cpu=130, wall=130)
+        self.run_with("s", "approach=marl", "marl", 0, cpu=600, wall=900)
+        # A copy of an identical run (same_as): trained once, so not counted again.
+        self.run_with("t", "a=1,b=2", "sharing", 0, cpu=110, wall=120, same_as="s/a=1,b=2/seed-0")
+        # A run of a cell that is not listed (another suite in the same root): ignored.
+        self.run_with("u", "default", "sharing", 0, cpu=1e6, wall=1e6)
+        out = os.path.join(self.tmp, "compute")
+        with quiet(), contextlib.redirect_stdout(io.StringIO()):
+            self.assertEqual(compute_floor.main(["--root", self.tmp, "--estimates", est,
+                                                 "--out", out]), 0)
+        with open(out + ".csv") as f:
+            rows = {r["approach"]: r for r in csv.DictReader(f)}
+        self.assertEqual(int(rows["sharing"]["runs"]), 2)
+        self.assertAlmostEqual(float(rows["sharing"]["cpu_over_floor"]), 240 / 200)
+        self.assertAlmostEqual(float(rows["sharing"]["best_cpu_over_floor"]), 1.1)
+        self.assertAlmostEqual(float(rows["marl"]["cpu_over_floor"]), 1.5)
+        self.assertAlmostEqual(float(rows["marl"]["wall_over_cpu"]), 1.5)
+        self.assertEqual(int(rows["all"]["runs"]), 3)
+        self.assertAlmostEqual(float(rows["all"]["cpu_over_floor"]), 840 / 600)
+        with open(out + ".md") as f:
+            md = f.read()
+        self.assertIn("1.40x the floor", md)
+        self.assertIn("other work shared the machine", md)
+
+    def test_missing_estimates_is_an_error(self):
+        with quiet():
+            self.assertEqual(compute_floor.main(["--root", self.tmp, "--estimates",
+                                                 os.path.join(self.tmp, "none.csv"),
+                                                 "--out", os.path.join(self.tmp, "c")]), 2)
+        self.assertFalse(os.path.exists(os.path.join(self.tmp, "c.md")))
 
 
 if __name__ == "__main__":
