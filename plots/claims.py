@@ -65,12 +65,14 @@ RULES = {
     "d3": "D = team wins (centralised) - team wins (sharing). 'Equal' means the 95% CI of D "
           "includes 0: holds if it does, does not hold if it excludes 0. (With few seeds this "
           "is a weak test: absence of a difference, not evidence of equality.)",
-    "e1": "Ratio of mean training step wall times (timing.csv, phase step) sharing / MARL, "
-          "CI by resampling the seeds of each approach: holds if the CI overlaps [0.15, 0.25], "
-          "does not hold if it lies wholly outside.",
-    "e2": "Holds if the CIs of both sharing - centralised and MARL - centralised mean step "
-          "times have lower bound > 0; does not hold if either upper bound <= 0; else not "
-          "significant.",
+    "e1": "Ratio of CPU time per training step (cost.csv: train_cpu_s / training_steps) "
+          "sharing / MARL, CI by resampling the seeds of each approach: holds if the CI overlaps "
+          "[0.15, 0.25], does not hold if it lies wholly outside. CPU time, not wall time, so "
+          "that other work sharing the machine does not count (its wall-time ratio, and the "
+          "quiet timing suite's when ROOT/timing holds it, are in the detail).",
+    "e2": "The same CPU time per training step: holds if the CIs of both sharing - centralised "
+          "and MARL - centralised have lower bound > 0; does not hold if either upper bound "
+          "<= 0; else not significant.",
 }
 
 PAPER = {
@@ -157,8 +159,30 @@ def n_eval(runs):
 
 
 def step_means(runs):
+    """Per run: mean wall seconds of a training step (timing.csv, phase step)."""
     t = [R.timing_row(r, "step") for r in runs]
     return np.array([x["mean_s"] for x in t if x is not None], dtype=float)
+
+
+def step_cpu(runs):
+    """Per run: CPU seconds of training per training step (cost.csv)."""
+    c = [x.cost for x in runs]
+    return np.array([x["train_cpu_s"] / x["training_steps"] for x in c
+                     if x and x.get("train_cpu_s") and x.get("training_steps")], dtype=float)
+
+
+def timing_suite_steps(root):
+    """{approach: mean wall seconds of a training step} from ROOT/timing (suites/timing.toml,
+    one run at a time on a quiet machine), or {} when it is not there."""
+    d = os.path.join(root, "timing")
+    if not os.path.isdir(d):
+        return {}
+    out = {}
+    for r in R.load_root(d, quiet=True).runs:
+        t = R.timing_row(r, "step")
+        if t is not None:
+            out.setdefault(r.approach, t["mean_s"])
+    return out
 
 
 def explorer_gaps(runs):
@@ -314,44 +338,52 @@ def claims_d(res, lr, split):
     ]
 
 
-def claims_e(res, lr, split):
+def claims_e(res, lr, split, quiet_steps=None):
     t1, t2 = ("single-agent step time is about 20% of MARL's", "centralised is the fastest per step")
     g = dict(res.approach_groups(lr, split))
-    S = {a: step_means(g[a]) for a in g}
+    S = {a: step_cpu(g[a]) for a in g}
+    W = {a: step_means(g[a]) for a in g}
+    Q = quiet_steps or {}
     rows = []
     if "sharing" in S and "marl" in S and len(S["sharing"]) and len(S["marl"]):
         r = R.ratio_ci(S["sharing"], S["marl"])
-        cpu = {a: np.array([c["train_cpu_s"] for c in (x.cost for x in g[a]) if c and
-                            "train_cpu_s" in c]) for a in ("sharing", "marl")}
-        det = ""
-        if len(cpu["sharing"]) and len(cpu["marl"]):
-            det = "training CPU-time ratio sharing / MARL = %s" % R.ratio_ci(cpu["sharing"],
-                                                                             cpu["marl"]).fmt(2)
-        rows.append(row("e1", lr, t1, "ratio %s (sharing %s ms, MARL %s ms)"
+        det = []
+        if len(W["sharing"]) and len(W["marl"]):
+            det.append("wall-time ratio of the same runs %s" % R.ratio_ci(W["sharing"],
+                                                                        W["marl"]).fmt(3))
+        if "sharing" in Q and "marl" in Q:
+            det.append("quiet timing suite (one run at a time): %.3f" % (Q["sharing"] / Q["marl"]))
+        rows.append(row("e1", lr, t1, "ratio %s (sharing %s ms, MARL %s ms of CPU per step)"
                         % (r.fmt(3), R.mean_ci(S["sharing"] * 1e3).fmt(3),
                            R.mean_ci(S["marl"] * 1e3).fmt(3)), r,
                         min(len(S["sharing"]), len(S["marl"])), verdict_overlap(r, RATIO_BAND),
-                        detail=det))
+                        detail="; ".join(det)))
     else:
-        rows.append(nodata("e1", lr, t1, "need sharing and MARL timing"))
+        rows.append(nodata("e1", lr, t1, "need sharing and MARL costs"))
     if all(a in S and len(S[a]) for a in R.APPROACH_ORDER):
         da, db = R.diff_ci(S["sharing"], S["centralised"]), R.diff_ci(S["marl"], S["centralised"])
         ms = ", ".join("%s %s ms" % (R.APPROACH_SHORT[a], R.mean_ci(S[a] * 1e3).fmt(3))
                        for a in R.APPROACH_ORDER)
-        rows.append(row("e2", lr, t2, "%s; sharing - centralised %s ms, MARL - centralised %s ms"
+        det = ""
+        if all(a in Q for a in R.APPROACH_ORDER):
+            det = "quiet timing suite, wall ms per step: " + ", ".join(
+                "%s %.3f" % (R.APPROACH_SHORT[a], Q[a] * 1e3) for a in R.APPROACH_ORDER)
+        rows.append(row("e2", lr, t2, "CPU per step: %s; sharing - centralised %s ms, MARL - "
+                        "centralised %s ms"
                         % (ms, R.CI(da.est * 1e3, da.lo * 1e3, da.hi * 1e3, da.n).fmt(3),
                            R.CI(db.est * 1e3, db.lo * 1e3, db.hi * 1e3, db.n).fmt(3)), None,
                         min(len(S[a]) for a in S),
-                        verdict_all([verdict_greater(da, 0), verdict_greater(db, 0)])))
+                        verdict_all([verdict_greater(da, 0), verdict_greater(db, 0)]),
+                        detail=det))
     else:
-        rows.append(nodata("e2", lr, t2, "need timing of all three approaches"))
+        rows.append(nodata("e2", lr, t2, "need costs of all three approaches"))
     return rows
 
 
-def evaluate(res, lr, split):
+def evaluate(res, lr, split, quiet_steps=None):
     """Every claim at one learning rate: list of row dicts."""
     return (claims_a(res, lr) + claims_b(res, lr) + claims_c(res, lr, split)
-            + claims_d(res, lr, split) + claims_e(res, lr, split))
+            + claims_d(res, lr, split) + claims_e(res, lr, split, quiet_steps))
 
 
 # ------------------------------------------------------------------------------ costs
@@ -443,7 +475,7 @@ def write_report(res, rows_by_lr, costs, split, out_md, root, lrs):
     if load:
         L.append("- Load: cpu_s / wall_s per run from %.2f to %.2f (median %.2f); 1.00 means the "
                  "run had its core to itself, lower means it waited for the CPU and its wall "
-                 "times (Fig. 6, claims e1-e2) include that wait." % (
+                 "times (Fig. 6) include that wait; claims e1-e2 use CPU time." % (
                      min(load), max(load), float(np.median(load))))
     L.append("- Comparison split for claims c-e (sharing): %d x %d." % split)
     L.append("- Statistics: seeds are the unit; 95%% CIs are percentile bootstraps over seeds "
@@ -563,7 +595,8 @@ def run(root, out, split=(10, 40), lrs=LRS):
     d = os.path.dirname(out)
     if d:
         os.makedirs(d, exist_ok=True)
-    rows_by_lr = {lr: evaluate(res, lr, split) for lr in lrs}
+    quiet_steps = timing_suite_steps(root)
+    rows_by_lr = {lr: evaluate(res, lr, split, quiet_steps) for lr in lrs}
     costs = cost_rows(res, lrs, split)
     write_report(res, rows_by_lr, costs, split, out + ".md", root, lrs)
     write_csv(out + ".csv", CSV_FIELDS, [r for lr in lrs for r in rows_by_lr[lr]])

@@ -83,7 +83,9 @@ def write_run(root, suite, cell, approach, seed, *, lifetimes=10, epl=40, lr=0.0
     c = {"training_steps": 80000, "learners": 1, "parameters_trained": 100000, "updates": 19750,
          "update_samples": 632000, "act_forwards": 400000, "sharings": 9,
          "params_per_copy": 100000, "bytes_shared": 14400000, "central_obs_bytes": 0,
-         "central_obs_bytes_per_step": 0, "train_cpu_s": 100.0, "total_cpu_s": 110.0}
+         "central_obs_bytes_per_step": 0,
+         # CPU time as if every step took step_mean_s (claims e1-e2 read it).
+         "train_cpu_s": step_mean_s * 80000, "total_cpu_s": step_mean_s * 80000 + 10.0}
     c.update(cost or {})
     _csv(os.path.join(d, "cost.csv"), ["metric", "value", "unit"], [[k, v, "x"] for k, v in c.items()])
     return d
@@ -114,12 +116,12 @@ def paper_like_root(root, lr=0.001, seeds=5):
         t, a = episodes(45 + NOISE[s] // 2, win_value=26, loss_value=20)
         write_run(root, "approaches", "approach=marl", "marl", s, lr=lr, team_eval=t, adv_eval=a,
                   rewards=[(10, 10, 10)] * 5, step_mean_s=0.010 * (1 + 0.01 * s),
-                  cost={"learners": 5, "updates": 98750, "bytes_shared": 0, "train_cpu_s": 500.0 + s})
+                  cost={"learners": 5, "updates": 98750, "bytes_shared": 0})
         # centralised: the same wins as sharing 10x40 on average (40), seeds permuted.
         t, a = episodes(40 + NOISE[(s + 2) % 5], win_value=26, loss_value=20)
         write_run(root, "approaches", "approach=centralised", "centralised", s, lr=lr, team_eval=t,
                   adv_eval=a, rewards=[(10, 10, 10)] * 5, step_mean_s=0.001 * (1 + 0.01 * s),
-                  cost={"bytes_shared": 0, "central_obs_bytes": 1000 + s, "train_cpu_s": 50.0})
+                  cost={"bytes_shared": 0, "central_obs_bytes": 1000 + s})
 
 
 def failing_root(root, lr=0.001, seeds=5):

@@ -305,14 +305,39 @@ class ClaimsTest(TempDir):
         with open(out + ".csv") as f:
             table = list(csv.DictReader(f))
         self.assertEqual({r["verdict"] for r in table if r["lr"] == "0.001"}, {claims.HOLDS})
-        # cost.csv: MARL's training CPU seconds are 500..504 by construction, mean 502.
+        # cost.csv: MARL's training CPU seconds are 80000 x 0.010 x (1 + 0.01 s), mean 816.
         with open(os.path.join(os.path.dirname(out), "cost.csv")) as f:
             cost = list(csv.DictReader(f))
         marl = next(r for r in cost if r["approach"] == "marl" and r["lr"] == "0.001")
-        self.assertAlmostEqual(float(marl["train_cpu_s"]), 502.0)
+        self.assertAlmostEqual(float(marl["train_cpu_s"]), 816.0)
         self.assertAlmostEqual(float(marl["updates"]), 98750.0)
         cen = next(r for r in cost if r["approach"] == "centralised")
         self.assertAlmostEqual(float(cen["bytes_communicated"]), 1002.0)
+
+    def test_step_claims_use_cpu_time_and_report_the_timing_suite(self):
+        root = os.path.join(self.tmp, "root")
+        synth.paper_like_root(root)
+        # Wall times inflated by load (MARL's 3x) must not move e1, which reads CPU time.
+        for s in range(5):
+            p = os.path.join(root, "approaches", "approach=marl", "seed-%d" % s, "timing.csv")
+            with open(p) as f:
+                text = f.read()
+            with open(p, "w") as f:
+                f.write(text.replace("step,80000,%s" % (0.010 * (1 + 0.01 * s)),
+                                     "step,80000,%s" % (0.030 * (1 + 0.01 * s))))
+        t, a = synth.episodes(1, n=2)
+        for approach, step in (("sharing", 0.0015), ("marl", 0.006), ("centralised", 0.0016)):
+            synth.write_run(os.path.join(root, "timing"), "timing", "approach=" + approach,
+                            approach, 0, lifetimes=2, epl=10, team_eval=t, adv_eval=a,
+                            step_mean_s=step, size=50)
+        rows, _ = self.run_claims(root)
+        e1 = next(r for r in rows[0.001] if r["id"] == "e1")
+        self.assertAlmostEqual(e1["estimate"], 0.2, places=6)
+        self.assertEqual(e1["verdict"], claims.HOLDS)
+        self.assertIn("quiet timing suite (one run at a time): 0.250", e1["detail"])
+        self.assertIn("wall-time ratio of the same runs 0.06", e1["detail"])
+        e2 = next(r for r in rows[0.001] if r["id"] == "e2")
+        self.assertIn("sharing 1.500, MARL 6.000, centralised 1.600", e2["detail"])
 
     def test_every_claim_fails_on_contrary_data(self):
         root = os.path.join(self.tmp, "root")
