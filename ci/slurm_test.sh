@@ -355,35 +355,20 @@ else
 $(tail -n 5 "$slurm_out"/.slurm/*.out 2>/dev/null)"
 fi
 
-# Results without timing: drop mean_step_s (last column of train.csv), timing values,
-# *_cpu_s rows of cost.csv and the wall/cpu lines of the manifest.
-strip() {
-  case "$1" in
-    */train.csv) sed 's/,[^,]*$//' "$1" ;;
-    */timing.csv) cut -d, -f1,2 "$1" ;;
-    */cost.csv) grep -v '_cpu_s,' "$1" ;;
-    */manifest.json) grep -v -e '"wall_s"' -e '"cpu_s"' "$1" ;;
-    *) cat "$1" ;;
-  esac
-}
-# compare: every file of the local run has its twin under Slurm, and no more.
+# compare: every file of the local run has its twin under Slurm, and no more, and the
+# contents agree with timing apart (ci/compare_results.py, as the regression checks use).
 compare() {
-  local label=$1 diffs="" nfiles=0
-  local a b
+  local label=$1 a b msg
   a=$(cd "$local_out" && find . -path ./.slurm -prune -o -type f -print | sort)
   b=$(cd "$slurm_out" && find . -path ./.slurm -prune -o -type f -print | sort)
   if [ "$a" != "$b" ]; then
     fail "$label: the same files" "$(diff <(printf '%s\n' "$a") <(printf '%s\n' "$b") | head -n 20)"
     return
   fi
-  for f in $a; do
-    nfiles=$((nfiles + 1))
-    cmp -s <(strip "$local_out/$f") <(strip "$slurm_out/$f") || diffs+="$f"$'\n'
-  done
-  if [ "$nfiles" -gt 0 ] && [ -z "$diffs" ]; then
-    pass "$label: $nfiles files byte-identical to the local run (timing columns apart)"
+  if msg=$(/usr/bin/python3 "$repo/ci/compare_results.py" "$local_out" "$slurm_out" 2>&1); then
+    pass "$label: byte-identical to the local run (${msg#compare: })"
   else
-    fail "$label: byte-identical to the local run (timing columns apart)" "${diffs:-no files}"
+    fail "$label: byte-identical to the local run (timing columns apart)" "$msg"
   fi
 }
 compare "results on Slurm"
