@@ -26,6 +26,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import results as R  # noqa: E402
+import roles  # noqa: E402
 
 HOLDS, FAILS, NS, NODATA = "holds", "does not hold", "not significant", "no data"
 LRS = (0.001, 0.01)
@@ -304,10 +305,21 @@ def claims_c(res, lr, split):
     ci = R.mean_ci(gaps)
     top = R.mean_ci(np.array([x[1] for x in g]))
     k = int(np.sum(gaps > EXPLORER_GAP_PP))
+    detail = ["top ally per seed: " + ", ".join(x[2] for x in g)]
+    # The role indices of roles.csv (plots/roles.py): the same test over every team agent,
+    # in training and in evaluation, and the disruptor index (Re) beside it.
+    for phase in ("train", "eval"):
+        idx = [roles.run_index(r.path).get(phase) for r in runs]
+        idx = [x for x in idx if x]
+        if not idx:
+            continue
+        ex = R.mean_ci(np.array([x["explorer_index_pts"] for x in idx], dtype=float))
+        di = R.mean_ci(np.array([x["disruptor_index_pts"] for x in idx], dtype=float))
+        detail.append("roles.csv %s: explorer index %s points, disruptor index %s points" % (
+            "training" if phase == "train" else "evaluation", ex.fmt(1), di.fmt(1)))
     return [row("c", lr, t, "G = %s points; top ally's Ra share %s%% (paper 78.64%%); explorer "
                 "(G > 10) in %d of %d seeds" % (ci.fmt(1), top.fmt(1), k, len(g)), ci, len(g),
-                verdict_greater(ci, EXPLORER_GAP_PP),
-                detail="top ally per seed: " + ", ".join(x[2] for x in g))]
+                verdict_greater(ci, EXPLORER_GAP_PP), detail="; ".join(detail))]
 
 
 def claims_d(res, lr, split):

@@ -339,6 +339,29 @@ class ClaimsTest(TempDir):
         e2 = next(r for r in rows[0.001] if r["id"] == "e2")
         self.assertIn("sharing 1.500, MARL 6.000, centralised 1.600", e2["detail"])
 
+    def test_role_claim_reports_the_roles_csv_indices(self):
+        root = os.path.join(self.tmp, "root")
+        synth.paper_like_root(root)
+        header = ("phase,agent,role,episodes,resources,r_c,r_e,r_a,share_c,share_e,share_a,"
+                  "mean_d_adversary,mean_d_teammate,cells_per_episode\n")
+        for s in range(5):
+            d = os.path.join(root, "sharing", "lifetimes=10,episodes_per_lifetime=40", "seed-%d" % s)
+            with open(os.path.join(d, "roles.csv"), "w") as f:
+                f.write(header)
+                for phase in ("train", "eval"):
+                    # ally2's Ra share 0.6 against at most 0.3: explorer index 30 points;
+                    # ally3's Re share 0.5 against 0.4: disruptor index 10 points.
+                    for a, (sc, se, sa) in enumerate([(0.4, 0.3, 0.3), (0.4, 0.4, 0.2),
+                                                      (0.2, 0.2, 0.6), (0.3, 0.5, 0.2),
+                                                      (0.5, 0.3, 0.2)]):
+                        f.write("%s,%d,%s,10,5,1,1,1,%g,%g,%g,5,6,100\n" % (
+                            phase, a, "leader" if a == 0 else "ally", sc, se, sa))
+        rows, _ = self.run_claims(root)
+        c = next(r for r in rows[0.001] if r["id"] == "c")
+        self.assertIn("roles.csv training: explorer index 30.0 [30.0, 30.0] points, "
+                      "disruptor index 10.0 [10.0, 10.0] points", c["detail"])
+        self.assertIn("roles.csv evaluation: explorer index 30.0", c["detail"])
+
     def test_every_claim_fails_on_contrary_data(self):
         root = os.path.join(self.tmp, "root")
         synth.failing_root(root)
