@@ -117,6 +117,7 @@ bad_suites=(
   "bad_choice.toml|2:12|run.approach|must be one of sharing|marl|centralised"
   "syntax_error.toml|3:||TOML syntax error"
   "top_level_key.toml|1:1|size|belongs in [env]"
+  "cell_name_path.toml|4:18|sweep.name|cell name '..' cannot name a results directory"
 )
 for entry in "${bad_suites[@]}"; do
   IFS='|' read -r file where key hint <<<"$entry"

@@ -54,6 +54,20 @@ std::string ClosestMatch(std::string_view word, const std::vector<std::string>& 
 
 namespace {
 
+// Why a suite or cell name cannot name a results directory, or "" when it can. Results go
+// to ROOT/<suite>/<cell>/seed-K: a '/' would nest directories, ".." would leave the root,
+// and a leading '.' is how temporary result directories are hidden (readers skip them).
+std::string BadDirectoryName(const std::string& name) {
+  if (name.empty()) return "must not be empty";
+  if (name == "." || name == "..") return "cannot name a results directory";
+  if (name[0] == '.') return "must not start with '.' (hidden directories hold temporary results)";
+  for (char c : name) {
+    if (c == '/' || c == '\\') return "must not contain '" + std::string(1, c) + "' (it names a directory)";
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return "must not contain control characters";
+  }
+  return "";
+}
+
 class Loader {
  public:
   explicit Loader(std::string path) : path_(std::move(path)) {}
@@ -142,7 +156,10 @@ class Loader {
         axis.names_where = v.source();
         for (const toml::node& e : *a) {
           if (!e.is_string()) Fail(e.source(), "sweep.name", "expected a list of strings");
-          axis.names.push_back(*e.value<std::string>());
+          const std::string n = *e.value<std::string>();
+          const std::string bad = BadDirectoryName(n);
+          if (!bad.empty()) Fail(e.source(), "sweep.name", "cell name '" + n + "' " + bad);
+          axis.names.push_back(n);
         }
       } else {
         const size_t dot = path.find('.');
@@ -298,8 +315,11 @@ class Loader {
       }
       if (!v.is_string()) Fail(v.source(), "suite." + name, "expected a string");
       (name == "name" ? suite.name : suite.description) = *v.value<std::string>();
+      if (name == "name") {
+        const std::string bad = BadDirectoryName(suite.name);
+        if (!bad.empty()) Fail(v.source(), "suite.name", "suite name '" + suite.name + "' " + bad);
+      }
     }
-    if (suite.name.empty()) Fail(t->source(), "suite.name", "must not be empty");
   }
 
   void ReadParamTable(const std::string& table, const toml::table& t, Config& config) {

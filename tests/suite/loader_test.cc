@@ -145,6 +145,21 @@ TEST_CASE("Seeds: empty list, duplicate seed", "[loader]") {
   ExpectError("[run]\n\nseeds = [4, 2, 4]\n", 3, 9, "run.seeds", {"lists a seed twice"});
 }
 
+TEST_CASE("Suite and cell names must be usable as results directories", "[loader]") {
+  ExpectError("[[sweep]]\n\"env.size\" = [30, 40]\nname = [\"a/b\", \"c\"]\n", 3, 9, "sweep.name",
+              {"cell name 'a/b' must not contain '/'"});
+  ExpectError("[[sweep]]\n\"env.size\" = [30, 40]\nname = [\"ok\", \".hidden\"]\n", 3, 15,
+              "sweep.name", {"must not start with '.'"});
+  ExpectError("[[sweep]]\n\"env.size\" = [30]\nname = [\"\"]\n", 3, 9, "sweep.name",
+              {"must not be empty"});
+  ExpectError("[suite]\nname = \"..\"\n", 2, 8, "suite.name", {"suite name '..' cannot name a results directory"});
+  ExpectError("[suite]\nname = \"a\\tb\"\n", 2, 8, "suite.name", {"control characters"});
+  ExpectError("[suite]\nname = \"\"\n", 2, 8, "suite.name", {"must not be empty"});
+  // Commas, '=' and spaces are fine (generated names hold the first two).
+  CHECK(ParseSuite("[[sweep]]\n\"env.size\" = [30]\nname = [\"w=1, big\"]\n", "x.toml").cells[0].name ==
+        "w=1, big");
+}
+
 TEST_CASE("Bad choice of a string key", "[loader]") {
   ExpectError("[run]\napproach = \"dqn\"\n", 2, 12, "run.approach",
               {"\"dqn\"", "must be one of sharing|marl|centralised"});
