@@ -207,6 +207,11 @@ void CopyRun(const RunRequest& from, const RunRequest& to) {
   PublishRun(to.dir, files);
 }
 
+// Whether the results of `from` hold every trace `to` asks for.
+bool CoversTraces(const RunRequest& from, const RunRequest& to) {
+  return from.cell->config.run.trace_eval >= to.cell->config.run.trace_eval;
+}
+
 }  // namespace
 
 std::vector<RunRequest> ExpandRuns(const std::vector<const Suite*>& suites,
@@ -398,7 +403,11 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
       done_by_sha.emplace_back(sha, r);
       continue;
     }
-    auto same = std::find(run_sha.begin(), run_sha.end(), sha);
+    // run.trace_eval is left out of the sha (traces are extra output, not a different
+    // result), so a copy serves only a run that asks for no more traces than its source.
+    auto same = std::find_if(run_sha.begin(), run_sha.end(), [&](const std::string& s) {
+      return s == sha && CoversTraces(runs[static_cast<size_t>(&s - run_sha.data())], r);
+    });
     if (same != run_sha.end()) {
       copies.emplace_back(static_cast<size_t>(same - run_sha.begin()), r);
       continue;
@@ -408,8 +417,9 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
   }
   // A run identical to one already complete elsewhere is copied, not rerun.
   for (size_t i = 0; i < runs.size();) {
-    auto it = std::find_if(done_by_sha.begin(), done_by_sha.end(),
-                           [&](const auto& d) { return d.first == run_sha[i]; });
+    auto it = std::find_if(done_by_sha.begin(), done_by_sha.end(), [&](const auto& d) {
+      return d.first == run_sha[i] && CoversTraces(d.second, runs[i]);
+    });
     if (it == done_by_sha.end()) {
       ++i;
       continue;

@@ -175,6 +175,47 @@ TEST_CASE("complete results of the same config are skipped; a changed config rer
   fs::remove_all(dir);
 }
 
+TEST_CASE("a run identical to another is trained once and copied, unless it asks for traces") {
+  auto tiny = [](const std::string& name, int trace_eval) {
+    std::string text = kTinySuite;
+    text.replace(text.find("name = \"tiny\""), 13, "name = \"" + name + "\"");
+    text.replace(text.find("seeds = [0, 1, 2]"), 17,
+                 "seeds = [0]\ntrace_eval = " + std::to_string(trace_eval));
+    return ParseSuite(text, name + ".toml");
+  };
+  const Suite a = tiny("tiny", 0), b = tiny("same", 0), traced = tiny("traced", 1);
+  REQUIRE(ConfigSha256(a.cells[0].config, 0) == ConfigSha256(traced.cells[0].config, 0));
+  const std::string dir = TempDir("copies");
+  RunnerOptions o;
+  o.out_dir = dir;
+  o.per_suite = true;
+  REQUIRE(RunSuites({&a, &b, &traced}, o) == 0);
+  const std::string ma = ReadFile(dir + "/tiny/default/seed-0/manifest.json");
+  const std::string mb = ReadFile(dir + "/same/default/seed-0/manifest.json");
+  const std::string mt = ReadFile(dir + "/traced/default/seed-0/manifest.json");
+  // The copy names its own suite and the run it is the same as; its files are the source's.
+  CHECK(ma.find("same_as") == std::string::npos);
+  CHECK(mb.find("\"suite\": \"same\"") != std::string::npos);
+  CHECK(mb.find("\"same_as\": \"tiny/default/seed-0\"") != std::string::npos);
+  for (const char* f : {"train.csv", "eval.csv", "rewards.csv", "roles.csv", "cost.csv"}) {
+    INFO(f);
+    CHECK(ReadFile(dir + "/tiny/default/seed-0/" + f) == ReadFile(dir + "/same/default/seed-0/" + f));
+  }
+  // The run that asks for traces is not served by a copy without them: it runs, and
+  // gives the same results (traces are extra output, not another result).
+  CHECK(mt.find("same_as") == std::string::npos);
+  CHECK(fs::exists(dir + "/traced/default/seed-0/trace.csv"));
+  CHECK(!fs::exists(dir + "/tiny/default/seed-0/trace.csv"));
+  CHECK(Deterministic(dir + "/tiny/default/seed-0/eval.csv") ==
+        Deterministic(dir + "/traced/default/seed-0/eval.csv"));
+  // Resumed with a run of the untraced kind missing: the traced run, complete, can serve it.
+  fs::remove_all(dir + "/same");
+  REQUIRE(RunSuites({&b, &traced}, o) == 0);
+  CHECK(ReadFile(dir + "/same/default/seed-0/manifest.json").find("\"same_as\": \"traced/default/seed-0\"") !=
+        std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("an output directory that cannot be written is a clear error") {
   const Suite suite = ParseSuite(kTinySuite, "tiny.toml");
   const std::string file = TempDir("not-a-dir");
