@@ -190,4 +190,38 @@ expect "list --csv agrees with list" test "$(( csv_est - plain_est ))" -ge -1 -a
 run list --csv tests/data/bad/unknown_key.toml
 expect "list --csv of a bad suite fails" test "$rc" -ne 0
 
+# --- run --only ----------------------------------------------------------------------------
+# One id per --only, whole (cell names hold commas); an id that names no run is an error.
+cat > "$tmp/only.toml" <<'TOML'
+[env]
+size = 12
+radius = 3
+steps = 10
+allies = 1
+adversaries = 1
+[run]
+lifetimes = 2
+episodes_per_lifetime = 1
+eval_episodes = 1
+seeds = [0, 1]
+[dqn]
+warmup = 4
+batch_size = 2
+replay_capacity = 50
+[[sweep]]
+"reward.w_ally" = [0.25, 0.5]
+"reward.w_adversary" = [0.5, 0.75]
+TOML
+cell1='w_ally=0.25,w_adversary=0.5'
+cell2='w_ally=0.5,w_adversary=0.75'
+run run --only "$cell1/seed-1" --only "$cell2/seed-0" "$tmp/only.toml" --out "$tmp/only-out"
+expect "run --only twice exits 0" test "$rc" -eq 0
+expect "run --only: the first id ran" test -s "$tmp/only-out/$cell1/seed-1/manifest.json"
+expect "run --only: the second id ran" test -s "$tmp/only-out/$cell2/seed-0/manifest.json"
+expect "run --only: nothing else ran" test "$(find "$tmp/only-out" -name manifest.json | wc -l)" -eq 2
+run run "$tmp/only.toml" --out "$tmp/only-bad" --only "$cell1/seed-7"
+expect "run --only unknown id fails" test "$rc" -ne 0
+expect "run --only unknown id is named" has "$err" "--only $cell1/seed-7: no such run"
+expect "run --only unknown id: nothing written" test ! -e "$tmp/only-bad"
+
 finish

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -82,8 +83,11 @@ int main(int argc, char** argv) {
   });
   run->add_option("--jobs", run_options.jobs, "runs at once, one thread each")
       ->check(CLI::Range(1, 256));
-  run->add_option("--only", run_options.only, "run ids (CELL/seed-K) to run, others skipped")
-      ->delimiter(',');
+  // One id per --only, never split: cell names hold commas.
+  run->add_option("--only", run_options.only,
+                  "a run id (CELL/seed-K, or SUITE/CELL/seed-K with --root) to run; repeat "
+                  "for more; the others are skipped")
+      ->allow_extra_args(false);
 
   auto* validate = app.add_subcommand("validate", "check suite files without running them");
   std::vector<std::string> validate_files;
@@ -150,9 +154,21 @@ int main(int argc, char** argv) {
         run_options.per_suite = true;
       }
       run_options.progress = ::isatty(2);
-      // ---- slurm (issue 6): cell names hold commas, which --only splits at ----
-      run_options.only = forage::RejoinRunIds(run_options.only);
-      // ---- end slurm ----
+      // An id that names no run is a mistake (a typo, or a suite other than the one meant).
+      if (!run_options.only.empty()) {
+        const auto expanded = forage::ExpandRuns(pointers, run_options);
+        for (const std::string& id : run_options.only) {
+          const bool known = std::any_of(expanded.begin(), expanded.end(),
+                                         [&](const forage::RunRequest& r) { return r.id == id; });
+          if (!known) {
+            std::fprintf(stderr, "forage: --only %s: no such run in %s (ids are %s, e.g. %s)\n",
+                         id.c_str(), pointers.size() == 1 ? "the suite" : "the suites",
+                         run_options.per_suite ? "SUITE/CELL/seed-K" : "CELL/seed-K",
+                         expanded.empty() ? "-" : expanded.front().id.c_str());
+            return 2;
+          }
+        }
+      }
       const int failed = forage::RunSuites(pointers, run_options);
       if (failed) {
         std::fprintf(stderr, "forage: %d run(s) failed\n", failed);

@@ -93,17 +93,6 @@ std::vector<std::string> SplitAt(const std::string& s, char sep) {
   return out;
 }
 
-std::string Join(const std::vector<std::string>& parts, const std::string& sep) {
-  std::string out;
-  for (size_t i = 0; i < parts.size(); ++i) out += (i ? sep : "") + parts[i];
-  return out;
-}
-
-bool EndsWithSeed(const std::string& s) {
-  static const std::regex kSeed(R"((^|/)seed-[0-9]+$)");
-  return std::regex_search(s, kSeed);
-}
-
 // A job name Slurm and a file name both take.
 std::string SafeName(const std::string& s) {
   std::string out;
@@ -214,7 +203,7 @@ std::string BatchScript(const std::vector<std::vector<std::string>>& tasks,
   s += "# Written by `forage submit`: suite " + o.suite_name + ", " + std::to_string(runs) +
        " run(s) in " + std::to_string(tasks.size()) + " array task(s).\n";
   s += "# Each task runs the code path of a local run on its runs:\n";
-  s += "#   forage run SUITE --out DIR --jobs 1 --only <the task's run ids>\n";
+  s += "#   forage run SUITE --out DIR --jobs 1 --only ID [--only ID ...]\n";
   s += "#SBATCH --job-name=forage-" + SafeName(o.suite_name) + "\n";
   s += "#SBATCH --array=0-" + std::to_string(tasks.size() - 1) +
        (o.array_limit > 0 ? "%" + std::to_string(o.array_limit) : "") + "\n";
@@ -227,15 +216,31 @@ std::string BatchScript(const std::vector<std::vector<std::string>>& tasks,
   s += "forage=" + ShellQuote(o.forage_binary) + "\n";
   s += "suite=" + ShellQuote(o.suite_path) + "\n";
   s += "out=" + ShellQuote(o.out_dir) + "\n";
-  s += "# The run ids of each task, by SLURM_ARRAY_TASK_ID.\n";
+  // One run id per line (a cell name holds no newline), and where each task's runs
+  // start: task t runs runs[first[t]] .. runs[first[t+1] - 1], one --only per id.
+  s += "# The run ids, one per line; task t runs runs[first[t]] .. runs[first[t+1]-1].\n";
   s += "runs=(\n";
-  for (const auto& t : tasks) s += "  " + ShellQuote(Join(t, ",")) + "\n";
+  for (const auto& t : tasks) {
+    for (const std::string& id : t) s += "  " + ShellQuote(id) + "\n";
+  }
   s += ")\n";
+  s += "first=(";
+  size_t at = 0;
+  for (const auto& t : tasks) {
+    s += std::to_string(at) + " ";
+    at += t.size();
+  }
+  s += std::to_string(at) + ")\n";
   s += "task=${SLURM_ARRAY_TASK_ID:?not a Slurm array task}\n";
-  s += "ids=${runs[$task]:?no runs for task $task}\n";
+  s += "[ \"$task\" -lt $((${#first[@]} - 1)) ] || { echo \"no runs for task $task\" >&2; exit 2; }\n";
   s += "job=${SLURM_ARRAY_JOB_ID:-${SLURM_JOB_ID:-0}}_$task\n";
-  s += "echo \"forage-task: start job=$job host=$(hostname -s) pid=$$ runs=$ids\"\n";
-  s += "\"$forage\" run \"$suite\" --out \"$out\" --jobs 1 --only \"$ids\"\n";
+  s += "echo \"forage-task: start job=$job host=$(hostname -s) pid=$$\"\n";
+  s += "only=()\n";
+  s += "for ((i = first[task]; i < first[task + 1]; i++)); do\n";
+  s += "  echo \"forage-task: run ${runs[$i]}\"\n";
+  s += "  only+=(--only \"${runs[$i]}\")\n";
+  s += "done\n";
+  s += "\"$forage\" run \"$suite\" --out \"$out\" --jobs 1 \"${only[@]}\"\n";
   s += "rc=$?\n";
   s += "echo \"forage-task: end job=$job rc=$rc\"\n";
   s += "exit $rc\n";
@@ -243,40 +248,36 @@ std::string BatchScript(const std::vector<std::vector<std::string>>& tasks,
 }
 
 std::vector<std::vector<std::string>> ScriptTasks(const std::string& script) {
-  std::vector<std::vector<std::string>> tasks;
-  bool in_runs = false;
+  std::vector<std::string> ids;
+  std::vector<size_t> first;
+  bool in_runs = false, have_runs = false;
   for (const std::string& raw : SplitLines(script)) {
     const std::string line = Trim(raw);
-    if (!in_runs) {
-      in_runs = line == "runs=(";
-      continue;
-    }
-    if (line == ")") return tasks;
-    if (line.empty() || line[0] == '#') continue;
-    tasks.push_back(RejoinRunIds(SplitAt(ShellUnquote(line), ',')));
-  }
-  return {};  // no closing parenthesis: not one of ours
-}
-
-std::vector<std::string> RejoinRunIds(const std::vector<std::string>& pieces) {
-  std::vector<std::string> ids;
-  std::string pending;
-  bool have_pending = false;
-  for (const std::string& p : pieces) {
-    pending = have_pending ? pending + "," + p : p;
-    have_pending = true;
-    if (EndsWithSeed(pending)) {
-      ids.push_back(pending);
-      have_pending = false;
-      pending.clear();
+    if (in_runs) {
+      if (line == ")") {
+        in_runs = false;
+        have_runs = true;
+      } else if (!line.empty() && line[0] != '#') {
+        ids.push_back(ShellUnquote(line));
+      }
+    } else if (line == "runs=(") {
+      in_runs = true;
+    } else if (have_runs && line.rfind("first=(", 0) == 0 && line.back() == ')') {
+      for (const std::string& n : SplitAt(line.substr(7, line.size() - 8), ' ')) {
+        if (!n.empty()) first.push_back(std::strtoul(n.c_str(), nullptr, 10));
+      }
+      break;
     }
   }
-  if (have_pending) {
-    // No piece after it completed an id: keep the pieces as they were given.
-    std::vector<std::string> rest = SplitAt(pending, ',');
-    ids.insert(ids.end(), rest.begin(), rest.end());
+  // Not one of ours unless the task bounds cover the ids exactly, in order.
+  if (first.size() < 2 || first.front() != 0 || first.back() != ids.size()) return {};
+  std::vector<std::vector<std::string>> tasks;
+  for (size_t t = 0; t + 1 < first.size(); ++t) {
+    if (first[t + 1] <= first[t]) return {};
+    tasks.emplace_back(ids.begin() + static_cast<long>(first[t]),
+                       ids.begin() + static_cast<long>(first[t + 1]));
   }
-  return ids;
+  return tasks;
 }
 
 std::string AbsolutePath(const std::string& path) {
@@ -513,11 +514,10 @@ struct TaskLog {
   std::vector<std::string> runs;
 };
 
-std::string Field(const std::string& line, const std::string& key, bool rest_of_line = false) {
+std::string Field(const std::string& line, const std::string& key) {
   const size_t at = line.find(" " + key + "=");
   if (at == std::string::npos) return "";
   const size_t start = at + key.size() + 2;
-  if (rest_of_line) return line.substr(start);
   const size_t end = line.find(' ', start);
   return line.substr(start, end == std::string::npos ? std::string::npos : end - start);
 }
@@ -535,7 +535,8 @@ TaskLog ParseTaskLog(const std::string& file, const std::string& text) {
       t.job = Field(line, "job");
       t.host = Field(line, "host");
       t.pid = std::atoll(Field(line, "pid").c_str());
-      t.runs = RejoinRunIds(SplitAt(Field(line, "runs", true), ','));
+    } else if (line.rfind("forage-task: run ", 0) == 0) {
+      t.runs.push_back(line.substr(17));
     } else if (line.rfind("forage-task: end ", 0) == 0) {
       t.ended = true;
       t.rc = std::atoi(Field(line, "rc").c_str());

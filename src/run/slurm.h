@@ -1,5 +1,5 @@
 // `forage submit` and `forage status`: a suite as one Slurm job array whose tasks run
-// `forage run SUITE --out DIR --jobs 1 --only <ids>` (the code path of a local run), and
+// `forage run SUITE --out DIR --jobs 1 --only ID ...` (the code path of a local run), and
 // the state of every run read from a results directory alone.
 //
 // Torch-free: the runner's facts (which runs a suite has, which are complete, how long
@@ -55,11 +55,6 @@ std::string BatchScript(const std::vector<std::vector<std::string>>& tasks,
 // The run ids of each task of a script written by BatchScript, in task order; empty
 // when the text is not such a script.
 std::vector<std::vector<std::string>> ScriptTasks(const std::string& script);
-
-// `forage run --only a,b,c` splits at commas, and cell names contain commas
-// ("sharing-2x12,lr=0.001"). Every run id ends in "/seed-<k>": pieces are joined back
-// until they do. Pieces that never do are kept as they are.
-std::vector<std::string> RejoinRunIds(const std::vector<std::string>& pieces);
 
 // `path` made absolute and normal, without a trailing '/'.
 std::string AbsolutePath(const std::string& path);

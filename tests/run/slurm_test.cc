@@ -57,14 +57,6 @@ std::vector<std::string> Lines(const std::string& text) {
   return out;
 }
 
-std::vector<std::string> SplitComma(const std::string& s) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(s);
-  while (std::getline(in, field, ',')) out.push_back(field);
-  return out;
-}
-
 // The values of "#SBATCH --key=value" lines.
 std::vector<std::string> SbatchValues(const std::string& script, const std::string& key) {
   std::vector<std::string> out;
@@ -111,21 +103,6 @@ const RunStatus& Find(const std::vector<RunStatus>& all, const std::string& id) 
 }
 
 }  // namespace
-
-TEST_CASE("run ids split at commas are joined back at /seed-<k>", "[slurm]") {
-  CHECK(RejoinRunIds({"a/seed-0", "b/seed-1"}) == std::vector<std::string>{"a/seed-0", "b/seed-1"});
-  // A cell name with commas, as the sweeps name them.
-  const std::string id = "sharing-2x12,lr=0.001/seed-3";
-  CHECK(RejoinRunIds(SplitComma(id)) == std::vector<std::string>{id});
-  const std::vector<std::string> ids = {"x,y=1,z=2/seed-0", "plain/seed-10", "x,y=1,z=2/seed-11"};
-  std::string joined;
-  for (const auto& i : ids) joined += (joined.empty() ? "" : ",") + i;
-  CHECK(RejoinRunIds(SplitComma(joined)) == ids);
-  // Pieces that never make an id stay as given.
-  CHECK(RejoinRunIds({"a/seed-0", "junk", "more"}) ==
-        std::vector<std::string>{"a/seed-0", "junk", "more"});
-  CHECK(RejoinRunIds({"seed-x"}) == std::vector<std::string>{"seed-x"});
-}
 
 TEST_CASE("runs per task: K given, or tiny runs packed up to the target", "[slurm]") {
   std::vector<std::string> ids;
@@ -218,13 +195,21 @@ TEST_CASE("the batch script: array size and limit, resources, paths, run ids", "
       if (id.find('\'') == std::string::npos) CHECK(s.find(id) != std::string::npos);
     }
     CHECK(ScriptTasks("#!/bin/bash\necho hi\n").empty());
+    // Task bounds that do not cover the ids exactly: not one of ours.
+    const std::string one = BatchScript({{"a,b=1/seed-0", "c/seed-1"}, {"d/seed-2"}}, o);
+    CHECK(ScriptTasks(one) ==
+          std::vector<std::vector<std::string>>{{"a,b=1/seed-0", "c/seed-1"}, {"d/seed-2"}});
+    CHECK(one.find("first=(0 2 3)") != std::string::npos);
+    std::string broken = one;
+    broken.replace(broken.find("first=(0 2 3)"), 13, "first=(0 2 4)");
+    CHECK(ScriptTasks(broken).empty());
   }
   SECTION("the absolute paths of forage, the suite and the results") {
     const std::string s = BatchScript(tasks, o);
     CHECK(s.find("'" + o.forage_binary + "'") != std::string::npos);
     CHECK(s.find("'" + o.suite_path + "'") != std::string::npos);
     CHECK(s.find("'" + o.out_dir + "'") != std::string::npos);
-    CHECK(std::regex_search(s, std::regex(R"("\$forage" run "\$suite" --out "\$out" --jobs 1 --only "\$ids")")));
+    CHECK(std::regex_search(s, std::regex(R"("\$forage" run "\$suite" --out "\$out" --jobs 1 "\$\{only\[@\]\}")")));
   }
   SECTION("paths made absolute") {
     const std::string cwd = fs::current_path().string();
@@ -254,18 +239,24 @@ TEST_CASE("a task of the script runs forage run with its own run ids", "[slurm]"
     REQUIRE(r.started);
     CHECK(r.exit_code == 0);
     auto lines = Lines(r.out);
-    REQUIRE(lines.size() == 10);  // start marker, 8 arguments, end marker
+    // start marker, a run marker per run (2), 10 arguments, end marker
+    REQUIRE(lines.size() == 14);
     CHECK(lines.front().rfind("forage-task: start job=77_" + std::to_string(t) + " ", 0) == 0);
+    CHECK(lines[1] == "forage-task: run " + tasks[t][0]);
+    CHECK(lines[2] == "forage-task: run " + tasks[t][1]);
     CHECK(lines.back() == "forage-task: end job=77_" + std::to_string(t) + " rc=0");
-    const std::vector<std::string> args(lines.begin() + 1, lines.end() - 1);
+    const std::vector<std::string> args(lines.begin() + 3, lines.end() - 1);
     CHECK(args[0] == "run");
     CHECK(args[1] == o.suite_path);
     CHECK(args[2] == "--out");
     CHECK(args[3] == o.out_dir);
     CHECK(args[4] == "--jobs");
     CHECK(args[5] == "1");
+    // One --only per run id, each id whole (cell names hold commas).
     CHECK(args[6] == "--only");
-    CHECK(RejoinRunIds(SplitComma(args[7])) == tasks[t]);
+    CHECK(args[7] == tasks[t][0]);
+    CHECK(args[8] == "--only");
+    CHECK(args[9] == tasks[t][1]);
   }
   // Outside a Slurm array the script refuses to guess.
   const CommandResult r = RunCommand({"env", "-u", "SLURM_ARRAY_TASK_ID", "bash", script});
@@ -379,31 +370,39 @@ TEST_CASE("status of a hand-made results directory", "[slurm]") {
   // One task failed a run and finished the other; one hit its time limit; one runs on
   // another node; one's shell died here; one ran another run and exited non-zero.
   Write(out + "/.slurm/10_0.out",
-        "forage-task: start job=10_0 host=node1 pid=1 runs=failed,x=1/seed-0,done/seed-1\n"
+        "forage-task: start job=10_0 host=node1 pid=1\n"
+        "forage-task: run failed,x=1/seed-0\n"
+        "forage-task: run done/seed-1\n"
         "done done/seed-1\n"
         "forage: run failed,x=1/seed-0 failed: cannot write results/x: No space left on device\n"
         "forage: 1 run(s) failed\n"
         "forage-task: end job=10_0 rc=1\n");
   Write(out + "/done/seed-1/manifest.json", Manifest("bbb"));
   Write(out + "/.slurm/10_1.out",
-        "forage-task: start job=10_1 host=node1 pid=2 runs=timeout/seed-0\n"
+        "forage-task: start job=10_1 host=node1 pid=2\n"
+        "forage-task: run timeout/seed-0\n"
         "slurmstepd: error: *** JOB 11 ON node1 CANCELLED AT 2024-01-01T00:00:00 DUE TO TIME LIMIT ***\n");
   Write(out + "/.slurm/10_2.out",
-        "forage-task: start job=10_2 host=node7 pid=5 runs=remote/seed-0,remote/seed-1\n");
+        "forage-task: start job=10_2 host=node7 pid=5\n"
+        "forage-task: run remote/seed-0\n"
+        "forage-task: run remote/seed-1\n");
   Write(out + "/.slurm/10_3.out",
-        "forage-task: start job=10_3 host=node1 pid=" + std::to_string(dead_shell) + " runs=gone/seed-0\n");
+        "forage-task: start job=10_3 host=node1 pid=" + std::to_string(dead_shell) + "\nforage-task: run gone/seed-0\n");
   Write(out + "/.slurm/10_4.out",
-        "forage-task: start job=10_4 host=node1 pid=" + std::to_string(live_shell) + " runs=local/seed-0\n");
+        "forage-task: start job=10_4 host=node1 pid=" + std::to_string(live_shell) + "\nforage-task: run local/seed-0\n");
   Write(out + "/.slurm/10_5.out",
-        "forage-task: start job=10_5 host=node1 pid=3 runs=crashed/seed-0\n"
+        "forage-task: start job=10_5 host=node1 pid=3\n"
+        "forage-task: run crashed/seed-0\n"
         "forage-task: end job=10_5 rc=139\n");
   // An older job failed this one; the newer one (a resubmission) is what counts.
   Write(out + "/.slurm/9_0.out",
-        "forage-task: start job=9_0 host=node1 pid=4 runs=retried/seed-0\n"
+        "forage-task: start job=9_0 host=node1 pid=4\n"
+        "forage-task: run retried/seed-0\n"
         "forage: run retried/seed-0 failed: boom\n"
         "forage-task: end job=9_0 rc=1\n");
   Write(out + "/.slurm/12_0.out",
-        "forage-task: start job=12_0 host=node7 pid=6 runs=retried/seed-0\n");
+        "forage-task: start job=12_0 host=node7 pid=6\n"
+        "forage-task: run retried/seed-0\n");
 
   SECTION("from the directory alone") {
     const auto st = ScanStatus(out, so);
