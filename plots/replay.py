@@ -37,6 +37,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import roles as roles_mod  # noqa: E402
+
 # Colour and marker per role (Okabe-Ito colours; markers keep the roles apart in grey).
 ROLE_STYLE = {
     "leader": {"color": "#D55E00", "marker": "*", "ms": 15, "mfc": "#D55E00", "label": "leader (L)",
@@ -211,12 +214,33 @@ class Episode:
         self.size = grid_size(trace_dir, self.rows, self.resources)
         self.paths, self.role = agent_paths(self.rows)
         self.labels = agent_labels(self.role)
+        self.roles_line = self._emergent_roles()
         self.steps = sorted({r["step"] for r in self.rows})
         self.coll_step, self.coll_by = collection_steps(self.resources, self.rows)
         self.res_xy = np.array(sorted(self.coll_step), dtype=float).reshape(-1, 2)
         self.res_step = np.array([math.inf if self.coll_step[tuple(xy)] is None
                                   else self.coll_step[tuple(xy)] for xy in sorted(self.coll_step)],
                                  dtype=float)
+
+    def _emergent_roles(self):
+        """Tags the run's explorer and disruptor (plots/roles.py, evaluation phase of the
+        roles.csv beside the trace) on their labels; returns a line for the title, or ""
+        when there is no roles.csv (a trace of `forage simulate`)."""
+        x = roles_mod.role_index(roles_mod.read_roles(self.trace_dir) or [], "eval")
+        if not x:
+            return ""
+        parts = []
+        for kind, share in (("explorer", "Ra"), ("disruptor", "Re")):
+            a, pts = x[kind + "_agent"], x[kind + "_index_pts"]
+            if a is None or a not in self.labels or pts is None or math.isnan(pts):
+                parts.append("no %s" % kind)
+                continue
+            holds = pts > roles_mod.CLAIM_PP
+            if holds:
+                self.labels[a] += " " + kind
+            parts.append("%s %s: %s share +%.1f pts over the next agent%s" % (
+                kind, self.labels[a].split()[0], share, pts, "" if holds else " (not above 10: no role)"))
+        return "evaluation roles (roles.csv): " + "; ".join(parts)
 
     def collected_by(self, t):
         """(team, adversaries) resources collected at steps <= t."""
@@ -284,8 +308,9 @@ def render_png(ep, path, dpi=130):
                     fontsize=7, color=s["color"], zorder=z + 3)
     team, adv = ep.collected_by(last)
     ax.set_title("episode %d, steps 0-%d: trajectories (o start, marker end)\n"
-                 "collected: team %d, adversaries %d, left %d of %d"
-                 % (ep.episode, last, team, adv, int(np.sum(~gone)), len(ep.res_xy)), fontsize=9)
+                 "collected: team %d, adversaries %d, left %d of %d%s"
+                 % (ep.episode, last, team, adv, int(np.sum(~gone)), len(ep.res_xy),
+                    "\n" + ep.roles_line if ep.roles_line else ""), fontsize=9)
     _legend(ax)
     fig.savefig(path, dpi=dpi, bbox_inches="tight")
     plt.close(fig)

@@ -298,6 +298,23 @@ class ReplayTest(TempDir):
             f.write("[run]\nsize = 3\n\n[env]\ndensity = 0.1\nsize = 7   # cells\n")
         self.assertEqual(replay.Episode(self.dir, 0).size, 7)
 
+    def test_emergent_roles_tagged_from_roles_csv(self):
+        self.assertEqual(replay.Episode(self.dir, 0).roles_line, "")  # no roles.csv
+        header = ("phase,agent,role,episodes,resources,r_c,r_e,r_a,share_c,share_e,share_a,"
+                  "mean_d_adversary,mean_d_teammate,cells_per_episode\n")
+        with open(os.path.join(self.dir, "roles.csv"), "w") as f:
+            # Evaluation: the ally takes 0.7 of its reward from Ra against the leader's 0.2
+            # (explorer, 50 points); Re 0.2 against 0.1 (10 points: not above 10, no role).
+            f.write(header + "eval,0,leader,2,3,1,1,1,0.7,0.1,0.2,4,5,30\n"
+                             "eval,1,ally,2,3,1,1,1,0.1,0.2,0.7,4,5,30\n"
+                             "train,0,leader,2,3,1,1,1,0.1,0.8,0.1,4,5,30\n"
+                             "train,1,ally,2,3,1,1,1,0.8,0.1,0.1,4,5,30\n")
+        e = replay.Episode(self.dir, 0)
+        self.assertEqual(e.labels, {0: "L", 1: "A1 explorer", 2: "X1"})
+        self.assertIn("explorer A1: Ra share +50.0 pts", e.roles_line)
+        self.assertIn("disruptor A1: Re share +10.0 pts over the next agent (not above 10: no role)",
+                      e.roles_line)
+
     def test_choose_frames(self):
         self.assertEqual(replay.choose_frames(range(5), 120), [0, 1, 2, 3, 4])
         f = replay.choose_frames(range(201), 10)
