@@ -83,9 +83,12 @@ reproduce-quick: build
 	echo "== make reproduce-quick took $$(( $$(date +%s) - start )) s"
 
 # Figures and the claims report from existing results, in seconds.
+# Only the paper suites' own runs: an identical run of another suite in the same root (the
+# sensitivity suite's default cell) has the same results but its own timing.
+PAPER_SUITE_NAMES := sharing,approaches,paper-lr
 plots: deps
-	$(PYTHON) plots/make_figures.py --root results --out plots/out
-	$(PYTHON) plots/claims.py --root results --out results/claims
+	$(PYTHON) plots/make_figures.py --root results --out plots/out --suites $(PAPER_SUITE_NAMES)
+	$(PYTHON) plots/claims.py --root results --out results/claims --suites $(PAPER_SUITE_NAMES)
 	@if [ -f results/estimates.csv ]; then \
 	  $(PYTHON) plots/compute_floor.py --root results --estimates results/estimates.csv --out results/compute | tail -n 4; fi
 

@@ -599,9 +599,9 @@ def write_csv(path, fields, rows):
             w.writerow([_cell(r.get(k)) for k in fields])
 
 
-def run(root, out, split=(10, 40), lrs=LRS):
+def run(root, out, split=(10, 40), lrs=LRS, suites=None):
     """Evaluate and write OUT.md, OUT.csv and cost.csv; returns {lr: rows}."""
-    res = R.load_root(root)
+    res = R.load_root(root, suites=suites)
     if out.endswith(".md") or out.endswith(".csv"):
         out = os.path.splitext(out)[0]
     d = os.path.dirname(out)
@@ -624,9 +624,11 @@ def main(argv=None):
     p.add_argument("--compare-split", default="10,40", help="sharing split L,E for claims c-e")
     p.add_argument("--lrs", default=",".join("%g" % x for x in LRS),
                    help="learning rates side by side (default 0.001,0.01)")
+    p.add_argument("--suites", help="comma-separated suite names: only their runs (default: all)")
     a = p.parse_args(argv)
     lrs = tuple(float(x) for x in a.lrs.split(","))
-    rows_by_lr, out = run(a.root, a.out, R.parse_split(a.compare_split), lrs)
+    rows_by_lr, out = run(a.root, a.out, R.parse_split(a.compare_split), lrs,
+                          R.parse_suites(a.suites))
     for lr in lrs:
         for r in rows_by_lr[lr]:
             if "." not in r["id"]:

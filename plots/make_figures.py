@@ -278,9 +278,9 @@ def fig_learning_curves(groups, window, title, out, name, written):
 
 # ------------------------------------------------------------------------------- driver
 
-def make_all(root, out, lr=0.001, compare_split=(10, 40), window=10):
+def make_all(root, out, lr=0.001, compare_split=(10, 40), window=10, suites=None):
     """Write every figure the data allows; returns the list of files written."""
-    res = R.load_root(root)
+    res = R.load_root(root, suites=suites)
     os.makedirs(out, exist_ok=True)
     written = []
     lrs = res.lrs()
@@ -339,8 +339,10 @@ def main(argv=None):
     p.add_argument("--compare-split", default="10,40",
                    help="sharing split L,E for Figs. 3-6 and the learning curves (default 10,40)")
     p.add_argument("--window", type=int, default=10, help="learning-curve moving average")
+    p.add_argument("--suites", help="comma-separated suite names: only their runs (default: all)")
     a = p.parse_args(argv)
-    written = make_all(a.root, a.out, a.lr, R.parse_split(a.compare_split), a.window)
+    written = make_all(a.root, a.out, a.lr, R.parse_split(a.compare_split), a.window,
+                       R.parse_suites(a.suites))
     for w in written:
         print(w)
     print("%d files written to %s" % (len(written), a.out))

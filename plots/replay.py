@@ -240,7 +240,7 @@ class Episode:
                 self.labels[a] += " " + kind
             parts.append("%s %s: %s share +%.1f pts over the next agent%s" % (
                 kind, self.labels[a].split()[0], share, pts, "" if holds else " (not above 10: no role)"))
-        return "evaluation roles (roles.csv): " + "; ".join(parts)
+        return "evaluation roles (roles.csv): " + ";\n".join(parts)
 
     def collected_by(self, t):
         """(team, adversaries) resources collected at steps <= t."""

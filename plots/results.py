@@ -297,12 +297,16 @@ def find_run_dirs(root):
     return found
 
 
-def load_root(root, quiet=False):
+def load_root(root, quiet=False, suites=None):
     """Load every complete run under root, dedupe by config_sha256, and keep the runs of
     the largest family of comparable configs (equal in everything but approach, split,
-    learning rate and seed), so a sensitivity suite in the same root is not pooled in."""
+    learning rate and seed), so a sensitivity suite in the same root is not pooled in.
+    suites: only the runs of these suites (manifest "suite"), so that an identical run of
+    another suite (the sensitivity suite's default cell is the paper's 10 x 40 cell) does
+    not stand in for the paper suite's own, with its own timing."""
     notes = []
     runs = []
+    other_suites = 0
     if not os.path.isdir(root):
         notes.append("results root %s does not exist" % root)
     for d in find_run_dirs(root) if os.path.isdir(root) else []:
@@ -318,7 +322,13 @@ def load_root(root, quiet=False):
         if not m.get("config"):
             notes.append("%s: manifest without config, skipped" % d)
             continue
+        if suites is not None and m.get("suite") not in suites:
+            other_suites += 1
+            continue
         runs.append(Run(d, m))
+    if other_suites:
+        notes.append("%d run(s) of suites other than %s left out" % (
+            other_suites, ", ".join(sorted(suites))))
 
     # Deduplicate copies: prefer the original (no same_as), then the first path.
     by_sha = {}
@@ -479,6 +489,13 @@ def moving_average(x, window):
         j = max(0, i + 1 - window)
         out[i] = (c[i + 1] - c[j]) / (i + 1 - j)
     return out
+
+
+def parse_suites(text):
+    """'a,b' -> {'a', 'b'}; None or '' -> None (every suite)."""
+    if not text:
+        return None
+    return {x.strip() for x in text.split(",") if x.strip()}
 
 
 def parse_split(text):

@@ -339,6 +339,34 @@ class ClaimsTest(TempDir):
         e2 = next(r for r in rows[0.001] if r["id"] == "e2")
         self.assertIn("sharing 1.500, MARL 6.000, centralised 1.600", e2["detail"])
 
+    def test_suites_keep_out_an_identical_run_of_another_suite(self):
+        root = os.path.join(self.tmp, "root")
+        synth.paper_like_root(root)
+        # The same configs run again by another suite ("sensitivity" sorts before
+        # "sharing"), same sha, twice the CPU time: only --suites keeps them out.
+        for s in range(5):
+            src = os.path.join(root, "sharing", "lifetimes=10,episodes_per_lifetime=40", "seed-%d" % s)
+            dst = os.path.join(root, "sensitivity", "we=0.5,wa=0.5", "seed-%d" % s)
+            shutil.copytree(src, dst)
+            with open(os.path.join(dst, "manifest.json")) as f:
+                m = json.load(f)
+            m["suite"], m["cell"] = "sensitivity", "we=0.5,wa=0.5"
+            with open(os.path.join(dst, "manifest.json"), "w") as f:
+                json.dump(m, f)
+            p = os.path.join(dst, "cost.csv")
+            with open(p) as f:
+                text = f.read()
+            with open(p, "w") as f:
+                f.write(text.replace("train_cpu_s,%s," % (0.002 * (1 + 0.01 * s) * 80000),
+                                     "train_cpu_s,%s," % (0.004 * (1 + 0.01 * s) * 80000)))
+        e1 = lambda rows: next(r for r in rows[0.001] if r["id"] == "e1")["estimate"]  # noqa
+        with quiet():
+            mixed, _ = claims.run(root, os.path.join(self.tmp, "all"))
+            own, _ = claims.run(root, os.path.join(self.tmp, "own"),
+                                suites=R.parse_suites("sharing,approaches"))
+        self.assertAlmostEqual(e1(mixed), 0.4, places=6)
+        self.assertAlmostEqual(e1(own), 0.2, places=6)
+
     def test_role_claim_reports_the_roles_csv_indices(self):
         root = os.path.join(self.tmp, "root")
         synth.paper_like_root(root)
