@@ -61,12 +61,18 @@ bench-baseline:
 params-doc: build
 	$(BUILD)/forage params > docs/params.md
 
+# $(call write_estimates,ROOT,SUITES): the per-run floor of `forage list --csv`, for
+# $(call compute_report,ROOT) (ROOT/compute.md), which make plots draws when it exists.
+write_estimates = @mkdir -p $(1) && $(BUILD)/forage list --csv $(2) > $(1)/.estimates.csv.tmp && \
+	mv $(1)/.estimates.csv.tmp $(1)/estimates.csv
+compute_report = @if [ -f $(1)/estimates.csv ]; then $(PYTHON) plots/compute_floor.py --root $(1) \
+	--estimates $(1)/estimates.csv --out $(1)/compute | tail -n 4; fi
+
 # Every paper suite at 5 seeds, two runs at a time, then the figures and the claims.
 # Resumable: complete runs are skipped, so after an interruption run it again.
 reproduce: build
 	@echo "== make reproduce: $$($(BUILD)/forage list $(PAPER_SUITES) | tail -n 1)"
-	@mkdir -p results && $(BUILD)/forage list --csv $(PAPER_SUITES) > results/.estimates.csv.tmp && \
-	  mv results/.estimates.csv.tmp results/estimates.csv
+	$(call write_estimates,results,$(PAPER_SUITES))
 	@start=$$(date +%s); \
 	$(BUILD)/forage run $(PAPER_SUITES) --root results --jobs $(JOBS) && \
 	$(MAKE) --no-print-directory plots && \
@@ -75,8 +81,7 @@ reproduce: build
 # The same pipeline on a small world, in a couple of minutes.
 reproduce-quick: build
 	@echo "== make reproduce-quick: $$($(BUILD)/forage list suites/quick.toml | tail -n 1)"
-	@mkdir -p results-quick && $(BUILD)/forage list --csv suites/quick.toml > results-quick/.estimates.csv.tmp && \
-	  mv results-quick/.estimates.csv.tmp results-quick/estimates.csv
+	$(call write_estimates,results-quick,suites/quick.toml)
 	@start=$$(date +%s); \
 	$(BUILD)/forage run suites/quick.toml --root results-quick --jobs $(JOBS) && \
 	$(MAKE) --no-print-directory plots-quick && \
@@ -89,14 +94,12 @@ PAPER_SUITE_NAMES := sharing,approaches,paper-lr
 plots: deps
 	$(PYTHON) plots/make_figures.py --root results --out plots/out --suites $(PAPER_SUITE_NAMES)
 	$(PYTHON) plots/claims.py --root results --out results/claims --suites $(PAPER_SUITE_NAMES)
-	@if [ -f results/estimates.csv ]; then \
-	  $(PYTHON) plots/compute_floor.py --root results --estimates results/estimates.csv --out results/compute | tail -n 4; fi
+	$(call compute_report,results)
 
 plots-quick: deps
 	$(PYTHON) plots/make_figures.py --root results-quick --out plots/out-quick --compare-split 4,6
 	$(PYTHON) plots/claims.py --root results-quick --out results-quick/claims --compare-split 4,6
-	@if [ -f results-quick/estimates.csv ]; then \
-	  $(PYTHON) plots/compute_floor.py --root results-quick --estimates results-quick/estimates.csv --out results-quick/compute | tail -n 4; fi
+	$(call compute_report,results-quick)
 
 clean:
 	rm -rf $(BUILD)

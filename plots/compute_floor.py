@@ -18,7 +18,6 @@ its core to itself; well above 1 when other work shared the machine).
 
 import argparse
 import csv
-import json
 import os
 import sys
 
@@ -40,23 +39,15 @@ def read_estimates(path):
 
 def collect(root, estimates):
     """[(approach, floor_s, cpu_s, wall_s)] for each counted run, and notes."""
-    runs, notes, seen = [], [], set()
-    for d in R.find_run_dirs(root):
-        try:
-            with open(os.path.join(d, "manifest.json")) as f:
-                m = json.load(f)
-        except (OSError, ValueError):
-            continue
-        key = (m.get("suite"), m.get("cell"))
-        if m.get("status") != "complete" or key not in estimates:
-            continue
-        if m.get("same_as") or m.get("config_sha256") in seen:
-            continue  # a copy of an identical run: trained once, counted once
-        seen.add(m.get("config_sha256"))
-        runs.append((m.get("approach"), estimates[key], float(m.get("cpu_s", "nan")),
-                     float(m.get("wall_s", "nan"))))
-    if not runs:
-        notes.append("no complete run of the listed cells under %s" % root)
+    # Only the listed suites, so that an identical run of another suite is not taken for
+    # theirs; a copy (same_as) is left out even alone: its seconds are its source's.
+    unique, _, _ = R.unique_runs(root, suites={s for s, _ in estimates})
+    runs = [(r.approach, estimates[key], float(r.manifest.get("cpu_s", "nan")),
+             float(r.manifest.get("wall_s", "nan")))
+            for r in unique
+            for key in [(r.manifest.get("suite"), r.manifest.get("cell"))]
+            if key in estimates and not r.same_as]
+    notes = [] if runs else ["no complete run of the listed cells under %s" % root]
     return runs, notes
 
 

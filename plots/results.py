@@ -297,13 +297,10 @@ def find_run_dirs(root):
     return found
 
 
-def load_root(root, quiet=False, suites=None):
-    """Load every complete run under root, dedupe by config_sha256, and keep the runs of
-    the largest family of comparable configs (equal in everything but approach, split,
-    learning rate and seed), so a sensitivity suite in the same root is not pooled in.
-    suites: only the runs of these suites (manifest "suite"), so that an identical run of
-    another suite (the sensitivity suite's default cell is the paper's 10 x 40 cell) does
-    not stand in for the paper suite's own, with its own timing."""
+def unique_runs(root, suites=None):
+    """(runs, notes, n_found): every complete run under root (of `suites` only, when
+    given, by manifest "suite"), deduplicated by config_sha256 preferring the original (no
+    same_as), then the first path; n_found counts the complete runs before deduplication."""
     notes = []
     runs = []
     other_suites = 0
@@ -329,14 +326,22 @@ def load_root(root, quiet=False, suites=None):
     if other_suites:
         notes.append("%d run(s) of suites other than %s left out" % (
             other_suites, ", ".join(sorted(suites))))
-
-    # Deduplicate copies: prefer the original (no same_as), then the first path.
     by_sha = {}
     for r in sorted(runs, key=lambda r: (r.same_as is not None, r.path)):
         if r.sha and r.sha in by_sha:
             continue
         by_sha[r.sha or r.path] = r
-    unique = list(by_sha.values())
+    return list(by_sha.values()), notes, len(runs)
+
+
+def load_root(root, quiet=False, suites=None):
+    """Load every complete run under root, dedupe by config_sha256, and keep the runs of
+    the largest family of comparable configs (equal in everything but approach, split,
+    learning rate and seed), so a sensitivity suite in the same root is not pooled in.
+    suites: only the runs of these suites (manifest "suite"), so that an identical run of
+    another suite (the sensitivity suite's default cell is the paper's 10 x 40 cell) does
+    not stand in for the paper suite's own, with its own timing."""
+    unique, notes, n_found = unique_runs(root, suites)
 
     # One family of comparable configs.
     fams = {}
@@ -351,7 +356,7 @@ def load_root(root, quiet=False, suites=None):
             notes.append("%d run(s) with other settings (e.g. another suite's world or reward "
                          "weights) are not pooled with the %d runs used" % (others, len(chosen)))
     res = Results(root, sorted(chosen, key=lambda r: r.path), notes)
-    res.n_found = len(runs)
+    res.n_found = n_found
     res.n_unique = len(unique)
     if not quiet:
         for n in res.notes:

@@ -26,7 +26,6 @@ std::string CsvField(const std::string& v) {
   return out + "\"";
 }
 
-
 // Page faults cost about 10 us each on these machines. With glibc's defaults every
 // tensor over 128 KiB is mapped afresh per call; keep freed memory in the heap instead.
 void TuneMalloc() {
@@ -99,7 +98,7 @@ int main(int argc, char** argv) {
   bool list_csv = false;
   list->add_flag("--csv", list_csv,
                  "print CSV (suite,cell,approach,runs,estimated_s): the per-run floor that "
-                 "plots/claims.py compares measured CPU time against");
+                 "plots/compute_floor.py compares measured CPU time against");
 
   auto* params = app.add_subcommand("params", "print every suite key with its default and meaning");
 

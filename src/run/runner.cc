@@ -405,11 +405,10 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
     }
     // run.trace_eval is left out of the sha (traces are extra output, not a different
     // result), so a copy serves only a run that asks for no more traces than its source.
-    auto same = std::find_if(run_sha.begin(), run_sha.end(), [&](const std::string& s) {
-      return s == sha && CoversTraces(runs[static_cast<size_t>(&s - run_sha.data())], r);
-    });
-    if (same != run_sha.end()) {
-      copies.emplace_back(static_cast<size_t>(same - run_sha.begin()), r);
+    size_t same = 0;
+    while (same < runs.size() && !(run_sha[same] == sha && CoversTraces(runs[same], r))) ++same;
+    if (same < runs.size()) {
+      copies.emplace_back(same, r);
       continue;
     }
     run_sha.push_back(sha);
