@@ -24,6 +24,17 @@ find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED)
 
+# The numerics mode (numerics/numerics.h): torch-free, every computing executable calls it.
+add_library(forage_numerics STATIC src/numerics/numerics.cc)
+target_include_directories(forage_numerics PUBLIC src)
+target_link_libraries(forage_numerics PUBLIC ${CMAKE_DL_LIBS})
+
+# The git commit of the source tree, refreshed at every build (cmake/git_commit.cmake).
+add_custom_target(forage_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/git_commit.h
+          -P ${CMAKE_SOURCE_DIR}/cmake/git_commit.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/git_commit.h)
+
 # The simulator and the suite loader: no torch, so they build and test in seconds.
 add_library(forage_sim STATIC
   src/core/random.cc
@@ -44,14 +55,17 @@ target_link_libraries(forage_sim PUBLIC tomlplusplus::tomlplusplus Threads::Thre
 add_library(forage_learn STATIC
   src/learn/torch_learners.cc
 )
-target_link_libraries(forage_learn PUBLIC forage_sim ${TORCH_LIBRARIES} OpenMP::OpenMP_CXX)
+target_link_libraries(forage_learn PUBLIC forage_sim forage_numerics ${TORCH_LIBRARIES} OpenMP::OpenMP_CXX)
 
 add_library(forage_runner STATIC
   src/run/runner.cc
   src/run/episode.cc
   src/run/step_timer.cc
+  src/run/version.cc
 )
 target_link_libraries(forage_runner PUBLIC forage_learn)
+add_dependencies(forage_runner forage_git_commit)
+target_include_directories(forage_runner PRIVATE ${CMAKE_BINARY_DIR}/generated)
 
 add_executable(forage src/run/main.cc)
 target_link_libraries(forage PRIVATE forage_runner CLI11::CLI11)
@@ -71,7 +85,7 @@ target_compile_definitions(forage_tests_sim PRIVATE FORAGE_SOURCE_DIR="${CMAKE_S
 add_test(NAME sim COMMAND forage_tests_sim)
 
 add_executable(forage_tests_learn
-  tests/main.cc
+  tests/main_learn.cc
   tests/learn/learn_test.cc
   tests/run/runner_test.cc
 )
@@ -83,10 +97,11 @@ add_test(NAME learn COMMAND forage_tests_learn)
 add_test(NAME cli COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 
 add_executable(forage_bench
+  bench/main.cc
   bench/env_bench.cc
   bench/learn_bench.cc
 )
-target_link_libraries(forage_bench PRIVATE forage_runner benchmark::benchmark benchmark::benchmark_main)
+target_link_libraries(forage_bench PRIVATE forage_runner benchmark::benchmark)
 add_test(NAME resume COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/resume_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 add_test(NAME regression COMMAND bash ${CMAKE_SOURCE_DIR}/ci/regression.sh $<TARGET_FILE:forage> /usr/bin/python3)
 add_test(NAME plots COMMAND /usr/bin/python3 -m unittest discover -s tests/plots WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

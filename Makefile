@@ -7,9 +7,11 @@ CMAKE_FLAGS ?=
 
 # Debian bookworm packages. libopenblas0-openmp: LibTorch computes through libblas.so.3,
 # and the reference BLAS is about six times slower; with the OpenMP variant, torch's
-# thread setting governs BLAS too.
+# thread setting governs BLAS too (ci/deps.sh selects it). libopenblas0-pthread is what a
+# minimal image gets besides: installed here so that the test of every BLAS variant
+# (tests/run/numerics_test.sh) runs on every machine.
 DEPS := g++ cmake make git python3 libtorch-dev libcli11-dev libtomlplusplus-dev catch2 \
-        libbenchmark-dev libbenchmark-tools libopenblas0-openmp python3-matplotlib \
+        libbenchmark-dev libbenchmark-tools libopenblas0-openmp libopenblas0-pthread python3-matplotlib \
         python3-numpy python3-pil python3-scipy
 
 PAPER_SUITES := suites/paper/sharing.toml suites/paper/approaches.toml suites/paper/paper-lr.toml

@@ -6,7 +6,30 @@ missing=()
 for p in "$@"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+
+# libtorch-dev pulls in OpenBLAS, and apt may install the pthread build too, whose
+# alternative (priority 100) beats the OpenMP build's (95). forage pins one BLAS thread
+# either way, but the OpenMP build is the one torch's thread setting governs: select it.
+select_openmp_blas() {
+  local arch
+  arch=$(dpkg-architecture -qDEB_HOST_MULTIARCH 2>/dev/null || echo x86_64-linux-gnu)
+  local name want
+  for name in libblas.so.3 liblapack.so.3; do
+    want=/usr/lib/$arch/openblas-openmp/$name
+    [ -e "$want" ] || continue
+    if [ "$(update-alternatives --query "$name-$arch" 2>/dev/null | sed -n 's/^Value: //p')" != "$want" ]; then
+      if [ "$(id -u)" -ne 0 ]; then
+        echo "forage: $name is not the OpenMP OpenBLAS; run: sudo update-alternatives --set $name-$arch $want" >&2
+        return 1
+      fi
+      echo "selecting $want for $name"
+      update-alternatives --set "$name-$arch" "$want"
+    fi
+  done
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
+  select_openmp_blas
   exit 0
 fi
 cmd="apt-get install -y --no-install-recommends ${missing[*]}"
@@ -19,3 +42,4 @@ echo "installing: ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -q
 apt-get install -y -q --no-install-recommends "${missing[@]}"
+select_openmp_blas

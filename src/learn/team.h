@@ -16,6 +16,7 @@
 
 #include "core/types.h"
 #include "env/world.h"
+#include "numerics/numerics.h"
 #include "suite/config.h"
 
 namespace forage {
@@ -70,9 +71,11 @@ void InitLearningThread();
 
 // Versions for `forage --version` and the manifest.
 std::string TorchVersion();
-std::string BlasLibrary();   // the libblas.so.3 actually loaded
-std::string BlasCore();      // OpenBLAS's kernel choice for this CPU, or "unknown"
 int TorchThreads();
+
+// Every fact that decides the bits of a run, as loaded in this process (numerics/
+// numerics.h), with LibTorch's version and ATen's CPU capability filled in.
+numerics::Facts NumericsFacts();
 
 // Epsilon for training episode `episode` (0-based), carried across lifetimes.
 double EpsilonAt(const EpsilonParams& params, int episode);

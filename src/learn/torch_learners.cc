@@ -1,8 +1,6 @@
 // The torch-facing entry points of learn/team.h. The machinery is in torch_learners.h.
-#include <dlfcn.h>
 #include <torch/version.h>
 
-#include <fstream>
 
 #include "learn/torch_learners.h"
 
@@ -32,33 +30,22 @@ void InitLearningThread() {
 
 std::string TorchVersion() { return TORCH_VERSION; }
 
-std::string BlasLibrary() {
-  std::ifstream maps("/proc/self/maps");
-  std::string line;
-  while (std::getline(maps, line)) {
-    const auto slash = line.find('/');
-    if (slash == std::string::npos) continue;
-    const std::string path = line.substr(slash);
-    if (path.find("libblas.so") != std::string::npos || path.find("libopenblas") != std::string::npos) {
-      return path;
-    }
-  }
-  return "unknown";
-}
-
-std::string BlasCore() {
-  using Fn = char* (*)();
-  if (auto f = reinterpret_cast<Fn>(dlsym(RTLD_DEFAULT, "openblas_get_corename"))) {
-    std::string core = f();
-    if (auto g = reinterpret_cast<Fn>(dlsym(RTLD_DEFAULT, "openblas_get_config"))) {
-      return core + " (" + std::string(g()) + ")";
-    }
-    return core;
-  }
-  return "unknown";
-}
-
 int TorchThreads() { return torch::get_num_threads(); }
+
+numerics::Facts NumericsFacts() {
+  numerics::Facts f = numerics::LoadedFacts();
+  f.torch_version = TorchVersion();
+  f.threads = TorchThreads();
+  // ATen reports the capability its dispatch chose (after ATEN_CPU_CAPABILITY).
+  const std::string config = at::show_config();
+  const std::string key = "CPU capability usage: ";
+  const auto at = config.find(key);
+  if (at != std::string::npos) {
+    const auto start = at + key.size();
+    f.aten_capability = config.substr(start, config.find('\n', start) - start);
+  }
+  return f;
+}
 
 double EpsilonAt(const EpsilonParams& p, int episode) {
   if (p.schedule == "exponential") return std::max(p.min, p.start * std::exp(-p.decay * episode));

@@ -13,6 +13,7 @@
 #include "run/files.h"
 #include "run/runner.h"
 #include "run/simulate.h"
+#include "run/version.h"
 // ---- slurm (issue 6) ----
 #include "run/slurm.h"
 // ---- end slurm ----
@@ -35,9 +36,8 @@ void TuneMalloc() {
 }
 
 std::string VersionText() {
-  return std::string("forage 0.1.0\n") + "libtorch " + forage::TorchVersion() + "\n" +
-         "blas " + forage::BlasLibrary() + "\n" + "blas core " + forage::BlasCore() + "\n" +
-         "threads " + std::to_string(forage::TorchThreads()) + " per run\n";
+  return std::string("forage ") + forage::kForageVersion + " (" + forage::kForageGitCommit +
+         ")\n" + forage::numerics::FactsText(forage::NumericsFacts());
 }
 
 }  // namespace
@@ -47,11 +47,18 @@ int main(int argc, char** argv) {
   // Past a file-size limit, write() then fails with EFBIG and the run ends with a clear
   // error, instead of the process being killed mid-write by SIGXFSZ.
   std::signal(SIGXFSZ, SIG_IGN);
-  forage::InitLearningThread();
   CLI::App app{"forage: a reproducible benchmark of model sharing in robotic foraging teams"};
   app.require_subcommand(0, 1);
+  app.fallthrough();  // --numerics after the subcommand too
   bool version = false;
-  app.add_flag("--version", version, "print the versions of forage, LibTorch and BLAS");
+  app.add_flag("--version", version,
+               "print forage's version and every fact that decides the bits of a run");
+  std::string numerics_mode = "portable";
+  app.add_option("--numerics", numerics_mode,
+                 "portable: the same kernels (AVX2) on every x86-64 machine, so the same bits; "
+                 "native: this CPU's fastest kernels, the same bits only on this kind of CPU")
+      ->check(CLI::IsMember({"portable", "native"}))
+      ->capture_default_str();
 
   auto* simulate = app.add_subcommand("simulate", "play episodes of a suite's world, no learning");
   std::string sim_suite, sim_trace, sim_policy = "greedy";
@@ -128,6 +135,18 @@ int main(int argc, char** argv) {
   // ---- end slurm ----
 
   CLI11_PARSE(app, argc, argv);
+  {
+    // Before anything computes: the kernels that decide the bits, and a BLAS that can.
+    forage::numerics::Mode mode = forage::numerics::Mode::kPortable;
+    forage::numerics::ParseMode(numerics_mode, &mode);
+    std::string problem = forage::numerics::SetUp(mode);
+    if (problem.empty()) problem = forage::numerics::BlasProblem(forage::numerics::LoadedFacts());
+    if (!problem.empty()) {
+      std::fprintf(stderr, "forage: %s\n", problem.c_str());
+      return 2;
+    }
+    forage::InitLearningThread();
+  }
   if (version) {
     std::cout << VersionText();
     return 0;

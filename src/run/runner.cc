@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <atomic>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
@@ -23,6 +24,7 @@
 #include "run/episode.h"
 #include "run/step_timer.h"
 #include "run/trace.h"
+#include "run/version.h"
 
 namespace forage {
 namespace fs = std::filesystem;
@@ -46,6 +48,16 @@ std::string JsonString(std::string_view s) {
     }
   }
   return out + "\"";
+}
+
+// ISO 8601 in UTC, to the second: when a run started and ended (provenance only).
+std::string UtcTime(std::chrono::system_clock::time_point t) {
+  const std::time_t secs = std::chrono::system_clock::to_time_t(t);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
 }
 
 // Column names of an agent: leader, ally1.., adv1..
@@ -253,6 +265,7 @@ bool RunComplete(const RunRequest& run) {
 void ExecuteRun(const RunRequest& run) {
   const Config& config = run.cell->config;
   const auto wall_start = std::chrono::steady_clock::now();
+  const auto wall_clock_start = std::chrono::system_clock::now();
   const double cpu_start = ThreadCpuSeconds();
   const auto seed = static_cast<std::uint64_t>(run.seed);
 
@@ -351,6 +364,27 @@ void ExecuteRun(const RunRequest& run) {
   cost_row("train_cpu_s", Num(train_cpu), "seconds");
   cost_row("total_cpu_s", Num(cpu_total), "seconds");
 
+  std::vector<std::pair<std::string, std::string>> files = {{"train.csv", train_csv},
+                       {"eval.csv", eval_csv},
+                       {"rewards.csv", rewards_csv},
+                       {"roles.csv", roles_csv},
+                       {"timing.csv", timer.Csv()},
+                       {"cost.csv", cost_csv},
+                       {"config.toml", ResolvedToml(config, run.seed)}};
+  if (config.run.trace_eval > 0) {
+    files.emplace_back("trace.csv", trace.TraceCsv());
+    files.emplace_back("resources.csv", trace.ResourcesCsv());
+  }
+  // Size and sha256 of every file: a run is complete only while they all match.
+  std::string files_json = "{";
+  for (size_t i = 0; i < files.size(); ++i) {
+    files_json += std::string(i ? ", " : "") + JsonString(files[i].first) + ": {\"bytes\": " +
+                  std::to_string(files[i].second.size()) + ", \"sha256\": \"" +
+                  Sha256Hex(files[i].second) + "\"}";
+  }
+  files_json += "}";
+
+  const numerics::Facts facts = NumericsFacts();
   std::ostringstream m;
   m << "{\n"
     << "  \"suite\": " << JsonString(run.suite->name) << ",\n"
@@ -362,28 +396,28 @@ void ExecuteRun(const RunRequest& run) {
     << "  \"training_episodes\": " << config.run.training_episodes() << ",\n"
     << "  \"eval_episodes\": " << config.run.eval_episodes << ",\n"
     << "  \"eval_successes\": " << successes << ",\n"
-    << "  \"torch_version\": " << JsonString(TorchVersion()) << ",\n"
-    << "  \"blas\": " << JsonString(BlasLibrary()) << ",\n"
-    << "  \"blas_core\": " << JsonString(BlasCore()) << ",\n"
-    << "  \"threads\": " << TorchThreads() << ",\n"
-    << "  \"openblas_coretype\": " << JsonString(std::getenv("OPENBLAS_CORETYPE") ? std::getenv("OPENBLAS_CORETYPE") : "") << ",\n"
+    << "  \"numerics\": " << JsonString(facts.numerics) << ",\n"
+    << "  \"torch_version\": " << JsonString(facts.torch_version) << ",\n"
+    << "  \"blas\": " << JsonString(facts.blas) << ",\n"
+    << "  \"blas_variant\": " << JsonString(facts.blas_variant) << ",\n"
+    << "  \"blas_core\": " << JsonString(facts.openblas_core + " (" + facts.openblas_config + ")") << ",\n"
+    << "  \"openblas_core\": " << JsonString(facts.openblas_core) << ",\n"
+    << "  \"onednn_version\": " << JsonString(facts.onednn_version) << ",\n"
+    << "  \"onednn_isa\": " << JsonString(facts.onednn_isa) << ",\n"
+    << "  \"aten_capability\": " << JsonString(facts.aten_capability) << ",\n"
+    << "  \"threads\": " << facts.threads << ",\n"
+    << "  \"openblas_coretype\": " << JsonString(numerics::CurrentPins().openblas_coretype) << ",\n"
+    << "  \"cpu_model\": " << JsonString(facts.cpu_model) << ",\n"
+    << "  \"forage_version\": " << JsonString(kForageVersion) << ",\n"
+    << "  \"git_commit\": " << JsonString(kForageGitCommit) << ",\n"
+    << "  \"started_utc\": " << JsonString(UtcTime(wall_clock_start)) << ",\n"
+    << "  \"finished_utc\": " << JsonString(UtcTime(std::chrono::system_clock::now())) << ",\n"
     << "  \"wall_s\": " << Num(wall) << ",\n"
     << "  \"cpu_s\": " << Num(cpu_total) << ",\n"
+    << "  \"files\": " << files_json << ",\n"
     << "  \"config\": " << ConfigJson(config, run.seed) << "\n"
     << "}\n";
-
-  std::vector<std::pair<std::string, std::string>> files = {{"train.csv", train_csv},
-                       {"eval.csv", eval_csv},
-                       {"rewards.csv", rewards_csv},
-                       {"roles.csv", roles_csv},
-                       {"timing.csv", timer.Csv()},
-                       {"cost.csv", cost_csv},
-                       {"config.toml", ResolvedToml(config, run.seed)},
-                       {"manifest.json", m.str()}};
-  if (config.run.trace_eval > 0) {
-    files.emplace_back("trace.csv", trace.TraceCsv());
-    files.emplace_back("resources.csv", trace.ResourcesCsv());
-  }
+  files.emplace_back("manifest.json", m.str());
   PublishRun(run.dir, files);
 }
 
