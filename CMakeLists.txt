@@ -107,3 +107,4 @@ add_test(NAME regression COMMAND bash ${CMAKE_SOURCE_DIR}/ci/regression.sh $<TAR
 add_test(NAME plots COMMAND /usr/bin/python3 -m unittest discover -s tests/plots WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 add_test(NAME output_errors COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/output_errors_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 add_test(NAME plots_committed COMMAND bash ${CMAKE_SOURCE_DIR}/tests/plots/committed_results_test.sh ${CMAKE_SOURCE_DIR} /usr/bin/python3)
+add_test(NAME numerics COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/numerics_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})

@@ -21,7 +21,7 @@ import os
 import sys
 
 MACHINE_KEYS = ("wall_s", "cpu_s", "blas", "blas_core", "threads", "openblas_coretype",
-                "torch_version", "numerics", "blas_variant", "openblas_core", "onednn_version",
+                "torch_version", "numerics", "openblas", "blas_variant", "openblas_core", "onednn_version",
                 "onednn_isa", "aten_capability", "cpu_model", "forage_version", "git_commit",
                 "started_utc", "finished_utc", "files")
 

@@ -14,7 +14,7 @@ select_openmp_blas() {
   local arch
   arch=$(dpkg-architecture -qDEB_HOST_MULTIARCH 2>/dev/null || echo x86_64-linux-gnu)
   local name want
-  for name in libblas.so.3 liblapack.so.3; do
+  for name in libblas.so.3 liblapack.so.3 libopenblas.so.0; do
     want=/usr/lib/$arch/openblas-openmp/$name
     [ -e "$want" ] || continue
     if [ "$(update-alternatives --query "$name-$arch" 2>/dev/null | sed -n 's/^Value: //p')" != "$want" ]; then

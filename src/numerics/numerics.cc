@@ -1,10 +1,13 @@
 #include "numerics/numerics.h"
 
 #include <dlfcn.h>
+#include <link.h>
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <vector>
 
 namespace forage::numerics {
 namespace {
@@ -56,6 +59,37 @@ void SetOrUnset(const char* name, const std::string& value) {
   }
 }
 
+// Every OpenBLAS mapped in this process. Debian's libblas.so.3 and libopenblas.so.0 are
+// separate alternatives, so two builds (OpenMP and pthread) can be loaded at once.
+std::vector<void*> LoadedOpenBlas() {
+  std::vector<std::string> paths;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void* data) {
+        const std::string name = info->dlpi_name ? info->dlpi_name : "";
+        if (name.find("blas") != std::string::npos) {
+          static_cast<std::vector<std::string>*>(data)->push_back(name);
+        }
+        return 0;
+      },
+      &paths);
+  std::vector<void*> handles;
+  for (const std::string& path : paths) {
+    void* h = dlopen(path.c_str(), RTLD_NOLOAD | RTLD_LAZY);
+    if (h && dlsym(h, "gotoblas_dynamic_init")) handles.push_back(h);
+  }
+  return handles;
+}
+
+// The file that defines `symbol` in the global scope (as LibTorch's calls resolve it).
+std::string DefiningFile(const char* symbol) {
+  void* address = dlsym(RTLD_DEFAULT, symbol);
+  Dl_info info{};
+  if (!address || !dladdr(address, &info) || !info.dli_fname) return "";
+  std::error_code ec;
+  const auto real = std::filesystem::canonical(info.dli_fname, ec);
+  return ec ? std::string(info.dli_fname) : real.string();
+}
+
 std::string ReadCpuModel() {
   std::ifstream in("/proc/cpuinfo");
   std::string line;
@@ -100,16 +134,20 @@ std::string SetUp(Mode mode) {
   SetOrUnset("DNNL_MAX_CPU_ISA", pins.onednn_max_cpu_isa);
   SetOrUnset("ATEN_CPU_CAPABILITY", pins.aten_cpu_capability);
 
-  // OpenBLAS chose its kernel when it loaded: choose again, now that the variable is set.
+  // OpenBLAS chose its kernel when it loaded: choose again, now that the variable is set,
+  // in every copy loaded. The pthread build ignores OpenMP's thread count: one thread.
   using VoidFn = void (*)();
-  auto quit = Symbol<VoidFn>("gotoblas_dynamic_quit");
-  auto init = Symbol<VoidFn>("gotoblas_dynamic_init");
-  if (quit && init) {
-    quit();
-    init();
+  for (void* h : LoadedOpenBlas()) {
+    auto quit = reinterpret_cast<VoidFn>(dlsym(h, "gotoblas_dynamic_quit"));
+    auto init = reinterpret_cast<VoidFn>(dlsym(h, "gotoblas_dynamic_init"));
+    if (quit && init) {
+      quit();
+      init();
+    }
+    if (auto threads = reinterpret_cast<void (*)(int)>(dlsym(h, "openblas_set_num_threads"))) {
+      threads(1);
+    }
   }
-  // The pthread build ignores OpenMP's thread count; one thread keeps the bits.
-  if (auto set_threads = Symbol<void (*)(int)>("openblas_set_num_threads")) set_threads(1);
   // oneDNN takes the variable at its first use too; the call makes sure.
   if (auto set_isa = Symbol<int (*)(int)>("dnnl_set_max_cpu_isa")) {
     set_isa(mode == Mode::kPortable ? kDnnlIsaAvx2 : kDnnlIsaAll);
@@ -145,29 +183,24 @@ void SetUpFromEnvironment() {
 Facts LoadedFacts() {
   Facts f;
   f.numerics = std::string(ModeName(g_mode));
-  f.blas = "unknown";
-  std::ifstream maps("/proc/self/maps");
-  std::string line;
-  while (std::getline(maps, line)) {
-    const auto slash = line.find('/');
-    if (slash == std::string::npos) continue;
-    const std::string path = line.substr(slash);
-    if (path.find("libblas.so") != std::string::npos || path.find("libopenblas") != std::string::npos) {
-      f.blas = path;
-      break;
-    }
-  }
+  // Debian's libblas.so.3 of OpenBLAS is a thin layer over libopenblas.so.0 (two
+  // alternatives, which apt can point at different builds): the latter computes.
+  f.blas = DefiningFile("sgemm_");
+  f.openblas = DefiningFile("openblas_get_corename");
   using StrFn = char* (*)();
   auto corename = Symbol<StrFn>("openblas_get_corename");
   auto config = Symbol<StrFn>("openblas_get_config");
-  if (corename) f.openblas_core = corename();
-  if (config) f.openblas_config = config();
-  if (f.blas.find("openblas-openmp") != std::string::npos) f.blas_variant = "openmp";
-  else if (f.blas.find("openblas-pthread") != std::string::npos) f.blas_variant = "pthread";
-  else if (f.blas.find("openblas-serial") != std::string::npos) f.blas_variant = "serial";
-  else if (!corename && f.blas.find("/blas/") != std::string::npos) f.blas_variant = "reference";
-  else if (corename) f.blas_variant = "openblas";
-  else f.blas_variant = "unknown";
+  const bool blas_is_openblas = f.blas.find("openblas") != std::string::npos;
+  if (corename && blas_is_openblas) {
+    f.openblas_core = corename();
+    if (config) f.openblas_config = config();
+  }
+  if (f.blas.empty()) f.blas_variant = "unknown";
+  else if (!blas_is_openblas) f.blas_variant = f.blas.find("/blas/") != std::string::npos ? "reference" : "unknown";
+  else if (f.openblas.find("openblas-openmp") != std::string::npos) f.blas_variant = "openmp";
+  else if (f.openblas.find("openblas-pthread") != std::string::npos) f.blas_variant = "pthread";
+  else if (f.openblas.find("openblas-serial") != std::string::npos) f.blas_variant = "serial";
+  else f.blas_variant = "openblas";
 
   struct DnnlVersion {
     int major, minor, patch;
@@ -193,7 +226,8 @@ std::string BlasProblem(const Facts& f) {
            "slower; " + kFix;
   }
   if (f.openblas_core.empty()) {
-    return "libblas.so.3 is not an OpenBLAS forage can pin (" + f.blas + "); " + kFix;
+    return "libblas.so.3 is not an OpenBLAS forage can pin (" +
+           (f.blas.empty() ? std::string("none loaded") : f.blas) + "); " + kFix;
   }
   return "";
 }
@@ -206,6 +240,7 @@ std::string FactsText(const Facts& f) {
   row("numerics", f.numerics);
   row("libtorch", f.torch_version);
   row("blas", f.blas);
+  row("openblas", f.openblas);
   row("blas variant", f.blas_variant);
   row("openblas kernel", f.openblas_core);
   row("openblas config", f.openblas_config);

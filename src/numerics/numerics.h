@@ -51,7 +51,8 @@ void SetUpFromEnvironment();
 struct Facts {
   std::string numerics;          // portable | native
   std::string torch_version;
-  std::string blas;              // the path of the libblas.so.3 actually mapped
+  std::string blas;              // the file serving sgemm_ (libblas.so.3 resolved)
+  std::string openblas;          // the OpenBLAS that computes behind it (libopenblas.so.0)
   std::string blas_variant;      // openmp | pthread | serial | reference | unknown
   std::string openblas_core;     // OpenBLAS's kernel (openblas_get_corename), or ""
   std::string openblas_config;   // openblas_get_config

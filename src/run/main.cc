@@ -134,7 +134,12 @@ int main(int argc, char** argv) {
   status_cmd->add_option("suite", status_suite, "suite file (TOML): report exactly its runs");
   // ---- end slurm ----
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints help or the error
+    return rc == 0 ? 0 : 2;      // a usage error is exit 2, like bad input
+  }
   {
     // Before anything computes: the kernels that decide the bits, and a BLAS that can.
     forage::numerics::Mode mode = forage::numerics::Mode::kPortable;

@@ -399,6 +399,7 @@ void ExecuteRun(const RunRequest& run) {
     << "  \"numerics\": " << JsonString(facts.numerics) << ",\n"
     << "  \"torch_version\": " << JsonString(facts.torch_version) << ",\n"
     << "  \"blas\": " << JsonString(facts.blas) << ",\n"
+    << "  \"openblas\": " << JsonString(facts.openblas) << ",\n"
     << "  \"blas_variant\": " << JsonString(facts.blas_variant) << ",\n"
     << "  \"blas_core\": " << JsonString(facts.openblas_core + " (" + facts.openblas_config + ")") << ",\n"
     << "  \"openblas_core\": " << JsonString(facts.openblas_core) << ",\n"
