@@ -51,6 +51,18 @@ add_library(forage_sim STATIC
 target_include_directories(forage_sim PUBLIC src)
 target_link_libraries(forage_sim PUBLIC tomlplusplus::tomlplusplus Threads::Threads)
 
+# The run directory's format: schema, manifest, completeness (torch-free).
+find_package(nlohmann_json REQUIRED)
+add_library(forage_results STATIC
+  src/results/schema.cc
+  src/results/run_dir.cc
+)
+target_link_libraries(forage_results PUBLIC forage_sim nlohmann_json::nlohmann_json)
+
+# `forage verify`: new results against a published record, through forage_results.
+add_library(forage_verify STATIC src/verify/verify.cc)
+target_link_libraries(forage_verify PUBLIC forage_results)
+
 # Learning: the only library that includes torch.
 add_library(forage_learn STATIC
   src/learn/torch_learners.cc
@@ -68,7 +80,7 @@ add_dependencies(forage_runner forage_git_commit)
 target_include_directories(forage_runner PRIVATE ${CMAKE_BINARY_DIR}/generated)
 
 add_executable(forage src/run/main.cc)
-target_link_libraries(forage PRIVATE forage_runner CLI11::CLI11)
+target_link_libraries(forage PRIVATE forage_runner forage_verify CLI11::CLI11)
 
 enable_testing()
 add_executable(forage_tests_sim
@@ -108,3 +120,4 @@ add_test(NAME plots COMMAND /usr/bin/python3 -m unittest discover -s tests/plots
 add_test(NAME output_errors COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/output_errors_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 add_test(NAME plots_committed COMMAND bash ${CMAKE_SOURCE_DIR}/tests/plots/committed_results_test.sh ${CMAKE_SOURCE_DIR} /usr/bin/python3)
 add_test(NAME numerics COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/numerics_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
+add_test(NAME verify COMMAND bash ${CMAKE_SOURCE_DIR}/tests/verify/verify_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})

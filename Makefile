@@ -11,12 +11,12 @@ CMAKE_FLAGS ?=
 # minimal image gets besides: installed here so that the test of every BLAS variant
 # (tests/run/numerics_test.sh) runs on every machine.
 DEPS := g++ cmake make git python3 libtorch-dev libcli11-dev libtomlplusplus-dev catch2 \
-        libbenchmark-dev libbenchmark-tools libopenblas0-openmp libopenblas0-pthread python3-matplotlib \
+        libbenchmark-dev libbenchmark-tools nlohmann-json3-dev libopenblas0-openmp libopenblas0-pthread python3-matplotlib \
         python3-numpy python3-pil python3-scipy
 
 PAPER_SUITES := suites/paper/sharing.toml suites/paper/approaches.toml suites/paper/paper-lr.toml
 
-.PHONY: deps build test ci golden bench bench-baseline clean params-doc reproduce reproduce-quick plots plots-quick
+.PHONY: deps build test ci golden bench bench-baseline clean params-doc reproduce reproduce-quick plots
 
 deps:
 	@bash ci/deps.sh $(DEPS)
@@ -41,10 +41,12 @@ ci: build
 test-slurm: build
 	bash ci/slurm_test.sh
 
-# Refresh the golden set deliberately, and say why in the commit.
+# Refresh the golden set (the quick suite's committed record, with its claims)
+# deliberately, and say why in the commit.
 golden: build
 	rm -rf tests/golden/quick.new
 	$(BUILD)/forage run suites/quick.toml --out tests/golden/quick.new --jobs $(JOBS)
+	$(PYTHON) plots/claims.py --root tests/golden/quick.new --out tests/golden/quick.new/claims --compare-split 4,6 > /dev/null
 	rm -rf tests/golden/quick && mv tests/golden/quick.new tests/golden/quick
 	@echo "golden set refreshed: say why in the commit message"
 
@@ -70,24 +72,37 @@ write_estimates = @mkdir -p $(1) && $(BUILD)/forage list --csv $(2) > $(1)/.esti
 compute_report = @if [ -f $(1)/estimates.csv ]; then $(PYTHON) plots/compute_floor.py --root $(1) \
 	--estimates $(1)/estimates.csv --out $(1)/compute | tail -n 4; fi
 
-# Every paper suite at 5 seeds, two runs at a time, then the figures and the claims.
-# Resumable: complete runs are skipped, so after an interruption run it again.
+# `make reproduce` trains every paper run afresh into OUT (not results/, the published
+# record), draws the figures and the claims report there, and verifies OUT against the
+# record (forage verify: exit 1 when a run or a claim differs). Resumable: complete runs
+# in OUT are skipped, so after an interruption type it again. SEEDS=0 (or 0,1): only those
+# seeds of every cell. NUMERICS=native: this CPU's fastest kernels (verified statistically).
+OUT ?= out/reproduce
+SEEDS ?=
+NUMERICS ?= portable
+RUN_FLAGS = --jobs $(JOBS) --numerics $(NUMERICS) $(if $(SEEDS),--seeds $(SEEDS))
 reproduce: build
-	@echo "== make reproduce: $$($(BUILD)/forage list $(PAPER_SUITES) | tail -n 1)"
-	$(call write_estimates,results,$(PAPER_SUITES))
+	@echo "== make reproduce into $(OUT) ($(NUMERICS) numerics$(if $(SEEDS), seeds $(SEEDS))): $$($(BUILD)/forage list $(PAPER_SUITES) | tail -n 1)"
+	$(call write_estimates,$(OUT),$(PAPER_SUITES))
 	@start=$$(date +%s); \
-	$(BUILD)/forage run $(PAPER_SUITES) --root results --jobs $(JOBS) && \
-	$(MAKE) --no-print-directory plots && \
-	echo "== make reproduce took $$(( ($$(date +%s) - start) / 60 )) min (runs already complete were skipped; results/compute.md has every run's CPU time against its floor)"
+	$(BUILD)/forage run $(PAPER_SUITES) --root $(OUT) $(RUN_FLAGS) && \
+	$(PYTHON) plots/make_figures.py --root $(OUT) --out $(OUT)/plots --suites $(PAPER_SUITE_NAMES) && \
+	$(PYTHON) plots/claims.py --root $(OUT) --out $(OUT)/claims --suites $(PAPER_SUITE_NAMES) > /dev/null && \
+	echo "== make reproduce: trained and drawn in $$(( ($$(date +%s) - start) / 60 )) min (runs already complete in $(OUT) were skipped)"
+	$(call compute_report,$(OUT))
+	$(BUILD)/forage verify results $(OUT)
 
-# The same pipeline on a small world, in a couple of minutes.
+# The same pipeline on the quick suite, verified against its committed record
+# (tests/golden/quick, which make test checks too), in about a minute.
+QUICK_OUT = $(if $(filter command line,$(origin OUT)),$(OUT),out/reproduce-quick)
 reproduce-quick: build
-	@echo "== make reproduce-quick: $$($(BUILD)/forage list suites/quick.toml | tail -n 1)"
-	$(call write_estimates,results-quick,suites/quick.toml)
+	@echo "== make reproduce-quick into $(QUICK_OUT): $$($(BUILD)/forage list suites/quick.toml | tail -n 1)"
 	@start=$$(date +%s); \
-	$(BUILD)/forage run suites/quick.toml --root results-quick --jobs $(JOBS) && \
-	$(MAKE) --no-print-directory plots-quick && \
-	echo "== make reproduce-quick took $$(( $$(date +%s) - start )) s"
+	$(BUILD)/forage run suites/quick.toml --out $(QUICK_OUT) $(RUN_FLAGS) && \
+	$(PYTHON) plots/make_figures.py --root $(QUICK_OUT) --out $(QUICK_OUT)/plots --compare-split 4,6 > /dev/null && \
+	$(PYTHON) plots/claims.py --root $(QUICK_OUT) --out $(QUICK_OUT)/claims --compare-split 4,6 > /dev/null && \
+	echo "== make reproduce-quick: trained and drawn in $$(( $$(date +%s) - start )) s" && \
+	$(BUILD)/forage verify tests/golden/quick $(QUICK_OUT)
 
 # Figures and the claims report from existing results, in seconds.
 # Only the paper suites' own runs: an identical run of another suite in the same root (the
@@ -98,10 +113,6 @@ plots: deps
 	$(PYTHON) plots/claims.py --root results --out results/claims --suites $(PAPER_SUITE_NAMES)
 	$(call compute_report,results)
 
-plots-quick: deps
-	$(PYTHON) plots/make_figures.py --root results-quick --out plots/out-quick --compare-split 4,6
-	$(PYTHON) plots/claims.py --root results-quick --out results-quick/claims --compare-split 4,6
-	$(call compute_report,results-quick)
 
 clean:
 	rm -rf $(BUILD)

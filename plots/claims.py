@@ -218,8 +218,13 @@ def slope_vs_log(xs, groups):
 
 # ----------------------------------------------------------------------------- claims
 
+# Claims whose verdict rests on measured time (CPU per step): machine- and load-dependent,
+# so `forage verify` shows them without counting them (the column `depends_on`).
+TIMING_CLAIMS = ("e1", "e2")
+
+
 def row(cid, lr, claim, measured, ci, n, verdict, detail=""):
-    return {"id": cid, "lr": lr, "claim": claim, "paper": PAPER[cid.split(".")[0]],
+    return {"id": cid, "depends_on": "timing" if cid.split(".")[0] in TIMING_CLAIMS else "results", "lr": lr, "claim": claim, "paper": PAPER[cid.split(".")[0]],
             "rule": RULES[cid.split(".")[0]], "measured": measured,
             "estimate": None if ci is None else ci.est, "ci_lo": None if ci is None else ci.lo,
             "ci_hi": None if ci is None else ci.hi, "n_seeds": n, "verdict": verdict,
@@ -577,7 +582,7 @@ def write_report(res, rows_by_lr, costs, split, out_md, root, lrs):
 
 
 CSV_FIELDS = ("id", "lr", "claim", "paper", "rule", "measured", "estimate", "ci_lo", "ci_hi",
-              "n_seeds", "verdict", "detail")
+              "n_seeds", "verdict", "detail", "depends_on")
 COST_FIELDS = ("approach", "split", "lr", "n_seeds", "train_cpu_s", "train_cpu_s_lo",
                "train_cpu_s_hi", "updates", "act_forwards", "bytes_shared", "central_obs_bytes",
                "bytes_communicated", "training_steps", "parameters_trained")

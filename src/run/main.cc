@@ -18,6 +18,8 @@
 #include "run/slurm.h"
 // ---- end slurm ----
 #include "suite/loader.h"
+#include "results/schema.h"
+#include "verify/verify.h"
 
 namespace {
 // A CSV field, quoted (RFC 4180): cell names hold commas.
@@ -95,6 +97,10 @@ int main(int argc, char** argv) {
                   "for more; the others are skipped")
       ->allow_extra_args(false);
 
+  run->add_option("--seeds", run_options.seeds,
+                  "only the runs of these seeds (e.g. --seeds 0 for one seed of every cell)")
+      ->delimiter(',');
+
   auto* validate = app.add_subcommand("validate", "check suite files without running them");
   std::vector<std::string> validate_files;
   validate->add_option("suites", validate_files, "suite files")->required();
@@ -108,6 +114,20 @@ int main(int argc, char** argv) {
                  "plots/compute_floor.py compares measured CPU time against");
 
   auto* params = app.add_subcommand("params", "print every suite key with its default and meaning");
+
+  auto* verify = app.add_subcommand(
+      "verify", "check new results against a published record: bit-identical runs, runs that "
+                "agree statistically, runs that differ, and the claims' verdicts (exit 0 all "
+                "agree, 1 something differs, 2 bad input)");
+  forage::verify::Options verify_options;
+  verify->add_option("reference", verify_options.reference, "results root of the record (e.g. results)")
+      ->required();
+  verify->add_option("new", verify_options.candidate, "results root to check (e.g. out/reproduce)")
+      ->required();
+  verify->add_option("--report", verify_options.report,
+                     "report prefix: writes FILE.md and FILE.csv (default NEW/verification)");
+
+  auto* schema = app.add_subcommand("schema", "print the run directory's format: files, manifest keys by kind, timing columns");
 
   // ---- slurm (issue 6): `forage submit` and `forage status`, see src/run/slurm.h ----
   auto* submit = app.add_subcommand(
@@ -235,6 +255,11 @@ int main(int argc, char** argv) {
       if (list_csv) return 0;
       std::printf("estimated compute: %.0f s (%.1f min on 2 cores, before sharing identical runs)\n",
                   total, total / 120);
+      return 0;
+    }
+    if (*verify) return forage::verify::Verify(verify_options);
+    if (*schema) {
+      std::cout << forage::results::SchemaText();
       return 0;
     }
     if (*params) {

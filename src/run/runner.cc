@@ -233,6 +233,10 @@ std::vector<RunRequest> ExpandRuns(const std::vector<const Suite*>& suites,
     const std::string base = options.per_suite ? options.out_dir + "/" + suite->name : options.out_dir;
     for (const Cell& cell : suite->cells) {
       for (std::int64_t seed : cell.config.run.seeds) {
+        if (!options.seeds.empty() &&
+            std::find(options.seeds.begin(), options.seeds.end(), seed) == options.seeds.end()) {
+          continue;
+        }
         RunRequest r{suite, &cell, seed, "", ""};
         r.id = (options.per_suite ? suite->name + "/" : "") + cell.name + "/seed-" + std::to_string(seed);
         r.dir = base + "/" + cell.name + "/seed-" + std::to_string(seed);

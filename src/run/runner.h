@@ -24,6 +24,7 @@ struct RunnerOptions {
   bool per_suite = false;
   int jobs = 2;
   std::vector<std::string> only;  // run ids; empty means all
+  std::vector<std::int64_t> seeds;  // only the runs of these seeds; empty means all
   bool progress = false;          // a progress line on stderr
 };
 

@@ -1,0 +1,39 @@
+// The run directory's format: its files, the manifest's keys by kind, and which parts of
+// a result file are timing. One place, read by the runner, status, copy and verify, and
+// printed by `forage schema` for the Python side.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace forage::results {
+
+inline constexpr const char* kManifest = "manifest.json";
+
+// The files of a complete run besides the manifest (traces only with run.trace_eval).
+const std::vector<std::string>& RunFiles();
+const std::vector<std::string>& TraceFiles();
+
+// Manifest keys that decide the bits of a run: two runs of one config agree byte for
+// byte when these agree (numerics/numerics.h).
+const std::vector<std::string>& BitDecidingKeys();
+// Machine facts recorded but shown not to decide the bits (the BLAS file and variant:
+// every OpenBLAS build gives the same bits on one thread, tests/run/numerics_test.sh).
+const std::vector<std::string>& MachineKeys();
+// Provenance: when, with what build, on what CPU model.
+const std::vector<std::string>& ProvenanceKeys();
+// Timing: differ from run to run.
+const std::vector<std::string>& TimingKeys();
+// Integrity: sizes and sha256 of the files (they cover the timing columns too).
+inline constexpr const char* kFilesKey = "files";
+
+// True for a CSV column that holds timing (its name ends in "_s").
+bool IsTimingColumn(std::string_view name);
+// True for a cost.csv metric that holds timing (a *_cpu_s row).
+bool IsTimingMetric(std::string_view metric);
+
+// The schema as text (`forage schema`): files, key kinds, timing rules.
+std::string SchemaText();
+
+}  // namespace forage::results

@@ -1,0 +1,116 @@
+#!/usr/bin/env bash
+# forage verify against the quick suite's record (tests/golden/quick), as a user meets it:
+# a faithful copy verifies bit for bit (exit 0); a changed number is named by file and
+# line (exit 1), whether the manifest's checksums were updated too or not; a claim whose
+# verdict changed fails; bad input exits 2; results of other numerics are judged by the
+# stated statistical rule.
+# Usage: verify_test.sh FORAGE REPO_DIR
+set -u
+forage=$1
+repo=$2
+work=$(mktemp -d)
+trap "rm -rf $work" EXIT
+cd "$repo"
+passed=0
+failed=0
+check() {  # check NAME CONDITION...
+  local name=$1
+  shift
+  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $name"; failed=$((failed + 1)); fi
+}
+golden=tests/golden/quick
+run=marl,lr=0.001/seed-0
+verify() {  # verify NAME REF NEW: output in $work/NAME.out, exit code in rc
+  "$forage" verify "$2" "$3" --report "$work/$1" > "$work/$1.out" 2>&1
+  rc=$?
+}
+
+# A faithful copy.
+cp -r "$golden" "$work/copy"
+verify copy "$golden" "$work/copy"
+check "copy: exit 0" test $rc -eq 0
+check "copy: every run bit-identical" grep -q " 20 bit-identical, 0 agreed statistically, 0 differed" "$work/copy.out"
+check "copy: claims compared and reproduced" grep -q "every claim's verdict reproduced" "$work/copy.out"
+check "copy: report .md" grep -q "^# Verification" "$work/copy.md"
+check "copy: report .csv, a row per run" test "$(grep -c "bit-identical" "$work/copy.csv")" -eq 20
+check "copy: the record untouched" test ! -e "$golden/verification.md"
+
+# One number changed in one file: damaged (its checksum), and the line named.
+cp -r "$golden" "$work/edited"
+sed -i '3s/^\([0-9]*\),\([0-9]*\),/\1,9\2,/' "$work/edited/$run/eval.csv"
+verify edited "$golden" "$work/edited"
+check "edited: exit 1" test $rc -eq 1
+check "edited: names the run and file" grep -q "$run: differs: damaged: .*eval.csv" "$work/edited.out"
+check "edited: names the line" grep -q "eval.csv line 3" "$work/edited.out"
+
+# The same change with the manifest's size and sha256 made to match: a clean run that
+# differs from the record although every bit-deciding fact is the same.
+cp -r "$golden" "$work/forged"
+sed -i '3s/^\([0-9]*\),\([0-9]*\),/\1,9\2,/' "$work/forged/$run/eval.csv"
+/usr/bin/python3 - "$work/forged/$run" <<'PY'
+import hashlib, json, os, sys
+d = sys.argv[1]
+m = json.load(open(os.path.join(d, "manifest.json")))
+data = open(os.path.join(d, "eval.csv"), "rb").read()
+m["files"]["eval.csv"] = {"bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
+json.dump(m, open(os.path.join(d, "manifest.json"), "w"), indent=2)
+PY
+verify forged "$golden" "$work/forged"
+check "forged: exit 1" test $rc -eq 1
+check "forged: same facts, different results, file and line" \
+  grep -q "$run: differs: same bit-deciding facts, different results: eval.csv line 3" "$work/forged.out"
+
+# A claim's verdict changed in the new results' report.
+cp -r "$golden" "$work/claim"
+/usr/bin/python3 - "$work/claim/claims.csv" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1], newline="")))
+for r in rows:
+    if r["id"] == "a" and r["lr"] == "0.001":
+        r["verdict"] = "holds" if r["verdict"] != "holds" else "does not hold"
+w = csv.DictWriter(open(sys.argv[1], "w", newline=""), fieldnames=list(rows[0].keys()))
+w.writeheader()
+w.writerows(rows)
+PY
+verify claim "$golden" "$work/claim"
+check "changed claim: exit 1" test $rc -eq 1
+check "changed claim: counted" grep -q "1 of [0-9]* claim verdicts differ" "$work/claim.out"
+check "changed claim: in the report" grep -q "| a (lr 0.001) | .* \*\*differs\*\*" "$work/claim.md"
+
+# A subset (one seed): fine, claims not compared.
+mkdir -p "$work/subset/marl,lr=0.001"
+cp -r "$golden/$run" "$work/subset/$run"
+verify subset "$golden" "$work/subset"
+check "subset: exit 0" test $rc -eq 0
+check "subset: claims not compared" grep -q "claims not compared: the new results hold 1 of the reference's 20" "$work/subset.out"
+
+# Bad input.
+verify missing "$golden" "$work/nowhere"
+check "missing root: exit 2" test $rc -eq 2
+check "missing root: named" grep -q "nowhere is not a results directory" "$work/missing.out"
+mkdir -p "$work/empty"
+verify empty "$golden" "$work/empty"
+check "no runs: exit 2" test $rc -eq 2
+sed 's/^seeds = .*/seeds = [0]/' tests/data/tiny.toml > "$work/tiny.toml"
+"$forage" run "$work/tiny.toml" --out "$work/other" --only marl/seed-0 > /dev/null 2>&1
+verify other "$golden" "$work/other"
+check "another suite's run: exit 2" test $rc -eq 2
+check "another suite's run: named" grep -q "marl/seed-0: no such run in $golden (suite tiny)" "$work/other.out"
+
+# Another numerics mode: bit-identical where its facts equal portable's (a CPU without
+# AVX-512), else judged by the statistical rule, which the report states.
+"$forage" run suites/quick.toml --out "$work/native" --numerics native --jobs 2 \
+  --only "marl,lr=0.001/seed-0" --only "sharing-4x6,lr=0.001/seed-1" > /dev/null 2>&1
+verify native "$golden" "$work/native"
+check "native: exit 0" test $rc -eq 0
+if grep -q '"openblas_core": "SkylakeX"' "$work/native/$run/manifest.json"; then
+  # (a run can still come out bit-identical: not every kernel differs for every shape)
+  check "native: judged statistically" grep -q " [12] agreed statistically, 0 differed" "$work/native.out"
+else
+  check "native: bit-identical" grep -q " 2 bit-identical" "$work/native.out"
+fi
+check "native: the rule stated" grep -q "Measured pooled SD over 10 reference cells" "$work/native.md"
+check "native: both sides' facts" grep -q "numerics=native" "$work/native.md"
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]
