@@ -46,7 +46,6 @@ add_library(forage_sim STATIC
   src/learn/cost_model.cc
   src/run/files.cc
   src/run/simulate.cc
-  src/run/slurm.cc
 )
 target_include_directories(forage_sim PUBLIC src)
 target_link_libraries(forage_sim PUBLIC tomlplusplus::tomlplusplus Threads::Threads)
@@ -58,6 +57,10 @@ add_library(forage_results STATIC
   src/results/run_dir.cc
 )
 target_link_libraries(forage_results PUBLIC forage_sim nlohmann_json::nlohmann_json)
+
+# Slurm submit and status, which read run directories through forage_results.
+add_library(forage_cluster STATIC src/run/slurm.cc)
+target_link_libraries(forage_cluster PUBLIC forage_results)
 
 # `forage verify`: new results against a published record, through forage_results.
 add_library(forage_verify STATIC src/verify/verify.cc)
@@ -75,12 +78,12 @@ add_library(forage_runner STATIC
   src/run/step_timer.cc
   src/run/version.cc
 )
-target_link_libraries(forage_runner PUBLIC forage_learn)
+target_link_libraries(forage_runner PUBLIC forage_learn forage_results)
 add_dependencies(forage_runner forage_git_commit)
 target_include_directories(forage_runner PRIVATE ${CMAKE_BINARY_DIR}/generated)
 
 add_executable(forage src/run/main.cc)
-target_link_libraries(forage PRIVATE forage_runner forage_verify CLI11::CLI11)
+target_link_libraries(forage PRIVATE forage_runner forage_verify forage_cluster CLI11::CLI11)
 
 enable_testing()
 add_executable(forage_tests_sim
@@ -92,7 +95,7 @@ add_executable(forage_tests_sim
   tests/run/simulate_test.cc
   tests/run/slurm_test.cc
 )
-target_link_libraries(forage_tests_sim PRIVATE forage_sim Catch2::Catch2)
+target_link_libraries(forage_tests_sim PRIVATE forage_sim forage_cluster Catch2::Catch2)
 target_compile_definitions(forage_tests_sim PRIVATE FORAGE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_test(NAME sim COMMAND forage_tests_sim)
 
@@ -121,3 +124,4 @@ add_test(NAME output_errors COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/output_er
 add_test(NAME plots_committed COMMAND bash ${CMAKE_SOURCE_DIR}/tests/plots/committed_results_test.sh ${CMAKE_SOURCE_DIR} /usr/bin/python3)
 add_test(NAME numerics COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/numerics_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 add_test(NAME verify COMMAND bash ${CMAKE_SOURCE_DIR}/tests/verify/verify_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
+add_test(NAME trust COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/trust_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})

@@ -50,6 +50,9 @@ golden: build
 	rm -rf tests/golden/quick && mv tests/golden/quick.new tests/golden/quick
 	@echo "golden set refreshed: say why in the commit message"
 
+# Google Benchmark under --numerics portable (against the committed baseline) and, in
+# interleaved rounds, portable against native (results/bench/modes.md).
+BENCH_ROUNDS ?= 3
 bench: build
 	@mkdir -p results/bench
 	$(BUILD)/forage_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
@@ -57,6 +60,14 @@ bench: build
 	mv results/bench/bench.json.tmp results/bench/bench.json
 	@if [ -f bench/baseline.json ]; then $(PYTHON) ci/bench_compare.py bench/baseline.json results/bench/bench.json; \
 	else echo "no bench/baseline.json yet: make bench-baseline makes this run the baseline"; fi
+	@rm -rf results/bench/modes.tmp && mkdir -p results/bench/modes.tmp
+	@for r in $$(seq $(BENCH_ROUNDS)); do for m in portable native; do \
+	  $(BUILD)/forage_bench --numerics $$m --benchmark_repetitions=2 --benchmark_filter='$(BENCH_MODES_FILTER)' \
+	    --benchmark_out=results/bench/modes.tmp/$$m-$$r.json --benchmark_out_format=json > /dev/null || exit 1; \
+	done; done
+	$(PYTHON) ci/bench_modes.py results/bench/modes.md results/bench/modes.tmp/*.json
+	@rm -rf results/bench/modes.tmp
+BENCH_MODES_FILTER = BM_Forward1$$|BM_ForwardTeamBatched|BM_Update|BM_Share|BM_TrainingStep
 
 # Make the last `make bench` the committed baseline (say in the commit on what machine).
 bench-baseline:

@@ -375,7 +375,7 @@ compare "results on Slurm"
 nmanifests=$(find "$slurm_out" -name manifest.json | wc -l)
 [ "$nmanifests" -eq "$nruns" ] && pass "$nruns runs under Slurm" || fail "$nruns runs under Slurm" "$nmanifests manifests"
 
-summary_all_done="$nruns runs: $nruns done, 0 running, 0 interrupted, 0 failed, 0 missing"
+summary_all_done="$nruns runs: $nruns done, 0 running, 0 interrupted, 0 failed, 0 damaged, 0 missing"
 "$forage" status "$slurm_out" "$suite" >"$work/status.out" 2>&1
 rc=$?
 if [ "$rc" -eq 0 ] && [ "$(tail -n 1 "$work/status.out")" = "$summary_all_done" ]; then
@@ -409,7 +409,7 @@ gone=${gone%/manifest.json}
 rm -rf "${slurm_out:?}/$gone"
 "$forage" status "$slurm_out" "$suite" >"$work/status.out" 2>&1
 if [ -n "$(awk -v id="$gone" '$1 == id && $2 == "missing"' "$work/status.out")" ] &&
-   [ "$(tail -n 1 "$work/status.out")" = "$nruns runs: $((nruns - 1)) done, 0 running, 0 interrupted, 0 failed, 1 missing" ]; then
+   [ "$(tail -n 1 "$work/status.out")" = "$nruns runs: $((nruns - 1)) done, 0 running, 0 interrupted, 0 failed, 0 damaged, 1 missing" ]; then
   pass "status: the removed run is missing"
 else
   fail "status: the removed run ($gone) is missing" "$(cat "$work/status.out")"

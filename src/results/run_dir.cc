@@ -66,6 +66,7 @@ Manifest ReadManifest(const std::string& path) {
   m.eval_successes = static_cast<int>(IntKey(m.json, "eval_successes", path));
   if (m.json.contains("same_as")) m.same_as = StringKey(m.json, "same_as", path);
   if (m.json.contains(kFilesKey)) {
+    m.has_files = true;
     const auto& files = m.json[kFilesKey];
     if (!files.is_object()) throw ResultsError(path + ": \"files\" is not an object");
     for (const auto& [name, entry] : files.items()) {
@@ -111,7 +112,7 @@ RunCheck InspectRun(const std::string& dir) {
     check.problem = path + ": status is \"" + m.status + "\", not complete";
     return check;
   }
-  if (m.files.empty()) {  // before checksums: the files must at least be there
+  if (!m.has_files) {  // before checksums: the files must at least be there
     for (const std::string& name : RunFiles()) {
       const std::string file = dir + "/" + name;
       if (!fs::exists(file, ec) || fs::file_size(file, ec) == 0) {

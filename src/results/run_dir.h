@@ -28,7 +28,8 @@ struct Manifest {
   std::string suite, cell, approach, status, config_sha256, same_as;
   std::int64_t seed = 0;
   int training_episodes = 0, eval_episodes = 0, eval_successes = 0;
-  std::map<std::string, FileEntry> files;  // empty in manifests written before forage 0.2
+  std::map<std::string, FileEntry> files;  // what the run wrote, with sizes and sha256
+  bool has_files = false;                  // false in manifests written before forage 0.2
   nlohmann::ordered_json json;             // every key, as written
 };
 

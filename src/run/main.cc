@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <filesystem>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -97,6 +98,8 @@ int main(int argc, char** argv) {
                   "for more; the others are skipped")
       ->allow_extra_args(false);
 
+  run->add_flag("--force", run_options.force,
+                "replace run directories that hold forage's results of another config");
   run->add_option("--seeds", run_options.seeds,
                   "only the runs of these seeds (e.g. --seeds 0 for one seed of every cell)")
       ->delimiter(',');
@@ -188,8 +191,29 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*run) {
+      // The same file twice is one suite; two files with one suite name would share (and
+      // overwrite) one results directory.
+      std::vector<std::string> files;
+      for (const std::string& f : run_suites) {
+        std::error_code ec;
+        const std::string canonical = std::filesystem::weakly_canonical(f, ec).string();
+        const bool seen = std::any_of(files.begin(), files.end(), [&](const std::string& g) {
+          return std::filesystem::weakly_canonical(g, ec).string() == canonical;
+        });
+        if (!seen) files.push_back(f);
+      }
       std::vector<forage::Suite> suites;
-      for (const std::string& f : run_suites) suites.push_back(forage::LoadSuite(f));
+      for (const std::string& f : files) {
+        suites.push_back(forage::LoadSuite(f));
+        for (size_t i = 0; i + 1 < suites.size(); ++i) {
+          if (suites[i].name == suites.back().name) {
+            std::fprintf(stderr, "forage: %s and %s both name their suite '%s': one invocation "
+                         "writes each suite to its own directory, so rename one ([suite] name)\n",
+                         files[i].c_str(), f.c_str(), suites.back().name.c_str());
+            return 2;
+          }
+        }
+      }
       std::vector<const forage::Suite*> pointers;
       for (const auto& s : suites) pointers.push_back(&s);
       if (!run_root.empty()) {
@@ -291,11 +315,23 @@ int main(int argc, char** argv) {
         for (const forage::RunRequest& r : forage::ExpandRuns(suite, where)) {
           so.expected->push_back({r.id, forage::ConfigSha256(r.cell->config, r.seed)});
         }
-      } else if (::access(status_dir.c_str(), F_OK) != 0) {
-        throw forage::OutputError("no results directory " + status_dir);
       }
-      std::cout << forage::StatusTable(forage::ScanStatus(status_dir, so));
-      return 0;
+      std::error_code ec;
+      if (std::filesystem::exists(status_dir, ec) && !std::filesystem::is_directory(status_dir, ec)) {
+        std::fprintf(stderr, "forage: status: %s is not a directory\n", status_dir.c_str());
+        return 2;
+      }
+      if (status_suite.empty() && !std::filesystem::exists(status_dir, ec)) {
+        std::fprintf(stderr, "forage: status: no results directory %s\n", status_dir.c_str());
+        return 2;
+      }
+      const auto statuses = forage::ScanStatus(status_dir, so);
+      std::cout << forage::StatusTable(statuses);
+      // Scripts can test it: 0 only when every run is done.
+      const bool all_done = std::all_of(statuses.begin(), statuses.end(), [](const auto& r) {
+        return r.state == forage::RunState::kDone;
+      });
+      return all_done ? 0 : 1;
     }
     // ---- end slurm ----
     std::cout << app.help();

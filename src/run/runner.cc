@@ -25,6 +25,8 @@
 #include "run/step_timer.h"
 #include "run/trace.h"
 #include "run/version.h"
+#include "results/run_dir.h"
+#include "results/schema.h"
 
 namespace forage {
 namespace fs = std::filesystem;
@@ -204,15 +206,17 @@ void CopyRun(const RunRequest& from, const RunRequest& to) {
   for (const auto& entry : fs::directory_iterator(from.dir)) {
     const std::string name = entry.path().filename().string();
     std::string text = ReadFile(entry.path().string());
-    if (name == "manifest.json") {
-      auto replace_line = [&](const std::string& key, const std::string& value) {
-        const size_t at = text.find("  \"" + key + "\": ");
-        const size_t end = text.find('\n', at);
-        text.replace(at, end - at, "  \"" + key + "\": " + value + ",");
-      };
-      replace_line("suite", JsonString(to.suite->name));
-      replace_line("cell", JsonString(to.cell->name));
-      text.insert(text.find("  \"config_sha256\""), "  \"same_as\": " + JsonString(from.id) + ",\n");
+    if (name == results::kManifest) {
+      results::Manifest m = results::ReadManifest(entry.path().string());
+      nlohmann::ordered_json out;
+      for (const auto& [key, value] : m.json.items()) {
+        if (key == "config_sha256") out["same_as"] = from.id;
+        if (key == "same_as") continue;
+        out[key] = key == "suite" ? nlohmann::ordered_json(to.suite->name)
+                   : key == "cell" ? nlohmann::ordered_json(to.cell->name)
+                                   : value;
+      }
+      text = out.dump(2) + "\n";
     }
     files.emplace_back(name, text);
   }
@@ -252,19 +256,41 @@ std::string ConfigSha256(const Config& config, std::int64_t seed) {
 }
 
 bool RunComplete(const RunRequest& run) {
-  const std::string manifest = run.dir + "/manifest.json";
-  std::error_code ec;
-  if (!fs::exists(manifest, ec)) return false;
-  std::string text;
-  try {
-    text = ReadFile(manifest);
-  } catch (const OutputError&) {
-    return false;
-  }
-  const std::string want = "\"config_sha256\": \"" + ConfigSha256(run.cell->config, run.seed) + "\"";
-  return text.find(want) != std::string::npos &&
-         text.find("\"status\": \"complete\"") != std::string::npos;
+  const results::RunCheck check = results::InspectRun(run.dir);
+  return check.state == results::RunState::kComplete &&
+         check.manifest->config_sha256 == ConfigSha256(run.cell->config, run.seed);
 }
+
+namespace {
+// Whether forage may write run.dir: absent, a damaged run of forage's (rerun, said so), or
+// forage's results of another config only with --force. A user's file or folder there is
+// never replaced. Returns the reason it may not, or "".
+std::string RefuseToReplace(const RunRequest& run, const RunnerOptions& options) {
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(run.dir, ec))) return "";
+  if (!fs::is_directory(fs::symlink_status(run.dir, ec))) {
+    return run.dir + " exists and is not a directory forage wrote: move it away";
+  }
+  const results::RunCheck check = results::InspectRun(run.dir);
+  if (check.state == results::RunState::kMissing) {
+    return run.dir + " exists and holds no forage manifest" +
+           (check.problem.empty() ? "" : " (" + check.problem + ")") +
+           ": it is not forage's results, move it away";
+  }
+  if (check.state == results::RunState::kDamaged) {  // a manifest.json is there: forage's
+    std::fprintf(stderr, "rerun %s: damaged results: %s\n", run.id.c_str(), check.problem.c_str());
+    return "";
+  }
+  const std::string sha = ConfigSha256(run.cell->config, run.seed);
+  if (check.manifest->config_sha256 != sha && !options.force) {
+    return run.dir + " holds the results of another config (suite " + check.manifest->suite +
+           ", cell " + check.manifest->cell + ", config_sha256 " +
+           check.manifest->config_sha256.substr(0, 12) + "; this run's is " + sha.substr(0, 12) +
+           "): --force replaces them";
+  }
+  return "";
+}
+}  // namespace
 
 void ExecuteRun(const RunRequest& run) {
   const Config& config = run.cell->config;
@@ -431,6 +457,7 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
   std::vector<std::pair<size_t, RunRequest>> copies;  // (index in runs or SIZE_MAX, copy)
   std::vector<std::pair<std::string, RunRequest>> done_by_sha;
   std::vector<std::string> run_sha;
+  int refused = 0;
   for (const RunRequest& r : ExpandRuns(suites, options)) {
     if (!options.only.empty() &&
         std::find(options.only.begin(), options.only.end(), r.id) == options.only.end()) {
@@ -440,6 +467,11 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
     if (RunComplete(r)) {
       std::fprintf(stderr, "skip %s: complete results exist\n", r.id.c_str());
       done_by_sha.emplace_back(sha, r);
+      continue;
+    }
+    if (const std::string refusal = RefuseToReplace(r, options); !refusal.empty()) {
+      std::fprintf(stderr, "forage: run %s refused: %s\n", r.id.c_str(), refusal.c_str());
+      ++refused;
       continue;
     }
     // run.trace_eval is left out of the sha (traces are extra output, not a different
@@ -466,6 +498,7 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
       CopyRun(it->second, runs[i]);
       std::fprintf(stderr, "copy %s: same config as %s\n", runs[i].id.c_str(), it->second.id.c_str());
     } catch (const std::exception& e) {
+      ++refused;  // a failed copy is a failed run
       std::fprintf(stderr, "forage: run %s failed: %s\n", runs[i].id.c_str(), e.what());
     }
     // Copies waiting on this run can copy from the complete one at once.
@@ -474,6 +507,7 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
         try {
           CopyRun(it->second, c.second);
         } catch (const std::exception& e) {
+          ++refused;
           std::fprintf(stderr, "forage: run %s failed: %s\n", c.second.id.c_str(), e.what());
         }
         c.first = SIZE_MAX;
@@ -514,7 +548,7 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
   }
   g_progress = &progress;
   std::atomic<size_t> next{0};
-  std::atomic<int> failures{0};
+  std::atomic<int> failures{refused};
   std::vector<char> ok(runs.size(), 0);
   std::mutex print_mu;
   auto worker = [&]() {

@@ -26,6 +26,7 @@ struct RunnerOptions {
   std::vector<std::string> only;  // run ids; empty means all
   std::vector<std::int64_t> seeds;  // only the runs of these seeds; empty means all
   bool progress = false;          // a progress line on stderr
+  bool force = false;             // replace run directories that hold another config's results
 };
 
 // The runs of the suites, cells in order, seeds in order.
@@ -38,7 +39,9 @@ inline std::vector<RunRequest> ExpandRuns(const Suite& suite, const RunnerOption
 // sha256 of the resolved config of one run (its seed included).
 std::string ConfigSha256(const Config& config, std::int64_t seed);
 
-// True when run.dir holds complete results for the same resolved config.
+// True when run.dir holds complete results for the same resolved config: the manifest
+// parses, its status is complete, every file it lists has its size and sha256
+// (results/run_dir.h), and its config_sha256 is this run's.
 bool RunComplete(const RunRequest& run);
 
 // Trains and evaluates one run and writes its files. Throws OutputError.

@@ -21,6 +21,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "results/run_dir.h"
 #include "run/files.h"
 
 extern char** environ;
@@ -481,6 +482,7 @@ const char* RunStateName(RunState s) {
     case RunState::kInterrupted: return "interrupted";
     case RunState::kFailed: return "failed";
     case RunState::kMissing: return "missing";
+    case RunState::kDamaged: return "damaged";
   }
   return "?";
 }
@@ -566,8 +568,7 @@ std::pair<long long, long long> LogOrder(const std::string& name) {
 
 struct Found {
   bool has_dir = false;
-  std::string manifest;  // text, when readable
-  bool has_manifest = false;
+  results::RunCheck check;  // the run directory, read through results/
   std::vector<std::int64_t> tmp_pids;
   int task = -1;  // the latest log naming it
   std::string submitted_in;  // the latest script naming it, and its job id
@@ -597,14 +598,7 @@ std::vector<RunStatus> ScanStatus(const std::string& out_dir, const StatusOption
         it.disable_recursion_pending();
         Found& f = found[rel.generic_string()];
         f.has_dir = true;
-        const std::string manifest = (p / "manifest.json").string();
-        if (fs::exists(manifest, e2)) {
-          f.has_manifest = true;
-          try {
-            f.manifest = ReadFile(manifest);
-          } catch (const OutputError&) {
-          }
-        }
+        f.check = results::InspectRun(p.string());
       } else if (std::regex_match(name, m, kTmpDir)) {
         it.disable_recursion_pending();
         const std::string id = (rel.parent_path() / m[1].str()).generic_string();
@@ -688,16 +682,15 @@ std::vector<RunStatus> ScanStatus(const std::string& out_dir, const StatusOption
     const auto it = found.find(id);
     const Found f = it == found.end() ? Found{} : it->second;
     std::string note;
-    if (f.has_manifest) {
-      const bool complete = f.manifest.find("\"status\": \"complete\"") != std::string::npos;
-      const bool same = sha.empty() ||
-                        f.manifest.find("\"config_sha256\": \"" + sha + "\"") != std::string::npos;
-      if (complete && same) {
+    if (f.check.state == results::RunState::kComplete) {
+      if (sha.empty() || f.check.manifest->config_sha256 == sha) {
         s.state = RunState::kDone;
         out.push_back(s);
         continue;
       }
-      note = !same ? "results of another config" : "manifest.json not complete";
+      note = "results of another config";
+    } else if (f.check.state == results::RunState::kDamaged) {
+      note = "damaged: " + f.check.problem;
     } else if (f.has_dir) {
       note = "no manifest.json";
     }
@@ -740,7 +733,8 @@ std::vector<RunStatus> ScanStatus(const std::string& out_dir, const StatusOption
         detail += (detail.empty() ? "" : "; ") + std::string("in ") + f.submitted_in +
                   ", not started";
       }
-      set(RunState::kMissing, detail);
+      set(f.check.state == results::RunState::kDamaged ? RunState::kDamaged : RunState::kMissing,
+          detail);
     }
     out.push_back(s);
   }
@@ -757,14 +751,15 @@ std::string StatusTable(const std::vector<RunStatus>& runs) {
     out += line + "\n";
   };
   row("run", "state", "detail");
-  int counts[5] = {0, 0, 0, 0, 0};
+  int counts[6] = {0, 0, 0, 0, 0, 0};
   for (const RunStatus& r : runs) {
     row(r.id, RunStateName(r.state), r.detail);
     counts[static_cast<int>(r.state)]++;
   }
   out += std::to_string(runs.size()) + " runs: " + std::to_string(counts[0]) + " done, " +
          std::to_string(counts[1]) + " running, " + std::to_string(counts[2]) + " interrupted, " +
-         std::to_string(counts[3]) + " failed, " + std::to_string(counts[4]) + " missing\n";
+         std::to_string(counts[3]) + " failed, " + std::to_string(counts[5]) + " damaged, " +
+         std::to_string(counts[4]) + " missing\n";
   return out;
 }
 

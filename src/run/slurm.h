@@ -90,7 +90,7 @@ int SubmitCommand(const std::vector<PlannedRun>& runs, const SubmitOptions& opti
 
 // ---- status ----------------------------------------------------------------------
 
-enum class RunState { kDone, kRunning, kInterrupted, kFailed, kMissing };
+enum class RunState { kDone, kRunning, kInterrupted, kFailed, kMissing, kDamaged };
 const char* RunStateName(RunState s);
 
 struct RunStatus {
@@ -117,19 +117,21 @@ struct StatusOptions {
 };
 
 // Classifies every run of out_dir:
-//   done        its manifest.json says "status": "complete" (with the expected config);
+//   done        complete (results/run_dir.h InspectRun), with the expected config;
 //   running     a .seed-<k>.tmp-<pid> directory whose pid is alive here, or the log of
 //               the task holding it has started and not ended (on another host, or its
 //               shell still alive here);
 //   failed      the task's log under .slurm/ has "forage: run <id> failed:", or the task
 //               ended with a non-zero code or was cancelled (a time limit) without it;
 //   interrupted a temporary directory or a started task whose process is gone;
+//   damaged     its manifest.json is there but does not parse, is not complete, or a file
+//               it lists is missing or has another size or sha256 (forage run reruns it);
 //   missing     expected (by the suite, or by a submitted script) and none of the above.
 // Reads only the directory (no squeue: accounting may not exist).
 std::vector<RunStatus> ScanStatus(const std::string& out_dir, const StatusOptions& options);
 
 // The table (run, state, detail) and a closing summary line
-// "N runs: a done, b running, c interrupted, d failed, e missing".
+// "N runs: a done, b running, c interrupted, d failed, e damaged, f missing".
 std::string StatusTable(const std::vector<RunStatus>& runs);
 
 // The live check of StatusOptions::pid_alive's default: the pid exists here and its

@@ -38,8 +38,8 @@ check "not a directory: message" grep -q "Not a directory" "$work/nd.out"
 "$forage" run "$suite" --out "$work/res" --only "$only" > /dev/null 2>&1
 check "first run complete" grep -q '"status": "complete"' "$work/res/sharing/seed-0/manifest.json"
 before=$(cat "$work/res/sharing/seed-0"/*.csv | md5sum)
-sed 's/^adversaries = .*/adversaries = 2/' "$suite" > "$work/changed.toml"  # another config: reruns
-(ulimit -f 1; "$forage" run "$work/changed.toml" --out "$work/res" --only "$only") > "$work/full.out" 2>&1
+sed 's/^adversaries = .*/adversaries = 2/' "$suite" > "$work/changed.toml"  # another config: reruns (--force)
+(ulimit -f 1; "$forage" run "$work/changed.toml" --out "$work/res" --only "$only" --force) > "$work/full.out" 2>&1
 rc=$?
 check "full disk: non-zero exit" test $rc -ne 0
 check "full disk: message says why" grep -q "File too large" "$work/full.out"

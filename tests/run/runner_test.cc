@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "results/run_dir.h"
 #include "run/files.h"
 #include "run/runner.h"
 #include "suite/loader.h"
@@ -40,27 +41,12 @@ std::string TempDir(const std::string& name) {
   return p.string();
 }
 
-// A result file without its timing and wall-clock parts: the mean_step_s column of
-// train.csv, the *_cpu_s rows of cost.csv, the wall/cpu and machine lines of the manifest.
+// A result file without its timing, machine facts and checksums: the one definition of
+// the run directory's deterministic content (results/run_dir.h).
 std::string Deterministic(const fs::path& file) {
-  const std::string name = file.filename().string();
-  const std::string text = ReadFile(file.string());
-  if (name == "timing.csv") {
-    // Counts are deterministic, times are not.
-    std::string out;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) out += line.substr(0, line.find(',', line.find(',') + 1)) + "\n";
-    return out;
-  }
   std::string out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) {
-    if (name == "train.csv") line = line.substr(0, line.rfind(','));
-    if (name == "cost.csv" && line.find("_cpu_s,") != std::string::npos) continue;
-    if (name == "manifest.json" && (line.find("\"wall_s\"") != std::string::npos ||
-                                    line.find("\"cpu_s\"") != std::string::npos)) {
-      continue;
-    }
+  for (const std::string& line :
+       results::DeterministicLines(file.filename().string(), ReadFile(file.string()))) {
     out += line + "\n";
   }
   return out;
@@ -147,7 +133,7 @@ TEST_CASE("train.csv has a row per training episode with the paper's columns") {
   fs::remove_all(dir);
 }
 
-TEST_CASE("complete results of the same config are skipped; a changed config reruns") {
+TEST_CASE("complete results of the same config are skipped; a changed config reruns with --force") {
   Suite suite = ParseSuite(kTinySuite, "tiny.toml");
   const std::string dir = TempDir("resume");
   RunnerOptions o;
@@ -161,8 +147,13 @@ TEST_CASE("complete results of the same config are skipped; a changed config rer
   REQUIRE(fs::last_write_time(dir + "/default/seed-0/manifest.json") == stamp);
   suite.cells[0].config.world.reward.w_ally = 0.25;
   REQUIRE_FALSE(RunComplete(run));
+  // Another config's results are never replaced silently.
+  REQUIRE(RunSuite(suite, o) == 1);
+  REQUIRE(fs::last_write_time(dir + "/default/seed-0/manifest.json") == stamp);
+  o.force = true;
   REQUIRE(RunSuite(suite, o) == 0);
   REQUIRE(RunComplete(run));
+  o.force = false;
   // Leftovers of an interrupted run are cleared and never taken for results.
   // Leftovers of a dead process are cleared and never taken for results; those of a
   // live one (another task writing its results) are left alone.

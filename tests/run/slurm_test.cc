@@ -90,8 +90,10 @@ SubmitOptions Options(const std::string& out_dir) {
 
 // A manifest as the runner writes one, with the fields status reads.
 std::string Manifest(const std::string& sha, const std::string& status = "complete") {
-  return "{\n  \"suite\": \"s\",\n  \"config_sha256\": \"" + sha + "\",\n  \"status\": \"" + status +
-         "\",\n  \"wall_s\": 1.5\n}\n";
+  return "{\n  \"suite\": \"s\",\n  \"cell\": \"c\",\n  \"approach\": \"marl\",\n  \"seed\": 0,\n"
+         "  \"config_sha256\": \"" + sha + "\",\n  \"status\": \"" + status +
+         "\",\n  \"training_episodes\": 1,\n  \"eval_episodes\": 1,\n  \"eval_successes\": 0,\n"
+         "  \"wall_s\": 1.5,\n  \"files\": {}\n}\n";
 }
 
 const RunStatus& Find(const std::vector<RunStatus>& all, const std::string& id) {
@@ -429,7 +431,7 @@ TEST_CASE("status of a hand-made results directory", "[slurm]") {
     const std::string table = StatusTable(st);
     CHECK(Lines(table).size() == st.size() + 2);  // header, one per run, summary
     CHECK(Lines(table).back() ==
-          "13 runs: 3 done, 5 running, 2 interrupted, 3 failed, 0 missing");
+          "13 runs: 3 done, 5 running, 2 interrupted, 3 failed, 0 damaged, 0 missing");
   }
   SECTION("with the suite's runs: only those, configs checked, absent ones missing") {
     so.expected = std::vector<ExpectedRun>{{"done/seed-0", "aaa"},
@@ -447,7 +449,7 @@ TEST_CASE("status of a hand-made results directory", "[slurm]") {
     CHECK(st[3].state == RunState::kMissing);
     CHECK(st[4].state == RunState::kRunning);
     CHECK(Lines(StatusTable(st)).back() ==
-          "5 runs: 1 done, 1 running, 0 interrupted, 0 failed, 3 missing");
+          "5 runs: 1 done, 1 running, 0 interrupted, 0 failed, 0 damaged, 3 missing");
   }
   SECTION("runs of a per-suite tree are found one level deeper") {
     Write(tmp / "tree/suiteA/cell/seed-2/manifest.json", Manifest("z"));

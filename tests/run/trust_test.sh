@@ -1,0 +1,113 @@
+#!/usr/bin/env bash
+# What is on disk is never trusted without checking it, and never overwritten unless
+# forage wrote it (issue 13, items 1-5 and forage status's exit codes):
+#  - a damaged run (a file deleted or emptied, a truncated manifest) is "damaged" in
+#    forage status and rerun by forage run;
+#  - two suite files with one suite name in one invocation are an error naming both;
+#    the same file twice is one suite (no run copied onto itself);
+#  - a run directory of another config is refused without --force;
+#  - a user's file or folder at a run's path is never replaced;
+#  - a failed copy is a failed run (exit 1);
+#  - forage status exits 1 while runs are missing or damaged, 2 for a regular file.
+# Usage: trust_test.sh FORAGE REPO_DIR
+set -u
+forage=$1
+repo=$2
+work=$(mktemp -d)
+trap "rm -rf $work" EXIT
+cd "$repo"
+passed=0
+failed=0
+check() {  # check NAME CONDITION...
+  local name=$1
+  shift
+  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $name"; failed=$((failed + 1)); fi
+}
+suite=$work/tiny.toml
+sed 's/^seeds = .*/seeds = [0]/' tests/data/tiny.toml > "$suite"
+out=$work/res
+run=$out/sharing/seed-0
+"$forage" run "$suite" --out "$out" --only sharing/seed-0 > /dev/null 2>&1
+check "first run" test -f "$run/manifest.json"
+"$forage" status "$out" "$suite" > "$work/st0" 2>&1
+check "status: exit 1 while runs are missing" test $? -eq 1
+check "status: the done run" grep -q "^sharing/seed-0 *done" "$work/st0"
+
+damage() {  # damage NAME COMMAND...: damage the run, expect status and run to see it
+  local name=$1
+  shift
+  "$@"
+  "$forage" status "$out" "$suite" > "$work/st-$name" 2>&1
+  check "$name: status says damaged" grep -q "^sharing/seed-0 *damaged" "$work/st-$name"
+  "$forage" run "$suite" --out "$out" --only sharing/seed-0 > "$work/run-$name" 2>&1
+  check "$name: run exits 0" test $? -eq 0
+  check "$name: run says it reruns" grep -q "rerun sharing/seed-0: damaged" "$work/run-$name"
+  "$forage" status "$out" "$suite" > "$work/st2-$name" 2>&1
+  check "$name: done again" grep -q "^sharing/seed-0 *done" "$work/st2-$name"
+}
+damage "deleted train.csv" rm "$run/train.csv"
+damage "emptied eval.csv" truncate -s 0 "$run/eval.csv"
+damage "truncated manifest" truncate -s 400 "$run/manifest.json"
+damage "changed number" sed -i '2s/,[0-9]*,/,777,/' "$run/eval.csv"
+
+# Two files, one suite name.
+sed 's/^steps = .*/steps = 21/' "$suite" > "$work/tiny-copy.toml"
+"$forage" run "$suite" "$work/tiny-copy.toml" --root "$work/both" > "$work/both.log" 2>&1
+check "same suite name: exit 2" test $? -eq 2
+check "same suite name: names both files" grep -q "tiny.toml and .*tiny-copy.toml both name their suite 'tiny'" "$work/both.log"
+check "same suite name: nothing written" test ! -e "$work/both"
+
+# The same file twice.
+"$forage" run "$suite" "$suite" --root "$work/twice" --only tiny/marl/seed-0 > "$work/twice.log" 2>&1
+check "same file twice: exit 0" test $? -eq 0
+check "same file twice: no copy onto itself" test "$(grep -c "copy" "$work/twice.log")" -eq 0
+check "same file twice: no same_as" test "$(grep -c same_as "$work/twice/tiny/marl/seed-0/manifest.json")" -eq 0
+
+# Another config at the run's path: refused, then replaced with --force.
+"$forage" run "$work/tiny-copy.toml" --out "$out" --only sharing/seed-0 > "$work/other.log" 2>&1
+check "another config: exit 1" test $? -eq 1
+check "another config: says --force" grep -q "holds the results of another config.*--force replaces them" "$work/other.log"
+check "another config: results kept" grep -q "\"config_sha256\": \"$(grep -o '"config_sha256": "[0-9a-f]*"' "$run/manifest.json" | cut -d'"' -f4)\"" "$run/manifest.json"
+before=$(md5sum < "$run/eval.csv")
+check "another config: eval.csv untouched" test "$(md5sum < "$run/eval.csv")" = "$before"
+"$forage" run "$work/tiny-copy.toml" --out "$out" --only sharing/seed-0 --force > "$work/force.log" 2>&1
+check "--force: exit 0" test $? -eq 0
+check "--force: replaced" grep -q '"steps": 21' "$run/manifest.json"
+
+# A user's folder and a user's file at a run's path.
+mkdir -p "$work/user/marl/seed-0"
+echo "my notes" > "$work/user/marl/seed-0/notes.txt"
+"$forage" run "$suite" --out "$work/user" --only marl/seed-0 > "$work/user.log" 2>&1
+check "user's folder: exit 1" test $? -eq 1
+check "user's folder: says it is not forage's" grep -q "holds no forage manifest" "$work/user.log"
+check "user's folder: untouched" test "$(cat "$work/user/marl/seed-0/notes.txt")" = "my notes"
+mkdir -p "$work/userfile/marl"
+echo "mine" > "$work/userfile/marl/seed-0"
+"$forage" run "$suite" --out "$work/userfile" --only marl/seed-0 > "$work/userfile.log" 2>&1
+check "user's file: exit 1" test $? -eq 1
+check "user's file: untouched" test "$(cat "$work/userfile/marl/seed-0")" = "mine"
+
+# A failed copy: two identical cells, the copy's parent made a file.
+cat > "$work/twin.toml" <<EOF
+$(sed -n '1,/^\[\[sweep\]\]/p' "$suite" | sed '$d')
+[[sweep]]
+"run.approach" = ["marl", "marl"]
+"run.lifetimes" = [1, 1]
+"run.episodes_per_lifetime" = [2, 2]
+name = ["a", "b"]
+EOF
+sed -i 's/^total_episodes = .*/total_episodes = 2/' "$work/twin.toml"
+"$forage" validate "$work/twin.toml" > /dev/null 2>&1
+check "twin suite valid" test $? -eq 0
+"$forage" run "$work/twin.toml" --out "$work/twin" --only a/seed-0 > /dev/null 2>&1
+touch "$work/twin/b"
+"$forage" run "$work/twin.toml" --out "$work/twin" > "$work/twin.log" 2>&1
+check "failed copy: exit 1" test $? -eq 1
+check "failed copy: named" grep -q "forage: run b/seed-0 failed" "$work/twin.log"
+
+# forage status on a regular file.
+"$forage" status "$suite" > "$work/stfile" 2>&1
+check "status of a file: exit 2" test $? -eq 2
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]
