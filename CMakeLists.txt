@@ -125,3 +125,4 @@ add_test(NAME plots_committed COMMAND bash ${CMAKE_SOURCE_DIR}/tests/plots/commi
 add_test(NAME numerics COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/numerics_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 add_test(NAME verify COMMAND bash ${CMAKE_SOURCE_DIR}/tests/verify/verify_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 add_test(NAME trust COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/trust_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
+add_test(NAME signal COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/signal_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})

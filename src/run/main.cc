@@ -236,7 +236,14 @@ int main(int argc, char** argv) {
           }
         }
       }
+      // SIGINT and SIGTERM stop the runs cleanly (runner.h RequestStop).
+      struct sigaction stop {};
+      stop.sa_handler = [](int sig) { forage::RequestStop(sig); };
+      sigemptyset(&stop.sa_mask);
+      sigaction(SIGINT, &stop, nullptr);
+      sigaction(SIGTERM, &stop, nullptr);
       const int failed = forage::RunSuites(pointers, run_options);
+      if (const int sig = forage::StopSignal()) return 128 + sig;
       if (failed) {
         std::fprintf(stderr, "forage: %d run(s) failed\n", failed);
         return 1;

@@ -97,6 +97,14 @@ struct Progress {
 };
 
 Progress* g_progress = nullptr;
+std::atomic<int> g_stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free, "set from a signal handler");
+
+void CheckStop() {
+  if (const int sig = g_stop_signal.load()) {
+    throw RunInterrupted(std::string("interrupted by ") + (sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal"));
+  }
+}
 
 std::string TrainHeader(const World& w) {
   std::string h = "episode,lifetime,active_allies,epsilon,team_resources,adversary_resources";
@@ -292,7 +300,27 @@ std::string RefuseToReplace(const RunRequest& run, const RunnerOptions& options)
 }
 }  // namespace
 
+void RequestStop(int signal) { g_stop_signal.store(signal); }
+int StopSignal() { return g_stop_signal.load(); }
+
+namespace {
+void ExecuteRunInTemp(const RunRequest& run);
+}
+
 void ExecuteRun(const RunRequest& run) {
+  const std::string tmp_dir = TempDirFor(run.dir);
+  MakeDirs(tmp_dir);
+  try {
+    ExecuteRunInTemp(run);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(tmp_dir, ec);
+    throw;
+  }
+}
+
+namespace {
+void ExecuteRunInTemp(const RunRequest& run) {
   const Config& config = run.cell->config;
   const auto wall_start = std::chrono::steady_clock::now();
   const auto wall_clock_start = std::chrono::system_clock::now();
@@ -316,6 +344,7 @@ void ExecuteRun(const RunRequest& run) {
       const double epsilon = EpsilonAt(config.epsilon, episode);
       world.Reset(active_allies, /*leader_at_centre=*/episode == 0, train_streams.spawn,
                   train_streams.resources);
+      CheckStop();
       const EpisodeResult r =
           episode_player.Play(train_streams, epsilon, /*training=*/true, &timer, nullptr, episode);
       train_csv += std::to_string(episode) + "," + std::to_string(lifetime) + "," +
@@ -344,6 +373,7 @@ void ExecuteRun(const RunRequest& run) {
   std::vector<AgentTotals> eval_totals(world.num_agents());
   TraceWriter trace;
   for (int e = 0; e < config.run.eval_episodes; ++e) {
+    CheckStop();
     world.Reset(eval_allies, /*leader_at_centre=*/false, eval_streams.spawn, eval_streams.resources);
     const EpisodeResult r = episode_player.Play(eval_streams, 0.0, /*training=*/false, nullptr,
                                                 e < config.run.trace_eval ? &trace : nullptr, e);
@@ -449,8 +479,10 @@ void ExecuteRun(const RunRequest& run) {
     << "  \"config\": " << ConfigJson(config, run.seed) << "\n"
     << "}\n";
   files.emplace_back("manifest.json", m.str());
+  CheckStop();
   PublishRun(run.dir, files);
 }
+}  // namespace
 
 int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& options) {
   std::vector<RunRequest> runs;      // to execute
@@ -555,12 +587,15 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
     InitLearningThread();
     for (size_t k = next++; k < order.size(); k = next++) {
       const RunRequest& run = runs[order[k]];
+      if (StopSignal()) break;
       try {
         ExecuteRun(run);
         ok[order[k]] = 1;
         progress.runs_done++;
         std::lock_guard<std::mutex> lock(print_mu);
         std::fprintf(stderr, "%sdone %s\n", options.progress ? "\r" : "", run.id.c_str());
+      } catch (const RunInterrupted&) {
+        failures++;
       } catch (const std::exception& e) {
         failures++;
         std::lock_guard<std::mutex> lock(print_mu);
@@ -576,6 +611,20 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
   for (auto& t : threads) t.join();
   g_progress = nullptr;
   if (options.progress) std::fprintf(stderr, "\n");
+  if (const int sig = StopSignal()) {
+    std::string complete, interrupted;
+    int n_complete = 0, n_interrupted = 0;
+    for (size_t i = 0; i < runs.size(); ++i) {
+      std::string& list = ok[i] ? complete : interrupted;
+      (ok[i] ? n_complete : n_interrupted)++;
+      list += (list.empty() ? "" : " ") + runs[i].id;
+    }
+    std::fprintf(stderr, "forage: stopped by %s: %d run(s) complete%s%s, %d not complete%s%s "
+                 "(run again to resume)\n", sig == SIGINT ? "SIGINT" : "SIGTERM", n_complete,
+                 complete.empty() ? "" : ": ", complete.c_str(), n_interrupted,
+                 interrupted.empty() ? "" : ": ", interrupted.c_str());
+    return failures;
+  }
   for (const auto& [index, copy] : copies) {
     if (index == SIZE_MAX) continue;
     if (!ok[index]) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -44,7 +45,18 @@ std::string ConfigSha256(const Config& config, std::int64_t seed);
 // (results/run_dir.h), and its config_sha256 is this run's.
 bool RunComplete(const RunRequest& run);
 
-// Trains and evaluates one run and writes its files. Throws OutputError.
+// SIGINT and SIGTERM: the handler records the signal (async-signal-safe); runs in flight
+// stop at their next episode and remove their temporary directories, runs not started
+// are not started, and RunSuites says which runs were complete and which interrupted.
+void RequestStop(int signal);
+int StopSignal();  // 0 while no stop was requested
+
+// Trains and evaluates one run and writes its files. Its temporary directory exists from
+// the start (forage status sees the run in progress; an unwritable output fails before
+// the first episode). Throws OutputError, and RunInterrupted on a stop request.
+struct RunInterrupted : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 void ExecuteRun(const RunRequest& run);
 
 // Runs every requested run that is not already complete, longest first. A run whose
