@@ -48,7 +48,8 @@ add_library(forage_sim STATIC
   src/run/simulate.cc
 )
 target_include_directories(forage_sim PUBLIC src)
-target_link_libraries(forage_sim PUBLIC tomlplusplus::tomlplusplus Threads::Threads)
+find_package(OpenSSL REQUIRED)
+target_link_libraries(forage_sim PUBLIC tomlplusplus::tomlplusplus Threads::Threads OpenSSL::Crypto)
 
 # The run directory's format: schema, manifest, completeness (torch-free).
 find_package(nlohmann_json REQUIRED)
@@ -89,6 +90,7 @@ enable_testing()
 add_executable(forage_tests_sim
   tests/main.cc
   tests/core/random_test.cc
+  tests/core/sha256_test.cc
   tests/env/world_test.cc
   tests/agents/scripted_test.cc
   tests/suite/loader_test.cc

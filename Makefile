@@ -11,7 +11,7 @@ CMAKE_FLAGS ?=
 # minimal image gets besides: installed here so that the test of every BLAS variant
 # (tests/run/numerics_test.sh) runs on every machine.
 DEPS := g++ cmake make git python3 libtorch-dev libcli11-dev libtomlplusplus-dev catch2 \
-        libbenchmark-dev libbenchmark-tools nlohmann-json3-dev libopenblas0-openmp libopenblas0-pthread python3-matplotlib \
+        libbenchmark-dev libbenchmark-tools nlohmann-json3-dev libssl-dev libopenblas0-openmp libopenblas0-pthread python3-matplotlib \
         python3-numpy python3-pil python3-scipy
 
 PAPER_SUITES := suites/paper/sharing.toml suites/paper/approaches.toml suites/paper/paper-lr.toml

@@ -1,4 +1,5 @@
-// SHA-256 of a byte string, as lowercase hex (FIPS 180-4). Used for config_sha256.
+// SHA-256 of a byte string, as lowercase hex (OpenSSL). For config_sha256 and the
+// checksums of result files.
 #pragma once
 
 #include <string>
