@@ -356,7 +356,7 @@ $(tail -n 5 "$slurm_out"/.slurm/*.out 2>/dev/null)"
 fi
 
 # compare: every file of the local run has its twin under Slurm, and no more, and the
-# contents agree with timing apart (ci/compare_results.py, as the regression checks use).
+# contents agree with timing apart (forage verify, as the regression checks use).
 compare() {
   local label=$1 a b msg
   a=$(cd "$local_out" && find . -path ./.slurm -prune -o -type f -print | sort)
@@ -365,8 +365,9 @@ compare() {
     fail "$label: the same files" "$(diff <(printf '%s\n' "$a") <(printf '%s\n' "$b") | head -n 20)"
     return
   fi
-  if msg=$(/usr/bin/python3 "$repo/ci/compare_results.py" "$local_out" "$slurm_out" 2>&1); then
-    pass "$label: byte-identical to the local run (${msg#compare: })"
+  if msg=$("$forage" verify "$local_out" "$slurm_out" --report "$work/verify" 2>&1) &&
+     grep -q " bit-identical, 0 agreed statistically, 0 differed" <<< "$msg"; then
+    pass "$label: byte-identical to the local run ($(head -n 1 <<< "$msg" | sed 's/.*: \([0-9]* bit-identical\).*/\1/'))"
   else
     fail "$label: byte-identical to the local run (timing columns apart)" "$msg"
   fi

@@ -20,8 +20,8 @@ check() {  # check NAME CONDITION...
   shift
   if "$@"; then passed=$((passed + 1)); else echo "FAIL: $name"; failed=$((failed + 1)); fi
 }
-same() {  # same A B: result files equal, timing and machine facts apart
-  /usr/bin/python3 ci/compare_results.py "$1" "$2" > /dev/null
+same() {  # same A B: every run bit-identical, timing apart (forage verify)
+  "$forage" verify "$1" "$2" --report "$work/verify" | grep -q " 0 agreed statistically, 0 differed"
 }
 runs=(--only "sharing-4x6,lr=0.001/seed-0" --only "marl,lr=0.001/seed-0" --only "centralised,lr=0.001/seed-0")
 quick() {  # quick OUT [env assignments...]: three quick runs, one of each approach

@@ -41,8 +41,8 @@ for delay in 0.3 1 2 3; do
   n=$(ls -d "$out"/*/seed-* 2>/dev/null | wc -l)
   [ "$n" -eq 9 ] && ok || bad "after resume ${delay}s: $n of 9 runs"
   ls -a "$out"/*/ | grep -q '\.tmp-' && bad "leftover temporary directory after resume" || ok
-  # The comparison of ci/compare_results.py: every file, timing columns apart.
-  if /usr/bin/python3 "$repo/ci/compare_results.py" "$work/ref" "$out" > /dev/null; then
+  # Every file, timing columns apart (forage verify: same facts, so bit for bit).
+  if "$forage" verify "$work/ref" "$out" --report "$work/verify" | grep -q " bit-identical, 0 agreed statistically, 0 differed"; then
     ok
   else
     bad "after kill at ${delay}s, results differ from the uninterrupted run"
