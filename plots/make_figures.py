@@ -10,6 +10,10 @@ get plain names (fig1_sharing_resources.png, ...); every other learning rate pre
 root gets the same figures with a suffix (fig4_approach_resources_lr0.01.png, ...). A
 figure whose data is absent is skipped with a note. Every figure is written as PNG and PDF,
 in shades of grey with hatching and markers so it reads in black and white.
+
+A run without its evaluation (eval.csv missing, or short of the manifest's episodes) is
+dropped with a note saying why; a --root that does not exist, or a results file that is
+not UTF-8 or holds a field that is not a number, is a one-line error naming it (exit 1).
 """
 
 import argparse
@@ -341,8 +345,13 @@ def main(argv=None):
     p.add_argument("--window", type=int, default=10, help="learning-curve moving average")
     p.add_argument("--suites", help="comma-separated suite names: only their runs (default: all)")
     a = p.parse_args(argv)
-    written = make_all(a.root, a.out, a.lr, R.parse_split(a.compare_split), a.window,
-                       R.parse_suites(a.suites))
+    try:
+        R.check_root(a.root)
+        written = make_all(a.root, a.out, a.lr, R.parse_split(a.compare_split), a.window,
+                           R.parse_suites(a.suites))
+    except R.ResultsError as e:
+        print("error: %s" % e, file=sys.stderr)
+        return 1
     for w in written:
         print(w)
     print("%d files written to %s" % (len(written), a.out))

@@ -10,10 +10,16 @@ Statistics: a seeded percentile bootstrap over seeds (seeds are the unit of repl
 episodes within a run are not independent replicates of the training), and the mean over
 seeds of the within-seed variance over the evaluation episodes.
 
+A results file that cannot be read as the runner writes it (not UTF-8, a field that is
+not a number, a row of the wrong length) raises ResultsError, whose message is one line
+naming the file and the problem; a complete run without its evaluation (eval.csv missing,
+or fewer rows than the manifest's eval_episodes) is dropped with a note saying why.
+
 Only numpy and the standard library are used.
 """
 
 import csv
+import io
 import json
 import math
 import os
@@ -42,29 +48,118 @@ def note(msg):
     print("note: " + msg, file=sys.stderr)
 
 
+class ResultsError(Exception):
+    """A results root or file that cannot be read: the message is one line naming the path
+    and the problem (scripts print it as "error: ..." and exit 1)."""
+
+
+def _excepthook(kind, value, tb, _default=sys.excepthook):
+    # A script that does not catch ResultsError still ends in one line, not a traceback
+    # (the exit status of an uncaught exception is 1).
+    if issubclass(kind, ResultsError):
+        print("error: %s" % value, file=sys.stderr)
+    else:
+        _default(kind, value, tb)
+
+
+if sys.excepthook is sys.__excepthook__:
+    sys.excepthook = _excepthook
+
+
+def check_root(root):
+    """Raise ResultsError unless root is an existing directory."""
+    if not os.path.exists(root):
+        raise ResultsError("results root %s does not exist" % root)
+    if not os.path.isdir(root):
+        raise ResultsError("results root %s is not a directory" % root)
+
+
 # ----------------------------------------------------------------------------- parsing
 
-def read_csv(path):
-    """Parse a CSV file into {column: array}. Numeric columns become float arrays (empty
-    fields NaN); any column with a non-numeric field stays an array of strings. Returns
-    None when the file is missing or unreadable."""
+# The columns of the runner's CSV files that hold text (src/run/runner.cc); every other
+# column of these files is a number.
+TEXT_COLUMNS = {
+    "train.csv": (), "eval.csv": (), "rewards.csv": ("role",), "roles.csv": ("phase", "role"),
+    "timing.csv": ("phase",), "cost.csv": ("metric", "unit"),
+}
+
+
+def read_csv(path, text_columns=None):
+    """Parse a CSV file into {column: array}; None when the file does not exist.
+
+    For the runner's files in a run directory (TEXT_COLUMNS, by file name, beside a
+    manifest.json) or when text_columns is given, the file is checked: every row has as
+    many fields as the header, and every field of a column that is not text is a number
+    (empty fields are NaN); anything else raises ResultsError naming the file, line and
+    column. Text columns are arrays of strings. Other files are read leniently: a column
+    with a non-numeric field stays strings. A file that is not UTF-8 text, or cannot be
+    read, raises ResultsError."""
+    if text_columns is None and os.path.exists(os.path.join(os.path.dirname(path),
+                                                             "manifest.json")):
+        text_columns = TEXT_COLUMNS.get(os.path.basename(path))  # a run directory's file
+    strict = text_columns is not None
     try:
-        with open(path, newline="") as f:
-            rows = list(csv.reader(f))
-    except OSError:
+        with open(path, "rb") as f:
+            data = f.read()
+    except FileNotFoundError:
         return None
+    except OSError as e:
+        raise ResultsError("%s: cannot be read (%s)" % (path, e.strerror or e)) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise ResultsError("%s: line %d: not UTF-8 text (byte 0x%02x at offset %d)"
+                           % (path, data.count(b"\n", 0, e.start) + 1, data[e.start], e.start)) \
+            from None
+    try:
+        rows = list(csv.reader(io.StringIO(text, newline="")))
+    except csv.Error as e:
+        raise ResultsError("%s: not a CSV file (%s)" % (path, e)) from None
     if not rows:
         return None
     header = [h.strip() for h in rows[0]]
-    body = [r for r in rows[1:] if r and any(x.strip() for x in r)]
+    body = []
+    for line, r in enumerate(rows[1:], start=2):
+        if not r or not any(x.strip() for x in r):
+            continue
+        if strict and len(r) != len(header):
+            raise ResultsError("%s: line %d has %d fields, the header %d"
+                               % (path, line, len(r), len(header)))
+        body.append((line, r))
     cols = {}
     for j, name in enumerate(header):
-        raw = [(r[j].strip() if j < len(r) else "") for r in body]
+        raw = [(r[j].strip() if j < len(r) else "") for _, r in body]
+        if strict and name in text_columns:
+            cols[name] = np.array(raw, dtype=object)
+            continue
         try:
             cols[name] = np.array([float(x) if x != "" else math.nan for x in raw], dtype=float)
         except ValueError:
+            if strict:
+                for (line, _), x in zip(body, raw):
+                    try:
+                        float(x or "nan")
+                    except ValueError:
+                        raise ResultsError("%s: line %d, column '%s': %r is not a number"
+                                           % (path, line, name, x)) from None
             cols[name] = np.array(raw, dtype=object)
     return cols
+
+
+def eval_problem(run):
+    """Why the evaluation of a complete run cannot be used, or None: eval.csv missing,
+    empty, or with fewer rows than the manifest's eval_episodes (a run that evaluates
+    nothing, as the timing suites do, has a header-only eval.csv and is fine). Raises
+    ResultsError when the file is damaged (read_csv)."""
+    if not os.path.exists(os.path.join(run.path, "eval.csv")):
+        return "eval.csv is missing"
+    e = run.eval
+    if e is None:
+        return "eval.csv is empty"
+    rows = len(next(iter(e.values()))) if e else 0
+    if rows < run.eval_episodes:
+        return "eval.csv has %d of the %d evaluation episodes" % (rows, run.eval_episodes)
+    return None
 
 
 def _isclose(a, b):
@@ -136,7 +231,8 @@ class Run:
 
     def _csv(self, name):
         if name not in self._cache:
-            self._cache[name] = read_csv(os.path.join(self.path, name + ".csv"))
+            self._cache[name] = read_csv(os.path.join(self.path, name + ".csv"),
+                                         TEXT_COLUMNS.get(name + ".csv"))
         return self._cache[name]
 
     @property
@@ -297,10 +393,12 @@ def find_run_dirs(root):
     return found
 
 
-def unique_runs(root, suites=None):
+def unique_runs(root, suites=None, need_eval=False):
     """(runs, notes, n_found): every complete run under root (of `suites` only, when
     given, by manifest "suite"), deduplicated by config_sha256 preferring the original (no
-    same_as), then the first path; n_found counts the complete runs before deduplication."""
+    same_as), then the first path; n_found counts the complete runs before deduplication.
+    need_eval: drop (with a note saying why) the runs whose evaluation cannot be used
+    (eval_problem), before deduplication, so an intact copy stands in for a damaged one."""
     notes = []
     runs = []
     other_suites = 0
@@ -322,7 +420,12 @@ def unique_runs(root, suites=None):
         if suites is not None and m.get("suite") not in suites:
             other_suites += 1
             continue
-        runs.append(Run(d, m))
+        run = Run(d, m)
+        why = eval_problem(run) if need_eval else None
+        if why:
+            notes.append("dropped %s: %s" % (d, why))
+            continue
+        runs.append(run)
     if other_suites:
         notes.append("%d run(s) of suites other than %s left out" % (
             other_suites, ", ".join(sorted(suites))))
@@ -335,13 +438,14 @@ def unique_runs(root, suites=None):
 
 
 def load_root(root, quiet=False, suites=None):
-    """Load every complete run under root, dedupe by config_sha256, and keep the runs of
+    """Load every complete run under root (dropping, with a note, those whose eval.csv is
+    missing or short), dedupe by config_sha256, and keep the runs of
     the largest family of comparable configs (equal in everything but approach, split,
     learning rate and seed), so a sensitivity suite in the same root is not pooled in.
     suites: only the runs of these suites (manifest "suite"), so that an identical run of
     another suite (the sensitivity suite's default cell is the paper's 10 x 40 cell) does
     not stand in for the paper suite's own, with its own timing."""
-    unique, notes, n_found = unique_runs(root, suites)
+    unique, notes, n_found = unique_runs(root, suites, need_eval=True)
 
     # One family of comparable configs.
     fams = {}

@@ -54,6 +54,26 @@ std::string ClosestMatch(std::string_view word, const std::vector<std::string>& 
 
 namespace {
 
+// The longest name of a directory (NAME_MAX on Linux file systems, in bytes): every path
+// component a suite makes, <suite>, <cell> and seed-<k>, must fit, or the run trains for
+// hours and then fails with "File name too long". (seed-<k> is at most 24 bytes.)
+constexpr size_t kMaxNameBytes = 255;
+
+// Why a name of `size` bytes is too long for a results directory, or "".
+std::string TooLong(size_t size) {
+  if (size <= kMaxNameBytes) return "";
+  return "is " + std::to_string(size) + " bytes; a results directory name is at most " +
+         std::to_string(kMaxNameBytes) + " bytes";
+}
+
+// A name for a message: long names cut after 40 bytes (at a character boundary).
+std::string Shown(const std::string& name) {
+  if (name.size() <= 60) return name;
+  size_t end = 40;
+  while (end > 0 && (static_cast<unsigned char>(name[end]) & 0xC0) == 0x80) --end;
+  return name.substr(0, end) + "...";
+}
+
 // Why a suite or cell name cannot name a results directory, or "" when it can. Results go
 // to ROOT/<suite>/<cell>/seed-K: a '/' would nest directories, ".." would leave the root,
 // and a leading '.' is how temporary result directories are hidden (readers skip them).
@@ -65,7 +85,7 @@ std::string BadDirectoryName(const std::string& name) {
     if (c == '/' || c == '\\') return "must not contain '" + std::string(1, c) + "' (it names a directory)";
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return "must not contain control characters";
   }
-  return "";
+  return TooLong(name.size());
 }
 
 class Loader {
@@ -76,6 +96,11 @@ class Loader {
                          const std::string& message) const {
     throw SuiteError(path_, static_cast<int>(where.begin.line),
                      static_cast<int>(where.begin.column), key, message);
+  }
+
+  // A place in the file as file:line:col, as the start of every message gives it.
+  std::string At(const toml::source_region& where) const {
+    return path_ + ":" + std::to_string(where.begin.line) + ":" + std::to_string(where.begin.column);
   }
 
   Suite Load(std::string_view text) {
@@ -89,11 +114,13 @@ class Loader {
     const toml::array* sweep = nullptr;
     suite.path = path_;
     suite.name = std::filesystem::path(path_).stem().string();
+    bool named = false;  // by [suite] name (checked where it is written)
     Config config;
     for (auto&& [key, node] : root) {
       const std::string name(key.str());
       if (name == "suite") {
         ReadSuiteTable(key, node, suite);
+        named = named || (node.is_table() && node.as_table()->contains("name"));
         continue;
       }
       if (name == "sweep") {
@@ -121,9 +148,31 @@ class Loader {
       if (!node.is_table()) Fail(key.source(), name, "[" + name + "] must be a table");
       ReadParamTable(name, *node.as_table(), config);
     }
+    if (!named) {
+      const std::string too_long = TooLong(suite.name.size());
+      if (!too_long.empty()) {
+        throw SuiteError(path_, 0, 0, "",
+                         "suite name '" + Shown(suite.name) + "' (the file's name) " + too_long +
+                             "; name the suite with [suite] name");
+      }
+    }
     std::vector<Axis> axes;
+    // Where each swept key is written: a key varies in one axis only (in two, the later
+    // table's value silently replaced the earlier one's in every cell).
+    std::map<std::string, toml::source_region> swept;
     if (sweep) {
-      for (const toml::node& entry : *sweep) axes.push_back(ReadAxis(*entry.as_table()));
+      for (const toml::node& entry : *sweep) {
+        axes.push_back(ReadAxis(*entry.as_table()));
+        for (const AxisKey& k : axes.back().keys) {
+          const std::string path = k.spec->path();
+          const auto [it, fresh] = swept.emplace(path, k.key_where);
+          if (!fresh) {
+            Fail(k.key_where, "sweep." + path,
+                 "in two [[sweep]] tables (" + At(it->second) + " and " + At(k.key_where) +
+                     "); a key may vary in one [[sweep]] table only (list its values there)");
+          }
+        }
+      }
     }
     ExpandCells(axes, config, suite);
     return suite;
@@ -137,6 +186,7 @@ class Loader {
     std::vector<ParamValue> values;
     std::vector<toml::source_region> where;
     toml::source_region list_where;
+    toml::source_region key_where;
   };
   struct Axis {
     std::vector<AxisKey> keys;
@@ -158,7 +208,7 @@ class Loader {
           if (!e.is_string()) Fail(e.source(), "sweep.name", "expected a list of strings");
           const std::string n = *e.value<std::string>();
           const std::string bad = BadDirectoryName(n);
-          if (!bad.empty()) Fail(e.source(), "sweep.name", "cell name '" + n + "' " + bad);
+          if (!bad.empty()) Fail(e.source(), "sweep.name", "cell name '" + Shown(n) + "' " + bad);
           axis.names.push_back(n);
         }
       } else {
@@ -179,7 +229,7 @@ class Loader {
         }
         const toml::array* a = v.as_array();
         if (!a || a->empty()) Fail(v.source(), "sweep." + path, "expected a non-empty list of values");
-        AxisKey ak{spec, {}, {}, v.source()};
+        AxisKey ak{spec, {}, {}, v.source(), k.source()};
         for (const toml::node& e : *a) {
           ParamValue value = ReadValue(*spec, e);
           const std::string why = CheckValue(*spec, value);
@@ -205,6 +255,15 @@ class Loader {
       const auto& y = b.where[0].begin;
       return x.line != y.line ? x.line < y.line : x.column < y.column;
     });
+    // One key written twice, quoted ("env.size") and dotted (env.size): TOML allows both.
+    for (size_t i = 0; i < axis.keys.size(); ++i) {
+      for (size_t j = 0; j < i; ++j) {
+        if (axis.keys[j].spec != axis.keys[i].spec) continue;
+        Fail(axis.keys[i].key_where, "sweep." + axis.keys[i].spec->path(),
+             "twice in one [[sweep]] table (" + At(axis.keys[j].key_where) + " and " +
+                 At(axis.keys[i].key_where) + ")");
+      }
+    }
     // Keys of one axis vary together: every list as long as the first one written.
     const AxisKey& first = axis.keys[0];
     const std::string first_path = first.spec->path();
@@ -227,6 +286,10 @@ class Loader {
   // More cells than any experiment has (each is a run per seed): the product of a few
   // short [[sweep]] lists in a small file would otherwise take hours and all the memory.
   static constexpr size_t kMaxCells = 100000;
+  // The same for runs (cells x seeds): each is a results directory and minutes to hours of
+  // training, and a suite of 6 million seeds sat at 1.7 GB writing nothing. A [run] seeds
+  // list longer than this is refused before it is copied out of the TOML document.
+  static constexpr size_t kMaxRuns = 100000;
 
   void ExpandCells(const std::vector<Axis>& axes, const Config& base, Suite& suite) {
     size_t count = 1;  // saturates at kMaxCells + 1; each axis lists fewer than 2^32 values
@@ -235,6 +298,14 @@ class Loader {
       Fail(axes.back().where, "sweep",
            "the " + std::to_string(axes.size()) + " [[sweep]] axes expand to more than " +
                std::to_string(kMaxCells) + " cells (the product of their lengths)");
+    }
+    // Seeds are no sweep axis: every cell runs the seeds of [run] (at most kMaxRuns).
+    const size_t seeds = base.run.seeds.size();
+    if (count * seeds > kMaxRuns) {
+      Fail(Where(where_, "run.seeds"), "run.seeds",
+           std::to_string(count) + " cell" + (count == 1 ? "" : "s") + " x " + std::to_string(seeds) +
+               " seeds = " + std::to_string(count * seeds) + " runs; a suite expands to at most " +
+               std::to_string(kMaxRuns) + " runs (cells x seeds)");
     }
     std::set<std::string> names;
     std::vector<size_t> index(axes.size(), 0);
@@ -255,6 +326,12 @@ class Loader {
         name += (name.empty() ? "" : ",") + part;
       }
       if (name.empty()) name = "default";
+      const std::string too_long = TooLong(name.size());
+      if (!too_long.empty()) {
+        Fail(axes.back().where, "sweep",
+             "cell name '" + Shown(name) + "' " + too_long +
+                 "; name the values of the [[sweep]] tables with shorter names, name = [...]");
+      }
       Validate(config, where);
       if (!names.insert(name).second) {
         Fail(axes.empty() ? toml::source_region{} : axes.back().where, "sweep",
@@ -317,7 +394,7 @@ class Loader {
       (name == "name" ? suite.name : suite.description) = *v.value<std::string>();
       if (name == "name") {
         const std::string bad = BadDirectoryName(suite.name);
-        if (!bad.empty()) Fail(v.source(), "suite.name", "suite name '" + suite.name + "' " + bad);
+        if (!bad.empty()) Fail(v.source(), "suite.name", "suite name '" + Shown(suite.name) + "' " + bad);
       }
     }
   }
@@ -358,7 +435,18 @@ class Loader {
       case ParamKind::kInt: {
         if (!v.is_integer()) wrong_type();
         const std::int64_t i = *v.value<std::int64_t>();
-        if (i < INT32_MIN || i > INT32_MAX) Fail(v.source(), spec.path(), "value out of range");
+        if (i < INT32_MIN || i > INT32_MAX) {
+          // The key's declared range (every integer key's lies within 32 bits, else the
+          // part of it that does).
+          std::string why = CheckValue(spec, i);
+          if (why.empty()) {
+            const double lo = std::max(spec.check.min, static_cast<double>(INT32_MIN));
+            const double hi = std::min(spec.check.max, static_cast<double>(INT32_MAX));
+            why = "is out of range: must be " + std::to_string(static_cast<std::int64_t>(lo)) +
+                  " to " + std::to_string(static_cast<std::int64_t>(hi));
+          }
+          Fail(v.source(), spec.path(), "value " + std::to_string(i) + " " + why);
+        }
         return i;
       }
       case ParamKind::kFloat:
@@ -374,6 +462,11 @@ class Loader {
       case ParamKind::kIntList: {
         const toml::array* a = v.as_array();
         if (!a) wrong_type();
+        if (spec.table == "run" && spec.key == "seeds" && a->size() > kMaxRuns) {
+          Fail(v.source(), spec.path(),
+               "lists " + std::to_string(a->size()) + " seeds; a suite expands to at most " +
+                   std::to_string(kMaxRuns) + " runs (cells x seeds)");
+        }
         IntList out;
         for (const toml::node& e : *a) {
           if (!e.is_integer()) {

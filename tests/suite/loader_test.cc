@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -560,4 +561,153 @@ TEST_CASE("sweeps that expand to more than 100000 cells are an error", "[sweep]"
   REQUIRE(s.cells.size() == 1024);
   CHECK(s.cells.back().name == "size=3,steps=3,radius=3,allies=3,adversaries=3,eval_episodes=3,"
                                "trace_eval=3,conv1_channels=3,conv2_channels=3,hidden=3");
+}
+
+// ---------------------------------------------------------------------------------------
+// Issues: a key in two [[sweep]] tables, path components longer than a file name may be,
+// suites of millions of runs, and an integer beyond 32 bits without its range.
+
+TEST_CASE("a key swept in two [[sweep]] tables is an error naming both places", "[sweep]") {
+  // The later table used to win: the cell 'size=12,size=16' ran size 16.
+  ExpectError("[[sweep]]\n\"env.size\" = [12]\n[[sweep]]\n\"env.size\" = [16]\n", 4, 1,
+              "sweep.env.size",
+              {"in two [[sweep]] tables", "x.toml:2:1", "x.toml:4:1", "vary in one [[sweep]] table"});
+  // Tables in between, and the quoted and the dotted spelling of one key.
+  ExpectError("[[sweep]]\n\"reward.w_ally\" = [0.5, 1.0]\n[[sweep]]\n\"env.steps\" = [10]\n"
+              "[[sweep]]\nreward.w_ally = [0.25]\n",
+              6, 8, "sweep.reward.w_ally", {"x.toml:2:1", "x.toml:6:8"});
+  // Twice in one table, once quoted and once dotted (TOML allows both).
+  ExpectError("[[sweep]]\n\"env.size\" = [12, 14]\nenv.size = [16, 18]\n", 3, 5, "sweep.env.size",
+              {"twice in one [[sweep]] table", "x.toml:2:1", "x.toml:3:5"});
+  // Different keys in two tables are fine.
+  CHECK(ParseSuite("[[sweep]]\n\"env.size\" = [12, 16]\n[[sweep]]\n\"env.steps\" = [10]\n", "x.toml")
+            .cells.size() == 2);
+}
+
+TEST_CASE("every path component a suite makes fits a file name (255 bytes)", "[loader]") {
+  const std::string n255(255, 'a');
+  const std::string n300(300, 'b');
+  // A name of its own: the error stands at the name and gives its length.
+  ExpectError("[[sweep]]\n\"env.size\" = [30, 40]\nname = [\"ok\", \"" + n300 + "\"]\n", 3, 15,
+              "sweep.name", {"cell name 'bbbb", "is 300 bytes", "at most 255 bytes"});
+  ExpectError("[suite]\nname = \"" + n300 + "\"\n", 2, 8, "suite.name",
+              {"suite name 'bbbb", "is 300 bytes", "at most 255 bytes"});
+  // Bytes, not characters: 128 two-byte characters are 256 bytes.
+  std::string wide;
+  for (int i = 0; i < 128; ++i) wide += "\xc3\xa9";
+  ExpectError("[suite]\nname = \"" + wide + "\"\n", 2, 8, "suite.name", {"is 256 bytes"});
+  // A name made from the values: 17 axes of long values.
+  std::string text;
+  const std::vector<std::string> keys = {
+      "env.size", "env.steps", "env.radius", "env.allies", "env.adversaries",
+      "run.eval_episodes", "run.trace_eval", "network.conv1_channels",
+      "network.conv2_channels", "network.hidden", "dqn.batch_size", "dqn.replay_capacity",
+      "dqn.warmup", "dqn.update_every", "dqn.target_update", "reward.collect", "reward.w_ally"};
+  for (const std::string& k : keys) {
+    text += "[[sweep]]\n\"" + k + "\" = [" + (k.rfind("reward.", 0) == 0 ? "1.125" : "1000") + "]\n";
+  }
+  const SuiteError e = ErrorOf(text);
+  INFO(e.what());
+  CHECK(e.key() == "sweep");
+  CHECK(e.line() == 2 * static_cast<int>(keys.size()) - 1);
+  CHECK_THAT(std::string(e.what()), Contains("cell name 'size=1000,steps=1000"));
+  CHECK_THAT(std::string(e.what()), Contains("bytes; a results directory name is at most 255 bytes"));
+  CHECK_THAT(std::string(e.what()), Contains("name = ["));
+  // 255 bytes is fine, for a cell and for a suite.
+  CHECK(ParseSuite("[[sweep]]\n\"env.size\" = [30]\nname = [\"" + n255 + "\"]\n", "x.toml")
+            .cells[0].name == n255);
+  CHECK(ParseSuite("[suite]\nname = \"" + n255 + "\"\n", "x.toml").name == n255);
+  // The suite name taken from the file's name, when [suite] does not give one.
+  try {
+    ParseSuite("[env]\nsize = 30\n", "dir/" + n300 + ".toml");
+    FAIL("no error");
+  } catch (const SuiteError& err) {
+    CHECK_THAT(std::string(err.what()), Contains("suite name"));
+    CHECK_THAT(std::string(err.what()), Contains("is 300 bytes"));
+  }
+}
+
+TEST_CASE("a suite expands to at most 100000 runs (cells x seeds)", "[sweep]") {
+  // 5 axes of 10 values: 100000 cells, each of two seeds.
+  auto sweeps = [](const std::string& seeds) {
+    std::string text = "[run]\nseeds = " + seeds + "\n";
+    for (const char* k : {"env.size", "env.steps", "env.radius", "env.allies", "env.adversaries"}) {
+      text += "[[sweep]]\n\"" + std::string(k) + "\" = [2, 3, 4, 5, 6, 7, 8, 9, 10, 11]\n";
+    }
+    return text;
+  };
+  ExpectError(sweeps("[0, 1]"), 2, 9, "run.seeds",
+              {"100000 cells x 2 seeds = 200000 runs", "at most 100000 runs"});
+  // A list of seeds longer than any suite may run is refused before it is expanded.
+  std::string seeds = "[0";
+  for (int i = 1; i <= 100000; ++i) seeds += ", " + std::to_string(i);
+  seeds += "]";
+  ExpectError("[run]\nseeds = " + seeds + "\n", 2, 9, "run.seeds",
+              {"lists 100001 seeds", "at most 100000 runs"});
+  // 100000 runs load: one cell of 100000 seeds.
+  seeds = "[0";
+  for (int i = 1; i < 100000; ++i) seeds += ", " + std::to_string(i);
+  seeds += "]";
+  CHECK(ParseSuite("[run]\nseeds = " + seeds + "\n", "x.toml").cells[0].config.run.seeds.size() ==
+        100000);
+}
+
+TEST_CASE("an integer beyond 32 bits names the key's range", "[loader]") {
+  ExpectError("[env]\nsteps = 9223372036854775807\n", 2, 9, "env.steps",
+              {"value 9223372036854775807 is out of range", "must be 1 to 100000000"});
+  ExpectError("[env]\nsize = -9223372036854775808\n", 2, 8, "env.size",
+              {"value -9223372036854775808 is out of range", "must be 2 to 4096"});
+  ExpectError("[[sweep]]\n\"run.lifetimes\" = [1, 4294967296]\n", 2, 23, "run.lifetimes",
+              {"value 4294967296 is out of range", "must be 1 to 1000000"});
+}
+
+// The bad-suite corpus (tests/data/bad, which tests/cli_test.sh runs through the CLI): each
+// file fails to load at its place, naming its key, with its hint.
+TEST_CASE("the bad-suite corpus fails with the expected messages", "[loader]") {
+  struct Entry {
+    std::string file, where, key, hint;
+  };
+  const std::vector<Entry> corpus = {
+      {"unknown_key.toml", "3:1", "env.sise", "did you mean 'size'"},
+      {"misspelt_table.toml", "1:2", "enviroment", "did you mean [env]"},
+      {"wrong_table.toml", "3:1", "env.learning_rate", "belongs in [dqn]"},
+      {"wrong_type.toml", "2:8", "env.size", "expected integer, got a string"},
+      {"float_for_int.toml", "2:9", "env.steps", "expected integer, got a float"},
+      {"out_of_range.toml", "3:11", "env.density", "out of range"},
+      {"empty_seeds.toml", "2:9", "run.seeds", "must not be empty"},
+      {"duplicate_seed.toml", "2:9", "run.seeds", "lists a seed twice"},
+      {"bad_choice.toml", "2:12", "run.approach", "must be one of sharing|marl|centralised"},
+      {"syntax_error.toml", "3:", "", "TOML syntax error"},
+      {"top_level_key.toml", "1:1", "size", "belongs in [env]"},
+      {"cell_name_path.toml", "4:18", "sweep.name", "cell name '..' cannot name a results directory"},
+      {"sweep_key_twice.toml", "5:1", "sweep.env.size", "in two [[sweep]] tables (tests/data/bad/sweep_key_twice.toml:3:1"},
+      {"cell_name_too_long.toml", "4:9", "sweep.name", "is 300 bytes; a results directory name is at most 255 bytes"},
+      {"too_many_runs.toml", "3:9", "run.seeds", "100000 cells x 2 seeds = 200000 runs; a suite expands to at most 100000 runs"},
+      {"int_beyond_range.toml", "3:9", "env.steps", "value 9223372036854775807 is out of range: must be 1 to 100000000"},
+  };
+  std::vector<std::string> listed;
+  for (const Entry& entry : corpus) {
+    listed.push_back(entry.file);
+    const std::string path = "tests/data/bad/" + entry.file;
+    INFO(path);
+    REQUIRE(std::filesystem::exists(std::string(FORAGE_SOURCE_DIR) + "/" + path));
+    // Relative to the source directory, as the CLI test runs it.
+    const std::filesystem::path cwd = std::filesystem::current_path();
+    std::filesystem::current_path(FORAGE_SOURCE_DIR);
+    std::string what;
+    try {
+      LoadSuite(path);
+    } catch (const SuiteError& e) {
+      what = e.what();
+    }
+    std::filesystem::current_path(cwd);
+    INFO("message: " << what);
+    CHECK_THAT(what, Contains(path + ":" + entry.where));
+    if (!entry.key.empty()) CHECK_THAT(what, Contains(" " + entry.key + ": "));
+    CHECK_THAT(what, Contains(entry.hint));
+  }
+  for (const auto& f : std::filesystem::directory_iterator(std::string(FORAGE_SOURCE_DIR) + "/tests/data/bad")) {
+    INFO(f.path());
+    CHECK(std::find(listed.begin(), listed.end(), f.path().filename().string()) != listed.end());
+  }
 }
