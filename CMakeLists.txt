@@ -91,6 +91,7 @@ add_executable(forage_tests_sim
   tests/main.cc
   tests/core/random_test.cc
   tests/core/sha256_test.cc
+  tests/learn/cost_model_test.cc
   tests/env/world_test.cc
   tests/agents/scripted_test.cc
   tests/suite/loader_test.cc

@@ -17,6 +17,7 @@
 
 #include "core/check.h"
 #include "core/random.h"
+#include "learn/cost_model.h"
 #include "learn/team.h"
 
 namespace forage::learn {
@@ -145,6 +146,14 @@ inline int Argmax(const float* q) {
 
 // ---------------------------------------------------------------------------------------
 // Replay memory: preallocated tensors, a ring buffer, uniform sampling from a Stream.
+// A run's DQN settings with the replay memory no larger than what the run can store
+// (training steps; one transition per learner per step): the same draws, the same bits.
+inline DqnParams Capped(const Config& c) {
+  DqnParams p = c.dqn;
+  p.replay_capacity = static_cast<int>(ReplaySlots(c));
+  return p;
+}
+
 class Replay {
  public:
   Replay(int capacity, int obs_floats, int heads)
@@ -352,7 +361,7 @@ class SharingTeam final : public TeamLearner {
  public:
   SharingTeam(const Config& c, std::uint64_t seed)
       : config_(c),
-        leader_(ShapeFor(c, kObsChannels, 1), c.dqn, seed, 0),
+        leader_(ShapeFor(c, kObsChannels, 1), Capped(c), seed, 0),
         mutation_stream_(seed, "mutation") {
     cost_.learners = 1;
     cost_.params_per_copy = CountParameters(leader_.online());
@@ -429,7 +438,7 @@ class MarlTeam final : public TeamLearner {
   MarlTeam(const Config& c, std::uint64_t seed) : config_(c) {
     const int n = 1 + c.world.env.allies;
     for (int i = 0; i < n; ++i) {
-      learners_.push_back(std::make_unique<DqnLearner>(ShapeFor(c, kObsChannels, 1), c.dqn, seed, i));
+      learners_.push_back(std::make_unique<DqnLearner>(ShapeFor(c, kObsChannels, 1), Capped(c), seed, i));
     }
     cost_.learners = n;
     cost_.params_per_copy = 0;
@@ -488,7 +497,7 @@ class CentralisedTeam final : public TeamLearner {
   CentralisedTeam(const Config& c, std::uint64_t seed)
       : config_(c),
         n_(1 + c.world.env.allies),
-        learner_(ShapeFor(c, kObsChannels * n_, n_), c.dqn, seed, 0),
+        learner_(ShapeFor(c, kObsChannels * n_, n_), Capped(c), seed, 0),
         q_(static_cast<size_t>(n_) * kNumActions) {
     cost_.learners = 1;
     cost_.parameters_trained = CountParameters(learner_.online());

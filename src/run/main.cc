@@ -98,6 +98,10 @@ int main(int argc, char** argv) {
                   "for more; the others are skipped")
       ->allow_extra_args(false);
 
+  run->add_option("--max-memory", run_options.max_memory,
+                  "bytes the runs at once may take (suffixes K, M, G); default: the memory "
+                  "available now")
+      ->transform(CLI::AsSizeValue(false));
   run->add_flag("--force", run_options.force,
                 "replace run directories that hold forage's results of another config");
   run->add_option("--seeds", run_options.seeds,
@@ -267,7 +271,7 @@ int main(int argc, char** argv) {
     }
     if (*list) {
       double total = 0;
-      if (list_csv) std::printf("suite,cell,approach,runs,estimated_s\n");
+      if (list_csv) std::printf("suite,cell,approach,runs,estimated_s,peak_bytes\n");
       for (const std::string& f : list_files) {
         const forage::Suite s = forage::LoadSuite(f);
         if (!list_csv) std::printf("%s (suite %s)\n", f.c_str(), s.name.c_str());
@@ -275,11 +279,13 @@ int main(int argc, char** argv) {
           const double est = forage::EstimateRunSeconds(c.config);
           total += est * c.config.run.seeds.size();
           if (list_csv) {
-            std::printf("%s,%s,%s,%zu,%.3f\n", CsvField(s.name).c_str(), CsvField(c.name).c_str(),
-                        c.config.run.approach.c_str(), c.config.run.seeds.size(), est);
+            std::printf("%s,%s,%s,%zu,%.3f,%lld\n", CsvField(s.name).c_str(), CsvField(c.name).c_str(),
+                        c.config.run.approach.c_str(), c.config.run.seeds.size(), est,
+                        static_cast<long long>(forage::EstimatePeakMemory(c.config).total()));
           } else {
-            std::printf("  %-48s %-12s %zu run(s)  ~%.0f s each\n", c.name.c_str(),
-                        c.config.run.approach.c_str(), c.config.run.seeds.size(), est);
+            std::printf("  %-48s %-12s %zu run(s)  ~%.0f s, ~%s each\n", c.name.c_str(),
+                        c.config.run.approach.c_str(), c.config.run.seeds.size(), est,
+                        forage::FormatBytes(forage::EstimatePeakMemory(c.config).total()).c_str());
           }
         }
       }

@@ -301,6 +301,18 @@ std::string RefuseToReplace(const RunRequest& run, const RunnerOptions& options)
 }  // namespace
 
 void RequestStop(int signal) { g_stop_signal.store(signal); }
+
+std::int64_t AvailableMemory() {
+  FILE* f = std::fopen("/proc/meminfo", "r");
+  if (!f) return 0;
+  char line[256];
+  std::int64_t kb = 0;
+  while (std::fgets(line, sizeof line, f)) {
+    if (std::sscanf(line, "MemAvailable: %ld kB", &kb) == 1) break;
+  }
+  std::fclose(f);
+  return kb * 1024;
+}
 int StopSignal() { return g_stop_signal.load(); }
 
 namespace {
@@ -565,6 +577,49 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
       if (!alive) fs::remove_all(entry.path(), ec);
     }
   }
+  // Memory: refuse a run that cannot fit before anything is allocated, and run fewer at
+  // once when the largest `jobs` runs together would not.
+  const std::int64_t limit = options.max_memory > 0 ? options.max_memory : AvailableMemory();
+  int jobs_that_fit = options.jobs;
+  if (limit > 0) {
+    std::vector<std::int64_t> sizes;
+    for (size_t i = 0; i < runs.size();) {
+      const MemoryEstimate m = EstimatePeakMemory(runs[i].cell->config);
+      if (m.total() > limit) {
+        std::fprintf(stderr,
+                     "forage: run %s refused: it needs about %s (replay %s, networks %s, grid %s), "
+                     "more than the %s %s\n",
+                     runs[i].id.c_str(), FormatBytes(m.total()).c_str(), FormatBytes(m.replay).c_str(),
+                     FormatBytes(m.networks).c_str(), FormatBytes(m.grid).c_str(),
+                     FormatBytes(limit).c_str(),
+                     options.max_memory > 0 ? "of --max-memory" : "this machine has available");
+        ++refused;
+        for (auto& c : copies) {  // copies of it cannot be made either
+          if (c.first == i) {
+            ++refused;
+            c.first = SIZE_MAX;
+          } else if (c.first != SIZE_MAX && c.first > i) {
+            --c.first;
+          }
+        }
+        runs.erase(runs.begin() + static_cast<long>(i));
+        run_sha.erase(run_sha.begin() + static_cast<long>(i));
+        continue;
+      }
+      sizes.push_back(m.total());
+      ++i;
+    }
+    std::sort(sizes.rbegin(), sizes.rend());
+    std::int64_t sum = 0;
+    int k = 0;
+    while (k < options.jobs && k < static_cast<int>(sizes.size()) && sum + sizes[k] <= limit) sum += sizes[k++];
+    if (k < std::min<int>(options.jobs, static_cast<int>(sizes.size()))) {
+      jobs_that_fit = std::max(1, k);
+      std::fprintf(stderr, "forage: running %d run(s) at once instead of %d: the largest %d together "
+                   "would need more than %s\n", jobs_that_fit, options.jobs, options.jobs,
+                   FormatBytes(limit).c_str());
+    }
+  }
   // Longest first, so that the last runs to finish are short ones.
   std::vector<size_t> order(runs.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -599,12 +654,14 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
       } catch (const std::exception& e) {
         failures++;
         std::lock_guard<std::mutex> lock(print_mu);
+        std::string what = e.what();  // LibTorch's errors carry a backtrace: the first line
+        what = what.substr(0, what.find('\n'));
         std::fprintf(stderr, "%sforage: run %s failed: %s\n", options.progress ? "\r" : "",
-                     run.id.c_str(), e.what());
+                     run.id.c_str(), what.c_str());
       }
     }
   };
-  const int jobs = std::max(1, std::min<int>(options.jobs, static_cast<int>(runs.size())));
+  const int jobs = std::max(1, std::min<int>(jobs_that_fit, static_cast<int>(runs.size())));
   std::vector<std::thread> threads;
   for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
   worker();

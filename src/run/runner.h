@@ -28,7 +28,11 @@ struct RunnerOptions {
   std::vector<std::int64_t> seeds;  // only the runs of these seeds; empty means all
   bool progress = false;          // a progress line on stderr
   bool force = false;             // replace run directories that hold another config's results
+  std::int64_t max_memory = 0;    // bytes the runs at once may take; 0: the machine's available
 };
+
+// The memory this machine has available now (MemAvailable of /proc/meminfo), in bytes.
+std::int64_t AvailableMemory();
 
 // The runs of the suites, cells in order, seeds in order.
 std::vector<RunRequest> ExpandRuns(const std::vector<const Suite*>& suites,

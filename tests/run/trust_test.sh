@@ -105,6 +105,20 @@ touch "$work/twin/b"
 check "failed copy: exit 1" test $? -eq 1
 check "failed copy: named" grep -q "forage: run b/seed-0 failed" "$work/twin.log"
 
+# Memory: a replay capacity far beyond what the run can store is not allocated; a run
+# that cannot fit is refused before anything is allocated, with the estimate.
+sed -e 's/^replay_capacity = .*/replay_capacity = 100000000/' "$suite" > "$work/bigreplay.toml"
+"$forage" list "$work/bigreplay.toml" > "$work/bigreplay.list" 2>&1
+check "huge replay: list estimates MB, not GB" test "$(grep -c ' MB each' "$work/bigreplay.list")" -eq 3
+"$forage" run "$work/bigreplay.toml" --out "$work/big" --only marl/seed-0 --max-memory 50M > "$work/big.log" 2>&1
+check "over --max-memory: exit 1" test $? -eq 1
+check "over --max-memory: the estimate in the message" grep -q "marl/seed-0 refused: it needs about .* MB (replay .*), more than the 50 MB of --max-memory" "$work/big.log"
+check "over --max-memory: nothing written" test -z "$(find "$work/big" -name manifest.json 2>/dev/null)"
+sed -e 's/^allies = .*/allies = 10000/' -e 's/^size = .*/size = 4096/' "$suite" > "$work/huge.toml"
+# (under an 8 GB address-space limit, so that a broken check cannot exhaust the machine)
+(ulimit -v 8000000; "$forage" run "$work/huge.toml" --out "$work/huge" --only sharing/seed-0) > "$work/huge.log" 2>&1
+check "huge team: refused" grep -q "sharing/seed-0 refused: it needs about .* GB" "$work/huge.log"
+
 # forage status on a regular file.
 "$forage" status "$suite" > "$work/stfile" 2>&1
 check "status of a file: exit 2" test $? -eq 2
