@@ -81,6 +81,11 @@ std::string BadDirectoryName(const std::string& name) {
   if (name.empty()) return "must not be empty";
   if (name == "." || name == "..") return "cannot name a results directory";
   if (name[0] == '.') return "must not start with '.' (hidden directories hold temporary results)";
+  // seed-<k> is a run's directory: a cell of that name would read as a run (forage status).
+  if (name.size() > 5 && name.rfind("seed-", 0) == 0 &&
+      name.find_first_not_of("0123456789", 5) == std::string::npos) {
+    return "must not have the form seed-<k> (that is a run's directory)";
+  }
   for (char c : name) {
     if (c == '/' || c == '\\') return "must not contain '" + std::string(1, c) + "' (it names a directory)";
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return "must not contain control characters";

@@ -680,6 +680,7 @@ TEST_CASE("the bad-suite corpus fails with the expected messages", "[loader]") {
       {"syntax_error.toml", "3:", "", "TOML syntax error"},
       {"top_level_key.toml", "1:1", "size", "belongs in [env]"},
       {"cell_name_path.toml", "4:18", "sweep.name", "cell name '..' cannot name a results directory"},
+      {"cell_name_seed.toml", "4:18", "sweep.name", "cell name 'seed-0' must not have the form seed-<k>"},
       {"sweep_key_twice.toml", "5:1", "sweep.env.size", "in two [[sweep]] tables (tests/data/bad/sweep_key_twice.toml:3:1"},
       {"cell_name_too_long.toml", "4:9", "sweep.name", "is 300 bytes; a results directory name is at most 255 bytes"},
       {"too_many_runs.toml", "3:9", "run.seeds", "100000 cells x 2 seeds = 200000 runs; a suite expands to at most 100000 runs"},
