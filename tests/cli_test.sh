@@ -184,13 +184,14 @@ expect "params lists run.seeds" has "$out" '`run.seeds`'
 # of the plain listing.
 run list --csv suites/paper/sharing.toml
 expect "list --csv exits 0" test "$rc" -eq 0
-expect "list --csv header" has_line "$out" '^suite,cell,approach,runs,estimated_s$'
+expect "list --csv header" has_line "$out" '^suite,cell,approach,runs,estimated_s,peak_bytes$'
 expect "list --csv quotes a cell name with commas" \
-  has_line "$out" '^"sharing","lifetimes=10,episodes_per_lifetime=40",sharing,5,[0-9]+\.[0-9]{3}$'
+  has_line "$out" '^"sharing","lifetimes=10,episodes_per_lifetime=40",sharing,5,[0-9]+\.[0-9]{3},[0-9]+$'
 expect "list --csv has one row per cell" test "$(printf '%s\n' "$out" | wc -l)" -eq 7
-csv_est=$(printf '%s\n' "$out" | grep 'lifetimes=2,' | sed 's/.*,//; s/\..*//')
+csv_est=$(printf '%s\n' "$out" | grep 'lifetimes=2,' | sed 's/.*,\([0-9]*\)\.[0-9]*,[0-9]*$/\1/')
 run list suites/paper/sharing.toml
-plain_est=$(printf '%s\n' "$out" | grep 'lifetimes=2,' | sed 's/.*~\([0-9]*\) s each/\1/')
+plain_est=$(printf '%s\n' "$out" | grep 'lifetimes=2,' | sed 's/.*~\([0-9]*\) s, ~.* each/\1/')
+expect "list shows each run's memory" has_line "$out" 'lifetimes=2,.*~[0-9]+ MB each$'
 expect "list --csv agrees with list" test "$(( csv_est - plain_est ))" -ge -1 -a "$(( csv_est - plain_est ))" -le 1
 run list --csv tests/data/bad/unknown_key.toml
 expect "list --csv of a bad suite fails" test "$rc" -ne 0
