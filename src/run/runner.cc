@@ -577,6 +577,40 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
       if (!alive) fs::remove_all(entry.path(), ec);
     }
   }
+  // Drops runs[i] as failed, and the copies that were to be made of it.
+  auto refuse = [&](size_t i) {
+    ++refused;
+    for (auto& c : copies) {
+      if (c.first == i) {
+        ++refused;
+        c.first = SIZE_MAX;
+      } else if (c.first != SIZE_MAX && c.first > i) {
+        --c.first;
+      }
+    }
+    runs.erase(runs.begin() + static_cast<long>(i));
+    run_sha.erase(run_sha.begin() + static_cast<long>(i));
+  };
+  // Every output directory must be creatable and writable before the first episode: a run
+  // that cannot write its results is refused now, not after its training.
+  for (size_t i = 0; i < runs.size();) {
+    const std::string probe = TempDirFor(runs[i].dir);
+    std::string error;
+    try {
+      MakeDirs(probe);
+      WriteFileAtomic(probe + "/.probe", "");
+    } catch (const OutputError& e) {
+      error = e.what();
+    }
+    std::error_code ec;
+    fs::remove_all(probe, ec);
+    if (error.empty()) {
+      ++i;
+      continue;
+    }
+    std::fprintf(stderr, "forage: run %s refused: %s\n", runs[i].id.c_str(), error.c_str());
+    refuse(i);
+  }
   // Memory: refuse a run that cannot fit before anything is allocated, and run fewer at
   // once when the largest `jobs` runs together would not.
   const std::int64_t limit = options.max_memory > 0 ? options.max_memory : AvailableMemory();
@@ -593,17 +627,7 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
                      FormatBytes(m.networks).c_str(), FormatBytes(m.grid).c_str(),
                      FormatBytes(limit).c_str(),
                      options.max_memory > 0 ? "of --max-memory" : "this machine has available");
-        ++refused;
-        for (auto& c : copies) {  // copies of it cannot be made either
-          if (c.first == i) {
-            ++refused;
-            c.first = SIZE_MAX;
-          } else if (c.first != SIZE_MAX && c.first > i) {
-            --c.first;
-          }
-        }
-        runs.erase(runs.begin() + static_cast<long>(i));
-        run_sha.erase(run_sha.begin() + static_cast<long>(i));
+        refuse(i);
         continue;
       }
       sizes.push_back(m.total());

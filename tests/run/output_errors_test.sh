@@ -47,5 +47,16 @@ after=$(cat "$work/res/sharing/seed-0"/*.csv | md5sum)
 check "full disk: earlier results intact" test "$before" = "$after"
 check "full disk: no temporary directory left" test -z "$(ls -A "$work/res/sharing" | grep tmp)"
 
+# A run whose cell path cannot be written is refused before any run trains: its error is
+# the first thing said, and the other runs still run.
+mkdir -p "$work/part"
+touch "$work/part/marl"  # a file where the marl cell's directory would go
+"$forage" run "$suite" --out "$work/part" --jobs 1 --only marl/seed-0 --only sharing/seed-0 > "$work/part.out" 2>&1
+rc=$?
+check "unwritable cell: exit 1" test $rc -eq 1
+check "unwritable cell: refused first, before any training" \
+  grep -q "^forage: run marl/seed-0 refused: cannot create directory" <(head -n 1 "$work/part.out")
+check "unwritable cell: the other run done" grep -q "^done sharing/seed-0" "$work/part.out"
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]
