@@ -10,16 +10,8 @@
 set -u
 forage=$1
 repo=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+. "$repo/tests/support/testlib.sh"
 cd "$repo"
-passed=0
-failed=0
-check() {  # check NAME CONDITION...
-  local name=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $name"; failed=$((failed + 1)); fi
-}
 same() {  # same A B: every run bit-identical, timing apart (forage verify)
   "$forage" verify "$1" "$2" --report "$work/verify" | grep -q " 0 agreed statistically, 0 differed"
 }
@@ -88,5 +80,4 @@ check "--version --numerics native" grep -q "^numerics native" "$work/version"
 check "unknown mode: exit 2" test $? -eq 2
 check "unknown mode: names the option" grep -q -- "--numerics" "$work/bad.log"
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+finish

@@ -6,15 +6,7 @@
 set -u
 forage=$1
 repo=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-passed=0
-failed=0
-check() {  # check NAME CONDITION...
-  local name=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $name"; failed=$((failed + 1)); fi
-}
+. "$repo/tests/support/testlib.sh"
 
 # One short run of the tiny suite.
 suite=$work/one.toml
@@ -58,5 +50,4 @@ check "unwritable cell: refused first, before any training" \
   grep -q "^forage: run marl/seed-0 refused: cannot create directory" <(head -n 1 "$work/part.out")
 check "unwritable cell: the other run done" grep -q "^done sharing/seed-0" "$work/part.out"
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+finish

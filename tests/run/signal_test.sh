@@ -7,16 +7,8 @@
 set -u
 forage=$1
 repo=$2
-work=$(mktemp -d)
-trap "rm -rf $work" EXIT
+. "$repo/tests/support/testlib.sh"
 cd "$repo"
-passed=0
-failed=0
-check() {  # check NAME CONDITION...
-  local name=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $name"; failed=$((failed + 1)); fi
-}
 # Long enough to be caught in training: many short episodes.
 sed -e 's/^seeds = .*/seeds = [0, 1]/' -e 's/^total_episodes = .*/total_episodes = 400/' \
     -e 's/^"run.lifetimes" = .*/"run.lifetimes" = [4, 1, 1]/' \
@@ -45,5 +37,4 @@ for sig in TERM INT; do
   check "$sig: no temporary directory left" test -z "$(find "$out" -name '.seed-*.tmp-*' 2>/dev/null)"
 done
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+finish

@@ -13,16 +13,8 @@
 set -u
 forage=$1
 repo=$2
-work=$(mktemp -d)
-trap "rm -rf $work" EXIT
+. "$repo/tests/support/testlib.sh"
 cd "$repo"
-passed=0
-failed=0
-check() {  # check NAME CONDITION...
-  local name=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $name"; failed=$((failed + 1)); fi
-}
 suite=$work/tiny.toml
 sed 's/^seeds = .*/seeds = [0]/' tests/data/tiny.toml > "$suite"
 out=$work/res
@@ -123,5 +115,4 @@ check "huge team: refused" grep -q "sharing/seed-0 refused: it needs about .* GB
 "$forage" status "$suite" > "$work/stfile" 2>&1
 check "status of a file: exit 2" test $? -eq 2
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+finish

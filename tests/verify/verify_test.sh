@@ -8,16 +8,8 @@
 set -u
 forage=$1
 repo=$2
-work=$(mktemp -d)
-trap "rm -rf $work" EXIT
+. "$repo/tests/support/testlib.sh"
 cd "$repo"
-passed=0
-failed=0
-check() {  # check NAME CONDITION...
-  local name=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $name"; failed=$((failed + 1)); fi
-}
 golden=tests/golden/quick
 run=marl,lr=0.001/seed-0
 verify() {  # verify NAME REF NEW: output in $work/NAME.out, exit code in rc
@@ -112,5 +104,4 @@ fi
 check "native: the rule stated" grep -q "Measured pooled SD over 10 reference cells" "$work/native.md"
 check "native: both sides' facts" grep -q "numerics=native" "$work/native.md"
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+finish
