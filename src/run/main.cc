@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <filesystem>
+#include <set>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -86,7 +87,12 @@ int main(int argc, char** argv) {
   out_opt->excludes(root_opt);
   run->callback([&]() {
     if (!*out_opt && !*root_opt) throw CLI::RequiredError("--out or --root");
-    if (run_suites.size() > 1 && *out_opt) {
+    std::set<std::string> distinct;  // the same file twice is one suite
+    for (const std::string& f : run_suites) {
+      std::error_code ec;
+      distinct.insert(std::filesystem::weakly_canonical(f, ec).string());
+    }
+    if (distinct.size() > 1 && *out_opt) {
       throw CLI::ValidationError("--out", "several suites need --root (results per suite)");
     }
   });

@@ -55,6 +55,9 @@ check "same file twice: exit 0" test $? -eq 0
 check "same file twice: no copy onto itself" test "$(grep -c "copy" "$work/twice.log")" -eq 0
 check "same file twice: no same_as" test "$(grep -c same_as "$work/twice/tiny/marl/seed-0/manifest.json")" -eq 0
 
+"$forage" run "$suite" "$suite" --out "$work/twice-out" --only marl/seed-0 > "$work/twice-out.log" 2>&1
+check "same file twice with --out: exit 0" test $? -eq 0
+
 # Another config at the run's path: refused, then replaced with --force.
 "$forage" run "$work/tiny-copy.toml" --out "$out" --only sharing/seed-0 > "$work/other.log" 2>&1
 check "another config: exit 1" test $? -eq 1
