@@ -27,8 +27,9 @@ const std::vector<std::string>& MachineKeys() {
 }
 
 const std::vector<std::string>& ProvenanceKeys() {
-  static const std::vector<std::string> v = {"cpu_model", "forage_version", "git_commit",
-                                             "started_utc", "finished_utc"};
+  // same_as: a copy names the run it copies; an executed run with the same bits does not.
+  static const std::vector<std::string> v = {"cpu_model",   "forage_version", "git_commit",
+                                             "started_utc", "finished_utc",   "same_as"};
   return v;
 }
 

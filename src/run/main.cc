@@ -173,8 +173,9 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);  // prints help or the error
     return rc == 0 ? 0 : 2;      // a usage error is exit 2, like bad input
   }
-  {
+  if (version || *run || *simulate) {
     // Before anything computes: the kernels that decide the bits, and a BLAS that can.
+    // (The other subcommands only read and write files, on any machine.)
     forage::numerics::Mode mode = forage::numerics::Mode::kPortable;
     forage::numerics::ParseMode(numerics_mode, &mode);
     std::string problem = forage::numerics::SetUp(mode);
@@ -231,6 +232,11 @@ int main(int argc, char** argv) {
         run_options.per_suite = true;
       }
       run_options.progress = ::isatty(2);
+      if (!run_options.seeds.empty() && forage::ExpandRuns(pointers, run_options).empty()) {
+        std::fprintf(stderr, "forage: --seeds: no cell of %s has any of these seeds\n",
+                     pointers.size() == 1 ? "the suite" : "the suites");
+        return 2;
+      }
       // An id that names no run is a mistake (a typo, or a suite other than the one meant).
       if (!run_options.only.empty()) {
         const auto expanded = forage::ExpandRuns(pointers, run_options);

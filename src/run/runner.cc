@@ -266,7 +266,8 @@ std::string ConfigSha256(const Config& config, std::int64_t seed) {
 bool RunComplete(const RunRequest& run) {
   const results::RunCheck check = results::InspectRun(run.dir);
   return check.state == results::RunState::kComplete &&
-         check.manifest->config_sha256 == ConfigSha256(run.cell->config, run.seed);
+         check.manifest->config_sha256 == ConfigSha256(run.cell->config, run.seed) &&
+         results::KeyText(*check.manifest, "numerics") == numerics::ModeName(numerics::CurrentMode());
 }
 
 namespace {
@@ -290,6 +291,13 @@ std::string RefuseToReplace(const RunRequest& run, const RunnerOptions& options)
     return "";
   }
   const std::string sha = ConfigSha256(run.cell->config, run.seed);
+  const std::string numerics_there = results::KeyText(*check.manifest, "numerics");
+  const std::string numerics_now(numerics::ModeName(numerics::CurrentMode()));
+  if (check.manifest->config_sha256 == sha && numerics_there != numerics_now && !options.force) {
+    return run.dir + " holds this config's results made under " +
+           (numerics_there.empty() ? std::string("the numerics before forage 0.2") : "--numerics " + numerics_there) +
+           ", not --numerics " + numerics_now + " (one record, one numerics setting): --force replaces them";
+  }
   if (check.manifest->config_sha256 != sha && !options.force) {
     return run.dir + " holds the results of another config (suite " + check.manifest->suite +
            ", cell " + check.manifest->cell + ", config_sha256 " +

@@ -142,8 +142,11 @@ std::map<std::string, Claim> ReadClaims(const std::string& root) {
                depends = index("depends_on");
   for (size_t r = 1; r < rows.size(); ++r) {
     if (std::max({id, lr, verdict}) >= rows[r].size()) continue;
-    out[rows[r][id] + " (lr " + rows[r][lr] + ")"] = {
-        rows[r][verdict], depends < rows[r].size() && rows[r][depends] == "timing"};
+    // Records written before the depends_on column: e1 and e2 are the timing claims.
+    const std::string base = rows[r][id].substr(0, rows[r][id].find('.'));
+    const bool timing = depends < rows[r].size() ? rows[r][depends] == "timing"
+                                                 : base == "e1" || base == "e2";
+    out[rows[r][id] + " (lr " + rows[r][lr] + ")"] = {rows[r][verdict], timing};
   }
   return out;
 }
@@ -336,6 +339,10 @@ int Verify(const Options& options) {
       const auto it = new_claims.find(id);
       const std::string now = it == new_claims.end() ? "(missing)" : it->second.verdict;
       const bool equal = now == claim.verdict;
+      if (now == "(missing)" || now == "no data") {  // not evaluated from these results
+        claims_table += "| " + id + " | " + claim.verdict + " | " + now + " (not counted) |\n";
+        continue;
+      }
       if (claim.timing) {
         timing_changed += !equal;
       } else {

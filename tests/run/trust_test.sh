@@ -59,12 +59,20 @@ check "same file twice: no same_as" test "$(grep -c same_as "$work/twice/tiny/ma
 check "same file twice with --out: exit 0" test $? -eq 0
 
 # Another config at the run's path: refused, then replaced with --force.
+sha_before=$(grep -o '"config_sha256": "[0-9a-f]*"' "$run/manifest.json")
+before=$(md5sum < "$run/eval.csv")
 "$forage" run "$work/tiny-copy.toml" --out "$out" --only sharing/seed-0 > "$work/other.log" 2>&1
 check "another config: exit 1" test $? -eq 1
 check "another config: says --force" grep -q "holds the results of another config.*--force replaces them" "$work/other.log"
-check "another config: results kept" grep -q "\"config_sha256\": \"$(grep -o '"config_sha256": "[0-9a-f]*"' "$run/manifest.json" | cut -d'"' -f4)\"" "$run/manifest.json"
-before=$(md5sum < "$run/eval.csv")
+check "another config: results kept" test "$(grep -o '"config_sha256": "[0-9a-f]*"' "$run/manifest.json")" = "$sha_before"
 check "another config: eval.csv untouched" test "$(md5sum < "$run/eval.csv")" = "$before"
+
+# The same config made under other numerics: one record, one numerics setting.
+"$forage" run "$suite" --out "$out" --only sharing/seed-0 --numerics native > "$work/native.log" 2>&1
+check "other numerics: exit 1" test $? -eq 1
+check "other numerics: says so" grep -q "made under --numerics portable, not --numerics native" "$work/native.log"
+"$forage" run "$suite" --seeds 7 --out "$out" > "$work/seeds.log" 2>&1
+check "--seeds matching nothing: exit 2" test $? -eq 2
 "$forage" run "$work/tiny-copy.toml" --out "$out" --only sharing/seed-0 --force > "$work/force.log" 2>&1
 check "--force: exit 0" test $? -eq 0
 check "--force: replaced" grep -q '"steps": 21' "$run/manifest.json"

@@ -69,6 +69,31 @@ check "changed claim: exit 1" test $rc -eq 1
 check "changed claim: counted" grep -q "1 of [0-9]* claim verdicts differ" "$work/claim.out"
 check "changed claim: in the report" grep -q "| a (lr 0.001) | .* \*\*differs\*\*" "$work/claim.md"
 
+# A timing claim (e1) that changed is shown, not counted, also against a record written
+# before claims.csv had its depends_on column (e1 and e2 known by id).
+for variant in with without; do
+  cp -r "$golden" "$work/timing-$variant"
+  cp -r "$golden" "$work/ref-$variant"
+  /usr/bin/python3 - "$work/timing-$variant/claims.csv" "$work/ref-$variant/claims.csv" "$variant" <<'PY'
+import csv, sys
+new, ref, variant = sys.argv[1:]
+for path in (new, ref):
+    rows = list(csv.DictReader(open(path, newline="")))
+    fields = list(rows[0].keys())
+    if variant == "without":
+        fields.remove("depends_on")
+    for r in rows:
+        if path == new and r["id"] == "e1" and r["lr"] == "0.001":
+            r["verdict"] = "holds" if r["verdict"] != "holds" else "does not hold"
+    w = csv.DictWriter(open(path, "w", newline=""), fieldnames=fields, extrasaction="ignore")
+    w.writeheader()
+    w.writerows(rows)
+PY
+  verify "timing-$variant" "$work/ref-$variant" "$work/timing-$variant"
+  check "changed timing claim ($variant depends_on): exit 0" test $rc -eq 0
+  check "changed timing claim ($variant depends_on): shown" grep -q "1 verdict(s) resting on measured time changed" "$work/timing-$variant.out"
+done
+
 # A subset (one seed): fine, claims not compared.
 mkdir -p "$work/subset/marl,lr=0.001"
 cp -r "$golden/$run" "$work/subset/$run"
