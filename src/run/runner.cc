@@ -178,10 +178,21 @@ std::string RolesCsv(const World& w, const std::vector<AgentTotals>& train,
   return out;
 }
 
-// The temporary directory of a run in progress: hidden, and never taken for results.
+// This host's short name: temporary directories name their host, so that a run on a
+// shared file system never clears another node's live one.
+std::string ThisHost() {
+  char buf[256] = {0};
+  if (::gethostname(buf, sizeof(buf) - 1) != 0) return "";
+  const std::string h = buf;
+  return h.substr(0, h.find('.'));
+}
+
+// The temporary directory of a run in progress, .seed-K.tmp-<pid>@<host>: hidden, and
+// never taken for results.
 std::string TempDirFor(const std::string& final_dir) {
   const fs::path p(final_dir);
-  return (p.parent_path() / ("." + p.filename().string() + ".tmp-" + std::to_string(::getpid())))
+  return (p.parent_path() / ("." + p.filename().string() + ".tmp-" + std::to_string(::getpid()) +
+                             "@" + ThisHost()))
       .string();
 }
 
@@ -580,7 +591,10 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
     for (const auto& entry : fs::directory_iterator(dir, ec)) {
       const std::string name = entry.path().filename().string();
       if (name.rfind(prefix, 0) != 0) continue;
-      const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+      char* end = nullptr;
+      const long pid = std::strtol(name.c_str() + prefix.size(), &end, 10);
+      // Another host's (after '@'): its pid means nothing here, leave it to that host.
+      if (end && *end == '@' && std::string(end + 1) != ThisHost()) continue;
       const bool alive = pid > 0 && pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) == 0;
       if (!alive) fs::remove_all(entry.path(), ec);
     }

@@ -569,7 +569,8 @@ std::pair<long long, long long> LogOrder(const std::string& name) {
 struct Found {
   bool has_dir = false;
   results::RunCheck check;  // the run directory, read through results/
-  std::vector<std::int64_t> tmp_pids;
+  std::vector<std::int64_t> tmp_pids;  // this host's temporary directories
+  std::string tmp_elsewhere;           // the host of another node's one
   int task = -1;  // the latest log naming it
   std::string submitted_in;  // the latest script naming it, and its job id
 };
@@ -584,7 +585,7 @@ std::vector<RunStatus> ScanStatus(const std::string& out_dir, const StatusOption
 
   // Results and temporary directories: <cell>/seed-<k> or <suite>/<cell>/seed-<k>.
   static const std::regex kSeedDir(R"(seed-[0-9]+)");
-  static const std::regex kTmpDir(R"(\.(seed-[0-9]+)\.tmp-([0-9]+))");
+  static const std::regex kTmpDir(R"(\.(seed-[0-9]+)\.tmp-([0-9]+)(@(.*))?)");
   if (fs::is_directory(out_dir, ec)) {
     fs::recursive_directory_iterator it(out_dir, fs::directory_options::skip_permission_denied, ec);
     for (; !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
@@ -602,7 +603,11 @@ std::vector<RunStatus> ScanStatus(const std::string& out_dir, const StatusOption
       } else if (std::regex_match(name, m, kTmpDir)) {
         it.disable_recursion_pending();
         const std::string id = (rel.parent_path() / m[1].str()).generic_string();
-        found[id].tmp_pids.push_back(std::atoll(m[2].str().c_str()));
+        if (m[4].matched && m[4].str() != host) {
+          found[id].tmp_elsewhere = m[4].str();  // another node's: its pid means nothing here
+        } else {
+          found[id].tmp_pids.push_back(std::atoll(m[2].str().c_str()));
+        }
       } else if (name[0] == '.' || it.depth() >= 2) {
         it.disable_recursion_pending();  // .slurm, other hidden ones, and deeper than suite/cell
       }
@@ -705,6 +710,8 @@ std::vector<RunStatus> ScanStatus(const std::string& out_dir, const StatusOption
     }
     if (live_pid) {
       set(RunState::kRunning, "pid " + std::to_string(live_pid) + " on " + host + " (writing results)");
+    } else if (!f.tmp_elsewhere.empty() && !(task && task->ended)) {
+      set(RunState::kRunning, "a temporary directory of " + f.tmp_elsewhere);
     } else if (task && task->failed.count(id)) {
       set(RunState::kFailed, task->failed.at(id) + " (" + task->file + ")");
     } else if (task && !task->cancelled.empty()) {

@@ -118,7 +118,8 @@ struct StatusOptions {
 
 // Classifies every run of out_dir:
 //   done        complete (results/run_dir.h InspectRun), with the expected config;
-//   running     a .seed-<k>.tmp-<pid> directory whose pid is alive here, or the log of
+//   running     a .seed-<k>.tmp-<pid>[@host] directory whose pid is alive here (or of
+//               another host, whose task has not ended), or the log of
 //               the task holding it has started and not ended (on another host, or its
 //               shell still alive here);
 //   failed      the task's log under .slurm/ has "forage: run <id> failed:", or the task

@@ -158,10 +158,14 @@ TEST_CASE("complete results of the same config are skipped; a changed config rer
   // Leftovers of a dead process are cleared and never taken for results; those of a
   // live one (another task writing its results) are left alone.
   fs::create_directories(dir + "/default/.seed-1.tmp-999999");
+  // Another node's (a shared file system): its pid means nothing here, never cleared.
+  const std::string elsewhere = dir + "/default/.seed-1.tmp-999999@another-node";
+  fs::create_directories(elsewhere);
   const std::string live = dir + "/default/.seed-2.tmp-" + std::to_string(::getppid());
   fs::create_directories(live);
   REQUIRE(RunSuite(suite, o) == 0);
   REQUIRE(!fs::exists(dir + "/default/.seed-1.tmp-999999"));
+  REQUIRE(fs::exists(elsewhere));
   REQUIRE(fs::exists(live));
   fs::remove_all(dir);
 }

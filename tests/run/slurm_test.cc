@@ -469,7 +469,13 @@ TEST_CASE("status: the default liveness check of a temporary directory's pid", "
   CHECK(!ForagePidAlive(0));
   fs::create_directories(out + "/c/.seed-0.tmp-" + std::to_string(::getpid()));
   fs::create_directories(out + "/c/.seed-1.tmp-" + std::to_string(INT_MAX));
-  const auto st = ScanStatus(out, StatusOptions{});
+  fs::create_directories(out + "/d/.seed-0.tmp-" + std::to_string(INT_MAX) + "@another-node");
+  auto st = ScanStatus(out, StatusOptions{});
+  REQUIRE(st.size() == 3);
+  CHECK(st[2].id == "d/seed-0");
+  CHECK(st[2].state == RunState::kRunning);  // another node's: not judged by a pid here
+  CHECK(st[2].detail.find("another-node") != std::string::npos);
+  st.pop_back();
   REQUIRE(st.size() == 2);
   CHECK(st[0].id == "c/seed-0");
   CHECK(st[0].state == RunState::kRunning);
