@@ -121,6 +121,12 @@ RunCheck InspectRun(const std::string& dir) {
       }
     }
   }
+  for (const std::string& name : RunFiles()) {  // a list that leaves a run file out
+    if (m.has_files && !m.files.count(name)) {
+      check.problem = path + ": does not list " + name;
+      return check;
+    }
+  }
   for (const auto& [name, entry] : m.files) {
     const std::string file = dir + "/" + name;
     const auto text = ReadText(file);

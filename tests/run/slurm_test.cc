@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "run/files.h"
+#include "results/schema.h"
 #include "run/slurm.h"
 
 using namespace forage;
@@ -89,11 +90,28 @@ SubmitOptions Options(const std::string& out_dir) {
 }
 
 // A manifest as the runner writes one, with the fields status reads.
+// Every run file, listed as empty (the sha256 of no bytes).
+std::string EmptyFiles() {
+  std::string out;
+  for (const std::string& name : results::RunFiles()) {
+    out += (out.empty() ? "" : ", ") + std::string("\"") + name +
+           "\": {\"bytes\": 0, \"sha256\": "
+           "\"e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855\"}";
+  }
+  return out;
+}
+
 std::string Manifest(const std::string& sha, const std::string& status = "complete") {
   return "{\n  \"suite\": \"s\",\n  \"cell\": \"c\",\n  \"approach\": \"marl\",\n  \"seed\": 0,\n"
          "  \"config_sha256\": \"" + sha + "\",\n  \"status\": \"" + status +
          "\",\n  \"training_episodes\": 1,\n  \"eval_episodes\": 1,\n  \"eval_successes\": 0,\n"
-         "  \"wall_s\": 1.5,\n  \"files\": {}\n}\n";
+         "  \"wall_s\": 1.5,\n  \"files\": {" + EmptyFiles() + "}\n}\n";
+}
+
+// A complete run as status reads it: every run file (empty) and a manifest listing them.
+void WriteRun(const std::string& dir, const std::string& sha) {
+  for (const std::string& name : results::RunFiles()) Write(dir + "/" + name, "");
+  Write(dir + "/manifest.json", Manifest(sha));
 }
 
 const RunStatus& Find(const std::vector<RunStatus>& all, const std::string& id) {
@@ -365,8 +383,8 @@ TEST_CASE("status of a hand-made results directory", "[slurm]") {
   so.host = "node1";
   so.pid_alive = [&](std::int64_t pid) { return pid == live || pid == live_shell; };
 
-  Write(out + "/done/seed-0/manifest.json", Manifest("aaa"));
-  Write(out + "/stale/seed-0/manifest.json", Manifest("old"));
+  WriteRun(out + "/done/seed-0", "aaa");
+  WriteRun(out + "/stale/seed-0", "old");
   fs::create_directories(out + "/running/.seed-0.tmp-" + std::to_string(live));
   fs::create_directories(out + "/interrupted/.seed-0.tmp-" + std::to_string(dead));
   // One task failed a run and finished the other; one hit its time limit; one runs on
@@ -379,7 +397,7 @@ TEST_CASE("status of a hand-made results directory", "[slurm]") {
         "forage: run failed,x=1/seed-0 failed: cannot write results/x: No space left on device\n"
         "forage: 1 run(s) failed\n"
         "forage-task: end job=10_0 rc=1\n");
-  Write(out + "/done/seed-1/manifest.json", Manifest("bbb"));
+  WriteRun(out + "/done/seed-1", "bbb");
   Write(out + "/.slurm/10_1.out",
         "forage-task: start job=10_1 host=node1 pid=2\n"
         "forage-task: run timeout/seed-0\n"
@@ -452,7 +470,7 @@ TEST_CASE("status of a hand-made results directory", "[slurm]") {
           "5 runs: 1 done, 1 running, 0 interrupted, 0 failed, 0 damaged, 3 missing");
   }
   SECTION("runs of a per-suite tree are found one level deeper") {
-    Write(tmp / "tree/suiteA/cell/seed-2/manifest.json", Manifest("z"));
+    WriteRun(tmp / "tree/suiteA/cell/seed-2", "z");
     const auto st = ScanStatus(tmp / "tree", so);
     REQUIRE(st.size() == 1);
     CHECK(st[0].id == "suiteA/cell/seed-2");

@@ -41,6 +41,11 @@ damage "deleted train.csv" rm "$run/train.csv"
 damage "emptied eval.csv" truncate -s 0 "$run/eval.csv"
 damage "truncated manifest" truncate -s 400 "$run/manifest.json"
 damage "changed number" sed -i '2s/,[0-9]*,/,777,/' "$run/eval.csv"
+unlist() {  # train.csv deleted and left out of the manifest's list: still damaged
+  rm "$run/train.csv"
+  /usr/bin/python3 -c 'import json,sys; p=sys.argv[1]; m=json.load(open(p)); del m["files"]["train.csv"]; json.dump(m, open(p, "w"), indent=2)' "$run/manifest.json"
+}
+damage "file left out of the list" unlist
 
 # Two files, one suite name.
 sed 's/^steps = .*/steps = 21/' "$suite" > "$work/tiny-copy.toml"
