@@ -12,8 +12,6 @@ namespace forage::results {
 namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 
-namespace {
-
 std::optional<std::string> ReadText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;
@@ -22,6 +20,14 @@ std::optional<std::string> ReadText(const std::string& path) {
   if (in.bad()) return std::nullopt;
   return s.str();
 }
+
+std::string CsvField(const std::string& value) {
+  std::string out = "\"";
+  for (char c : value) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+namespace {
 
 std::string StringKey(const ordered_json& j, const char* key, const std::string& path) {
   if (!j.contains(key)) throw ResultsError(path + ": no \"" + key + "\"");

@@ -61,6 +61,12 @@ RunCheck InspectRun(const std::string& dir);
 // provenance, timing or checksums), one "key: value" a line.
 std::vector<std::string> DeterministicLines(const std::string& name, const std::string& text);
 
+// A whole file, or nullopt when it cannot be read.
+std::optional<std::string> ReadText(const std::string& path);
+
+// A CSV field, quoted (RFC 4180): cell names hold commas.
+std::string CsvField(const std::string& value);
+
 // A CSV (RFC 4180: quoted fields may hold commas and quotes) as rows of fields.
 std::vector<std::vector<std::string>> ParseCsv(const std::string& text);
 

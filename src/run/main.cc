@@ -20,15 +20,22 @@
 #include "run/slurm.h"
 // ---- end slurm ----
 #include "suite/loader.h"
+#include "results/run_dir.h"
 #include "results/schema.h"
 #include "verify/verify.h"
 
 namespace {
-// A CSV field, quoted (RFC 4180): cell names hold commas.
-std::string CsvField(const std::string& v) {
-  std::string out = "\"";
-  for (char ch : v) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-  return out + "\"";
+using forage::results::CsvField;
+
+// The suite files named, each once (the same file by another path too), in order.
+std::vector<std::string> DistinctFiles(const std::vector<std::string>& files) {
+  std::vector<std::string> out;
+  std::set<std::string> seen;
+  for (const std::string& f : files) {
+    std::error_code ec;
+    if (seen.insert(std::filesystem::weakly_canonical(f, ec).string()).second) out.push_back(f);
+  }
+  return out;
 }
 
 // Page faults cost about 10 us each on these machines. With glibc's defaults every
@@ -87,12 +94,7 @@ int main(int argc, char** argv) {
   out_opt->excludes(root_opt);
   run->callback([&]() {
     if (!*out_opt && !*root_opt) throw CLI::RequiredError("--out or --root");
-    std::set<std::string> distinct;  // the same file twice is one suite
-    for (const std::string& f : run_suites) {
-      std::error_code ec;
-      distinct.insert(std::filesystem::weakly_canonical(f, ec).string());
-    }
-    if (distinct.size() > 1 && *out_opt) {
+    if (DistinctFiles(run_suites).size() > 1 && *out_opt) {
       throw CLI::ValidationError("--out", "several suites need --root (results per suite)");
     }
   });
@@ -204,15 +206,7 @@ int main(int argc, char** argv) {
     if (*run) {
       // The same file twice is one suite; two files with one suite name would share (and
       // overwrite) one results directory.
-      std::vector<std::string> files;
-      for (const std::string& f : run_suites) {
-        std::error_code ec;
-        const std::string canonical = std::filesystem::weakly_canonical(f, ec).string();
-        const bool seen = std::any_of(files.begin(), files.end(), [&](const std::string& g) {
-          return std::filesystem::weakly_canonical(g, ec).string() == canonical;
-        });
-        if (!seen) files.push_back(f);
-      }
+      const std::vector<std::string> files = DistinctFiles(run_suites);
       std::vector<forage::Suite> suites;
       for (const std::string& f : files) {
         suites.push_back(forage::LoadSuite(f));

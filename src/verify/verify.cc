@@ -19,6 +19,8 @@ namespace fs = std::filesystem;
 using results::InspectRun;
 using results::Manifest;
 using results::RunCheck;
+using results::CsvField;
+using results::ReadText;
 using results::RunState;
 
 namespace {
@@ -42,14 +44,6 @@ struct RunResult {
   Outcome outcome = Outcome::kIdentical;
   std::string detail;
 };
-
-std::optional<std::string> ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The first difference between two runs' deterministic content: "" when none.
 std::string FirstDifference(const std::string& ref_dir, const std::string& new_dir) {
@@ -164,12 +158,6 @@ std::string DescribeFacts(const Manifest& m) {
     out += std::string(";") + k + "=" + results::KeyText(m, k);
   }
   return out;
-}
-
-std::string CsvField(const std::string& v) {
-  std::string out = "\"";
-  for (char c : v) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
 }
 
 }  // namespace
