@@ -131,3 +131,5 @@ add_test(NAME trust COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/trust_test.sh $<T
 add_test(NAME signal COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/signal_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 # docs/params.md is `forage params`: regenerate it with `make params-doc` when a key changes.
 add_test(NAME params_doc COMMAND bash -c "$<TARGET_FILE:forage> params | diff -u ${CMAKE_SOURCE_DIR}/docs/params.md - && echo '1 passed, 0 failed'")
+# The Python side reads the schema from plots/schema.json: it must be what forage prints.
+add_test(NAME schema_doc COMMAND bash -c "$<TARGET_FILE:forage> schema --json | diff -u ${CMAKE_SOURCE_DIR}/plots/schema.json - && echo '1 passed, 0 failed'")

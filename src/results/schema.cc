@@ -1,5 +1,7 @@
 #include "results/schema.h"
 
+#include <nlohmann/json.hpp>
+
 namespace forage::results {
 
 const std::vector<std::string>& RunFiles() {
@@ -59,6 +61,21 @@ std::string SchemaText() {
          "integrity_key " + kFilesKey + "\n" +
          "timing_columns names ending in _s (every CSV)\n"
          "timing_metrics cost.csv metrics ending in _cpu_s\n";
+}
+
+std::string SchemaJson() {
+  nlohmann::ordered_json j;
+  j["run_files"] = RunFiles();
+  j["trace_files"] = TraceFiles();
+  j["manifest"] = kManifest;
+  j["bit_deciding_keys"] = BitDecidingKeys();
+  j["machine_keys"] = MachineKeys();
+  j["provenance_keys"] = ProvenanceKeys();
+  j["timing_keys"] = TimingKeys();
+  j["integrity_key"] = kFilesKey;
+  j["timing_column_suffix"] = "_s";
+  j["timing_metric_suffix"] = "_cpu_s";
+  return j.dump(2) + "\n";
 }
 
 }  // namespace forage::results

@@ -35,5 +35,8 @@ bool IsTimingMetric(std::string_view metric);
 
 // The schema as text (`forage schema`): files, key kinds, timing rules.
 std::string SchemaText();
+// The same as JSON (`forage schema --json`; plots/schema.json is a copy the Python side
+// reads, kept equal by the schema_doc test).
+std::string SchemaJson();
 
 }  // namespace forage::results

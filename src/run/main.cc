@@ -143,6 +143,8 @@ int main(int argc, char** argv) {
                      "report prefix: writes FILE.md and FILE.csv (default NEW/verification)");
 
   auto* schema = app.add_subcommand("schema", "print the run directory's format: files, manifest keys by kind, timing columns");
+  bool schema_json = false;
+  schema->add_flag("--json", schema_json, "as JSON (what plots/schema.json holds)");
 
   // ---- slurm (issue 6): `forage submit` and `forage status`, see src/run/slurm.h ----
   auto* submit = app.add_subcommand(
@@ -302,7 +304,7 @@ int main(int argc, char** argv) {
     }
     if (*verify) return forage::verify::Verify(verify_options);
     if (*schema) {
-      std::cout << forage::results::SchemaText();
+      std::cout << (schema_json ? forage::results::SchemaJson() : forage::results::SchemaText());
       return 0;
     }
     if (*params) {
