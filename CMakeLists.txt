@@ -44,7 +44,7 @@ add_library(forage_sim STATIC
   src/suite/params.cc
   src/suite/loader.cc
   src/learn/cost_model.cc
-  src/run/files.cc
+  src/core/files.cc
   src/run/simulate.cc
 )
 target_include_directories(forage_sim PUBLIC src)
@@ -56,6 +56,7 @@ find_package(nlohmann_json REQUIRED)
 add_library(forage_results STATIC
   src/results/schema.cc
   src/results/run_dir.cc
+  src/results/publish.cc
 )
 target_link_libraries(forage_results PUBLIC forage_sim nlohmann_json::nlohmann_json)
 

@@ -12,7 +12,7 @@
 
 #include "learn/cost_model.h"
 #include "learn/team.h"
-#include "run/files.h"
+#include "core/files.h"
 #include "run/runner.h"
 #include "run/simulate.h"
 #include "run/version.h"

@@ -20,11 +20,12 @@
 #include "env/world.h"
 #include "learn/cost_model.h"
 #include "learn/team.h"
-#include "run/files.h"
+#include "core/files.h"
 #include "run/episode.h"
 #include "run/step_timer.h"
 #include "run/trace.h"
 #include "run/version.h"
+#include "results/publish.h"
 #include "results/run_dir.h"
 #include "results/schema.h"
 
@@ -178,46 +179,6 @@ std::string RolesCsv(const World& w, const std::vector<AgentTotals>& train,
   return out;
 }
 
-// This host's short name: temporary directories name their host, so that a run on a
-// shared file system never clears another node's live one.
-std::string ThisHost() {
-  char buf[256] = {0};
-  if (::gethostname(buf, sizeof(buf) - 1) != 0) return "";
-  const std::string h = buf;
-  return h.substr(0, h.find('.'));
-}
-
-// The temporary directory of a run in progress, .seed-K.tmp-<pid>@<host>: hidden, and
-// never taken for results.
-std::string TempDirFor(const std::string& final_dir) {
-  const fs::path p(final_dir);
-  return (p.parent_path() / ("." + p.filename().string() + ".tmp-" + std::to_string(::getpid()) +
-                             "@" + ThisHost()))
-      .string();
-}
-
-// Writes every file into a hidden temporary directory and renames it into place at the
-// end: an interrupted run leaves nothing that looks like a result.
-void PublishRun(const std::string& final_dir,
-                const std::vector<std::pair<std::string, std::string>>& files) {
-  const std::string tmp_dir = TempDirFor(final_dir);
-  try {
-    MakeDirs(tmp_dir);
-    for (const auto& [name, content] : files) WriteFileAtomic(tmp_dir + "/" + name, content);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(tmp_dir, ec);
-    throw;
-  }
-  std::error_code ec;
-  fs::remove_all(final_dir, ec);  // stale results of another config
-  fs::rename(tmp_dir, final_dir, ec);
-  if (ec) {
-    fs::remove_all(tmp_dir, ec);
-    throw OutputError("cannot move results into " + final_dir + ": " + ec.message());
-  }
-}
-
 // A run whose resolved config equals another's: its results are the other's files, with
 // the manifest naming this suite and cell and the run it is the same as.
 void CopyRun(const RunRequest& from, const RunRequest& to) {
@@ -239,7 +200,7 @@ void CopyRun(const RunRequest& from, const RunRequest& to) {
     }
     files.emplace_back(name, text);
   }
-  PublishRun(to.dir, files);
+  results::PublishRun(to.dir, files);
 }
 
 // Whether the results of `from` hold every trace `to` asks for.
@@ -339,7 +300,7 @@ void ExecuteRunInTemp(const RunRequest& run);
 }
 
 void ExecuteRun(const RunRequest& run) {
-  const std::string tmp_dir = TempDirFor(run.dir);
+  const std::string tmp_dir = results::TempDirFor(run.dir);
   MakeDirs(tmp_dir);
   try {
     ExecuteRunInTemp(run);
@@ -511,7 +472,7 @@ void ExecuteRunInTemp(const RunRequest& run) {
     << "}\n";
   files.emplace_back("manifest.json", m.str());
   CheckStop();
-  PublishRun(run.dir, files);
+  results::PublishRun(run.dir, files);
 }
 }  // namespace
 
@@ -583,22 +544,7 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
   }
   // Leftovers of interrupted runs are never results; clear them, unless their process
   // is still alive (another array task or `forage run` writing its results).
-  for (const RunRequest& r : ExpandRuns(suites, options)) {
-    std::error_code ec;
-    const fs::path dir = fs::path(r.dir).parent_path();
-    const std::string prefix = "." + fs::path(r.dir).filename().string() + ".tmp-";
-    if (!fs::is_directory(dir, ec)) continue;
-    for (const auto& entry : fs::directory_iterator(dir, ec)) {
-      const std::string name = entry.path().filename().string();
-      if (name.rfind(prefix, 0) != 0) continue;
-      char* end = nullptr;
-      const long pid = std::strtol(name.c_str() + prefix.size(), &end, 10);
-      // Another host's (after '@'): its pid means nothing here, leave it to that host.
-      if (end && *end == '@' && std::string(end + 1) != ThisHost()) continue;
-      const bool alive = pid > 0 && pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) == 0;
-      if (!alive) fs::remove_all(entry.path(), ec);
-    }
-  }
+  for (const RunRequest& r : ExpandRuns(suites, options)) results::ClearStaleTemps(r.dir);
   // Drops runs[i] as failed, and the copies that were to be made of it.
   auto refuse = [&](size_t i) {
     ++refused;
@@ -616,7 +562,7 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
   // Every output directory must be creatable and writable before the first episode: a run
   // that cannot write its results is refused now, not after its training.
   for (size_t i = 0; i < runs.size();) {
-    const std::string probe = TempDirFor(runs[i].dir);
+    const std::string probe = results::TempDirFor(runs[i].dir);
     std::string error;
     try {
       MakeDirs(probe);

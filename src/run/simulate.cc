@@ -4,7 +4,7 @@
 
 #include "agents/scripted.h"
 #include "env/world.h"
-#include "run/files.h"
+#include "core/files.h"
 #include "run/trace.h"
 
 namespace forage {

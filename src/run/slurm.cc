@@ -22,7 +22,7 @@
 #include <stdexcept>
 
 #include "results/run_dir.h"
-#include "run/files.h"
+#include "core/files.h"
 
 extern char** environ;
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "run/files.h"
+#include "core/files.h"
 
 namespace forage {
 namespace {

@@ -12,7 +12,7 @@
 
 #include "results/run_dir.h"
 #include "results/schema.h"
-#include "run/files.h"
+#include "core/files.h"
 
 namespace forage::verify {
 namespace fs = std::filesystem;

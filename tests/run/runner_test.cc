@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "results/run_dir.h"
-#include "run/files.h"
+#include "core/files.h"
 #include "run/runner.h"
 #include "suite/loader.h"
 

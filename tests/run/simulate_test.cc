@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "core/types.h"
-#include "run/files.h"
+#include "core/files.h"
 #include "run/simulate.h"
 #include "suite/config.h"
 #include "suite/loader.h"

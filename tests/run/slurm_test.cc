@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "run/files.h"
+#include "core/files.h"
 #include "results/schema.h"
 #include "run/slurm.h"
 
