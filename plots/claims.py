@@ -7,7 +7,7 @@ Writes OUT.md (the report), OUT.csv (one row per claim and learning rate) and co
 beside them (the cost of training per approach). Every claim is evaluated at SPEC's default
 learning rate (0.001) and at the paper's 0.01, side by side, from the seeds of each cell:
 the unit of replication is the seed, and every interval is a percentile bootstrap 95% CI
-over seeds (results.N_BOOT resamples, fixed numpy seed, so the report is deterministic).
+over seeds (forage_results.N_BOOT resamples, fixed numpy seed, so the report is deterministic).
 
 Verdicts: `holds`, `does not hold`, `not significant` (the CI straddles the threshold, or
 there is a single seed and so no CI), and `no data`. Each claim's rule is printed in the
@@ -25,7 +25,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import results as R  # noqa: E402
+import forage_results as R  # noqa: E402
 import roles  # noqa: E402
 
 HOLDS, FAILS, NS, NODATA = "holds", "does not hold", "not significant", "no data"
@@ -441,30 +441,43 @@ def fmt_num(v, digits=0):
     return ("{:,.%df}" % digits).format(v)
 
 
+# The machine facts the report shows: a selection of schema.json's bit-deciding and machine
+# keys (the torch and BLAS that ran, the threads), checked against it.
+REPORTED_FACTS = ("torch_version", "blas", "blas_core", "threads", "openblas_coretype")
+R.schema.SCHEMA.check_named([(k, ("bit_deciding_keys", "machine_keys")) for k in REPORTED_FACTS],
+                            "plots/claims.py")
+
+
 def machine_facts(runs):
     facts = []
-    for key in ("torch_version", "blas", "blas_core", "threads", "openblas_coretype"):
+    for key in REPORTED_FACTS:
         vals = {}
         for r in runs:
-            v = r.manifest.get(key)
+            v = r.facts().get(key)
             vals[str(v)] = vals.get(str(v), 0) + 1
         facts.append((key, ", ".join("%s (%d runs)" % (v, n) if len(vals) > 1 else v
                                      for v, n in sorted(vals.items()))))
     return facts
 
 
-def manifest_dates(runs):
-    ts = []
-    for r in runs:
-        try:
-            ts.append(os.path.getmtime(os.path.join(r.path, "manifest.json")))
-        except OSError:
-            pass
-    if not ts:
-        return None
-    f = lambda t: datetime.datetime.fromtimestamp(t, datetime.timezone.utc).strftime(  # noqa
-        "%Y-%m-%d %H:%M UTC")
-    return f(min(ts)), f(max(ts))
+def _utc(t):
+    return t.strftime("%Y-%m-%d %H:%M UTC")
+
+
+def run_times(runs):
+    """When the runs were made, as the report says it: from the manifests' started_utc and
+    finished_utc, never from file times (a fresh clone would give the clone's time). Runs
+    whose manifests predate those keys are counted as not recorded. '' without runs."""
+    if not runs:
+        return ""
+    first, last, missing = R.run_period(runs)
+    if first is None:
+        return " (when the runs were made is not recorded: none of the %d runs' manifests " \
+               "has started_utc and finished_utc)" % missing
+    said = " (runs made %s to %s, by their manifests" % (_utc(first), _utc(last))
+    if missing:
+        said += "; not recorded for %d of the %d runs" % (missing, len(runs))
+    return said + ")"
 
 
 def md_escape(s):
@@ -476,9 +489,8 @@ def write_report(res, rows_by_lr, costs, split, out_md, root, lrs):
     L = []
     L.append("# forage: the paper's claims, checked")
     L.append("")
-    dates = manifest_dates(res.runs)
     L.append("Produced %s by `plots/claims.py` from the results root `%s`%s." % (
-        now, root, "" if not dates else " (run manifests written %s to %s)" % dates))
+        now, root, run_times(res.runs)))
     L.append("")
     L.append("- Runs: %d complete run directories, %d unique after deduplicating copies (same "
              "config_sha256), %d used." % (getattr(res, "n_found", len(res.runs)),
@@ -487,8 +499,7 @@ def write_report(res, rows_by_lr, costs, split, out_md, root, lrs):
         L.append("- No complete runs under this root: every claim below has no data.")
     for k, v in machine_facts(res.runs) if res.runs else []:
         L.append("- %s: %s" % (k, v))
-    load = [r.manifest["cpu_s"] / r.manifest["wall_s"] for r in res.runs
-            if r.manifest.get("cpu_s") and r.manifest.get("wall_s")]
+    load = [r.cpu_s / r.wall_s for r in res.runs if r.cpu_s > 0 and r.wall_s > 0]
     if load:
         L.append("- Load: cpu_s / wall_s per run from %.2f to %.2f (median %.2f); 1.00 means the "
                  "run had its core to itself, lower means it waited for the CPU and its wall "

@@ -22,7 +22,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import results as R  # noqa: E402
+import forage_results as R  # noqa: E402
 
 FIELDS = ("approach", "runs", "floor_cpu_s", "cpu_s", "cpu_over_floor", "best_cpu_over_floor",
           "wall_s", "wall_over_cpu")
@@ -42,8 +42,7 @@ def collect(root, estimates):
     # Only the listed suites, so that an identical run of another suite is not taken for
     # theirs; a copy (same_as) is left out even alone: its seconds are its source's.
     unique, _, _ = R.unique_runs(root, suites={s for s, _ in estimates})
-    runs = [(r.approach, estimates[key], float(r.manifest.get("cpu_s", "nan")),
-             float(r.manifest.get("wall_s", "nan")))
+    runs = [(r.approach, estimates[key], r.cpu_s, r.wall_s)
             for r in unique
             for key in [(r.manifest.get("suite"), r.manifest.get("cell"))]
             if key in estimates and not r.same_as]
@@ -53,7 +52,7 @@ def collect(root, estimates):
 
 def summarise(runs):
     rows = []
-    order = ["sharing", "marl", "centralised"]
+    order = R.APPROACH_ORDER
     approaches = sorted({r[0] for r in runs}, key=lambda a: (order.index(a) if a in order else 9, a))
     for a in approaches + ["all"]:
         sel = [r for r in runs if a == "all" or r[0] == a]

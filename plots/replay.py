@@ -9,7 +9,8 @@ reward``: a row per active agent at step 0, action ``none``, then one per step 1
 and ``resources.csv`` (``episode,x,y``: the resources at the episode's start), as written
 by ``forage simulate ... --trace DIR`` or by a run with ``run.trace_eval = K`` (its first K
 evaluation episodes). The grid size is ``size`` under ``[env]`` in ``TRACE_DIR/config.toml``
-(a run directory's config.toml works too) or, without one, the extent of the data.
+(a run directory's config.toml works too) or, without one, the extent of the data. The
+files are read by plots/forage_results (read_trace, read_resources, config_size).
 
 Writes ``PREFIX.gif`` and ``PREFIX.png`` (default PREFIX: ``TRACE_DIR/replay-ep<E>``).
 Agents are coloured and marked by role (leader: star, allies: triangles, adversaries:
@@ -23,10 +24,8 @@ Needs matplotlib and Pillow (Debian's python3-pil).
 """
 
 import argparse
-import csv
 import math
 import os
-import re
 import sys
 
 import numpy as np
@@ -38,6 +37,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import forage_results as R  # noqa: E402
 import roles as roles_mod  # noqa: E402
 
 # Colour and marker per role (Okabe-Ito colours; markers keep the roles apart in grey).
@@ -60,67 +60,9 @@ def _style(role):
 
 # ----------------------------------------------------------------------------- reading
 
-def read_trace(path):
-    """trace.csv -> list of row dicts (ints for episode, step, agent, x, y, collected; floats
-    for the reward parts; strings for role and action)."""
-    rows = []
-    with open(path, newline="") as f:
-        for r in csv.DictReader(f):
-            if not r.get("episode"):
-                continue
-            rows.append({
-                "episode": int(r["episode"]), "step": int(r["step"]), "agent": int(r["agent"]),
-                "role": r["role"].strip(), "x": int(r["x"]), "y": int(r["y"]),
-                "action": (r.get("action") or "").strip(),
-                "collected": int(float(r.get("collected") or 0)),
-                "r_c": float(r.get("r_c") or 0.0), "r_e": float(r.get("r_e") or 0.0),
-                "r_a": float(r.get("r_a") or 0.0), "reward": float(r.get("reward") or 0.0),
-            })
-    return rows
-
-
-def read_resources(path):
-    """resources.csv -> {episode: [(x, y), ...]} (the resources at the episode's start)."""
-    out = {}
-    if not os.path.exists(path):
-        return out
-    with open(path, newline="") as f:
-        for r in csv.DictReader(f):
-            if not r.get("episode"):
-                continue
-            out.setdefault(int(r["episode"]), []).append((int(r["x"]), int(r["y"])))
-    return out
-
-
-def config_size(trace_dir):
-    """``size`` under ``[env]`` in trace_dir/config.toml, or None."""
-    path = os.path.join(trace_dir, "config.toml")
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError:
-        return None
-    try:
-        import tomllib
-        size = tomllib.loads(data.decode()).get("env", {}).get("size")
-        return int(size) if size is not None else None
-    except Exception:  # noqa: BLE001 - fall back to a plain scan of the [env] table
-        table = None
-        for line in data.decode(errors="replace").splitlines():
-            line = line.split("#", 1)[0].strip()
-            m = re.match(r"^\[([^\]]+)\]$", line)
-            if m:
-                table = m.group(1).strip()
-                continue
-            m = re.match(r"^size\s*=\s*([0-9]+)", line)
-            if m and table == "env":
-                return int(m.group(1))
-    return None
-
-
 def grid_size(trace_dir, rows, resources):
     """The grid side: config.toml's env.size, else 1 + the largest coordinate in the data."""
-    s = config_size(trace_dir)
+    s = R.config_size(trace_dir)
     if s:
         return s
     m = 0
@@ -201,7 +143,7 @@ class Episode:
 
     def __init__(self, trace_dir, episode=None):
         self.trace_dir = trace_dir
-        rows = read_trace(os.path.join(trace_dir, "trace.csv"))
+        rows = R.read_trace(trace_dir)
         if not rows:
             raise SystemExit("replay: %s/trace.csv has no rows" % trace_dir)
         eps = sorted({r["episode"] for r in rows})
@@ -210,7 +152,7 @@ class Episode:
             raise SystemExit("replay: episode %d not in the trace (episodes %s)" % (
                 self.episode, ", ".join(str(e) for e in eps)))
         self.rows = episode_rows(rows, self.episode)
-        self.resources = read_resources(os.path.join(trace_dir, "resources.csv")).get(self.episode, [])
+        self.resources = R.read_resources(trace_dir).get(self.episode, [])
         self.size = grid_size(trace_dir, self.rows, self.resources)
         self.paths, self.role = agent_paths(self.rows)
         self.labels = agent_labels(self.role)
@@ -226,7 +168,7 @@ class Episode:
         """Tags the run's explorer and disruptor (plots/roles.py, evaluation phase of the
         roles.csv beside the trace) on their labels; returns a line for the title, or ""
         when there is no roles.csv (a trace of `forage simulate`)."""
-        x = roles_mod.role_index(roles_mod.read_roles(self.trace_dir) or [], "eval")
+        x = roles_mod.role_index(R.read_roles(self.trace_dir) or [], "eval")
         if not x:
             return ""
         parts = []
@@ -436,7 +378,7 @@ def main(argv=None):
     ap.add_argument("--trail", type=int, default=8, help="steps of trail behind each agent")
     ap.add_argument("--no-gif", action="store_true", help="only the PNG")
     a = ap.parse_args(argv)
-    if not os.path.exists(os.path.join(a.trace_dir, "trace.csv")):
+    if not R.has_trace(a.trace_dir):
         print("replay: no trace.csv in %s" % a.trace_dir, file=sys.stderr)
         return 2
     ep = Episode(a.trace_dir, a.episode)

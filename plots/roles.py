@@ -5,7 +5,7 @@ Reads the ``roles.csv`` the C++ runner writes into every run directory (columns
 ``phase,agent,role,episodes,resources,r_c,r_e,r_a,share_c,share_e,share_a,
 mean_d_adversary,mean_d_teammate,cells_per_episode``; one row per team agent and phase,
 ``train`` or ``eval``; shares are fractions of the agent's total reward, empty when the
-agent earned nothing).
+agent earned nothing), through plots/forage_results (read_roles).
 
 Per run and phase:
 
@@ -29,7 +29,6 @@ writes one row per complete run and phase (see COLUMNS).
 
 import argparse
 import csv
-import json
 import math
 import os
 import sys
@@ -38,7 +37,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 if HERE not in sys.path:
     sys.path.insert(0, HERE)
 
-import results as R  # noqa: E402
+import forage_results as R  # noqa: E402
 
 PHASES = ("train", "eval")
 CLAIM_PP = 10.0  # the paper's test: the explorer stands more than 10 points above the next
@@ -54,44 +53,6 @@ COLUMNS = (["suite", "cell", "seed", "phase", "approach", "w_adversary", "w_ally
            + ["explorer_mean_d_teammate", "others_mean_d_teammate",
               "disruptor_mean_d_adversary", "others_mean_d_adversary"]
            + ["agent%d_%s" % (i, c) for i in range(5) for c in SHARES + BEHAVIOUR])
-
-
-def _float(x):
-    x = (x or "").strip()
-    if x == "":
-        return math.nan
-    try:
-        return float(x)
-    except ValueError:
-        return math.nan
-
-
-def read_roles(path):
-    """roles.csv (a file, or a run directory holding one) -> list of row dicts with
-    ``phase`` and ``role`` strings, ``agent`` and ``episodes`` ints and every other column
-    a float (NaN when empty). None when the file is missing or has no rows."""
-    if os.path.isdir(path):
-        path = os.path.join(path, "roles.csv")
-    try:
-        with open(path, newline="") as f:
-            raw = list(csv.DictReader(f))
-    except OSError:
-        return None
-    rows = []
-    for r in raw:
-        if not r.get("phase"):
-            continue
-        d = {"phase": r["phase"].strip(), "role": (r.get("role") or "").strip(),
-             "agent": int(float(r["agent"]))}
-        eps = _float(r.get("episodes"))
-        d["episodes"] = 0 if math.isnan(eps) else int(eps)
-        for k, v in r.items():
-            if k not in d and k is not None:
-                d[k] = _float(v)
-        eps = d["episodes"]
-        d["resources_per_episode"] = d.get("resources", math.nan) / eps if eps > 0 else math.nan
-        rows.append(d)
-    return rows or None
 
 
 def phase_rows(rows, phase):
@@ -163,7 +124,7 @@ def role_index(rows, phase):
 
 def run_index(run_dir):
     """{phase: role_index} of one run directory ({} without roles.csv)."""
-    rows = read_roles(run_dir)
+    rows = R.read_roles(run_dir)
     out = {}
     for p in PHASES:
         x = role_index(rows, p) if rows else None
@@ -180,7 +141,7 @@ def explorer_index(run_dir, phase="train"):
 
 def trace_behaviour(rows):
     """The behaviour columns recomputed from trace rows (dicts with episode, step, agent,
-    role, x, y, collected, as plots/replay.py's read_trace gives), for the team agents:
+    role, x, y, collected, as forage_results.read_trace gives), for the team agents:
     {agent: {"episodes", "resources", "resources_per_episode", "mean_d_adversary",
     "mean_d_teammate", "cells_per_episode"}}. At every step where a team agent has
     collected = 1, the Manhattan distance to the nearest adversary and to the nearest other
@@ -228,23 +189,14 @@ def trace_behaviour(rows):
     return out
 
 
-def _manifest(d):
-    try:
-        with open(os.path.join(d, "manifest.json")) as f:
-            m = json.load(f)
-        return m if isinstance(m, dict) else None
-    except (OSError, ValueError):
-        return None
-
-
 def index_rows(root):
     """Rows (dicts over COLUMNS) for every complete run under root with a roles.csv, sorted
     by suite, cell, seed, phase. Copies (same_as) are listed under their own suite/cell."""
     out = []
-    for d in R.find_run_dirs(root):
-        m = _manifest(d)
-        if m is None or m.get("status") != "complete":
-            continue
+    # Runs that are not complete have no roles to index: skipped without a note.
+    runs, _ = R.complete_runs(root)
+    for run in runs:
+        d, m = run.path, run.manifest
         idx = run_index(d)
         if not idx:
             R.note("%s: no roles.csv, skipped" % d)

@@ -33,7 +33,6 @@ verdict. A figure without data (fewer than two cells on its axes) is skipped wit
 
 import argparse
 import csv
-import json
 import math
 import os
 import sys
@@ -50,7 +49,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
-import results as R  # noqa: E402
+import forage_results as R  # noqa: E402
 import roles  # noqa: E402
 
 DEFAULT_WE, DEFAULT_WA, DEFAULT_SIGMA = 0.5, 0.5, 0.01  # SPEC's defaults
@@ -81,49 +80,21 @@ class Point:
             self.we, self.wa, self.sigma, self.seed, self.index)
 
 
-def _fingerprint(run):
-    cfg = json.loads(json.dumps(run.config))
-    for table, key in _FREE_KEYS:
-        cfg.get(table, {}).pop(key, None)
-    return json.dumps(cfg, sort_keys=True)
-
-
 def load_points(root, seeds=None, phase="train", quiet=False):
     """The Points of the sensitivity family under root (see the module doc)."""
-    notes = []
-    runs = []
-    for d in R.find_run_dirs(root) if os.path.isdir(root) else []:
-        try:
-            with open(os.path.join(d, "manifest.json")) as f:
-                m = json.load(f)
-        except (OSError, ValueError):
-            notes.append("%s: unreadable manifest, skipped" % d)
-            continue
-        if not isinstance(m, dict) or m.get("status") != "complete" or not m.get("config"):
-            continue
-        r = R.Run(d, m)
-        if r.approach != "sharing":
-            continue
-        if seeds is not None and r.seed not in seeds:
-            continue
-        runs.append(r)
-    by_sha = {}
-    for r in sorted(runs, key=lambda r: (r.same_as is not None, r.path)):
-        if r.sha and r.sha in by_sha:
-            continue
-        by_sha[r.sha or r.path] = r
-    fams = {}
-    for r in by_sha.values():
-        fams.setdefault(_fingerprint(r), []).append(r)
-    if not fams:
+    unique, notes, _ = R.unique_runs(root)
+    # Same config_sha256 means the same approach and seed, so filtering the deduplicated
+    # runs keeps the runs filtering first would.
+    runs = [r for r in unique
+            if r.approach == "sharing" and (seeds is None or r.seed in seeds)]
+    chosen = sorted(R.largest_family(runs, _FREE_KEYS), key=lambda r: r.path)
+    if not chosen:
         if not quiet:
             R.note("no complete model-sharing runs under %s" % root)
         return []
-    best = max(sorted(fams), key=lambda f: len(fams[f]))
-    chosen = sorted(fams[best], key=lambda r: r.path)
-    if len(by_sha) > len(chosen):
+    if len(runs) > len(chosen):
         notes.append("%d sharing run(s) with other settings (split, world, learning rate...) left "
-                     "out; %d used" % (len(by_sha) - len(chosen), len(chosen)))
+                     "out; %d used" % (len(runs) - len(chosen), len(chosen)))
     pts = []
     for r in chosen:
         p = Point()

@@ -16,7 +16,6 @@ the number of team agents, with a least-squares slope per approach; scaling.md, 
 a figure. README shows the numbers.
 """
 import argparse
-import json
 import os
 import sys
 
@@ -27,7 +26,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from results import APPROACH_ORDER, APPROACH_SHORT, find_run_dirs, read_csv  # noqa: E402
+import forage_results as R  # noqa: E402
+from forage_results import APPROACH_ORDER, APPROACH_SHORT  # noqa: E402
 
 PHASES = ("observe", "act", "adversaries", "env", "learn", "share", "step")
 MARKERS = {"sharing": "o", "marl": "s", "centralised": "^"}
@@ -35,20 +35,16 @@ LINES = {"sharing": "-", "marl": "--", "centralised": ":"}
 
 
 def runs(root):
+    """Every complete run under root (copies included, not deduplicated), as a
+    dict of what the tables need; the runs skipped are noted."""
+    complete, notes = R.complete_runs(root)
+    for n in notes:
+        R.note(n)
     out = []
-    for d in find_run_dirs(root):
-        with open(os.path.join(d, "manifest.json")) as f:
-            m = json.load(f)
-        if m.get("status") != "complete":
-            continue
-        t = read_csv(os.path.join(d, "timing.csv"))
-        c = read_csv(os.path.join(d, "cost.csv"))
-        phases = {}
-        if t is not None:
-            for i, p in enumerate(t["phase"]):
-                phases[str(p)] = {k: float(t[k][i]) for k in ("count", "mean_s", "var_s")}
-        cost = {str(k): float(v) for k, v in zip(c["metric"], c["value"])} if c else {}
-        out.append({"dir": d, "m": m, "approach": m["approach"], "phases": phases, "cost": cost,
+    for r in complete:
+        m = r.manifest
+        out.append({"dir": r.path, "m": m, "approach": m["approach"],
+                    "phases": R.timing_phases(r), "cost": r.cost or {},
                     "team": 1 + int(m["config"]["env"]["allies"]),
                     "episodes": int(m["training_episodes"])})
     return out

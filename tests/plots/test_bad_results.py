@@ -19,7 +19,7 @@ sys.path.insert(0, os.path.join(REPO, "plots"))
 sys.path.insert(0, HERE)
 
 import make_figures  # noqa: E402
-import results as R  # noqa: E402
+import forage_results as R  # noqa: E402
 import synth  # noqa: E402
 
 MAKE_FIGURES = os.path.join(REPO, "plots", "make_figures.py")

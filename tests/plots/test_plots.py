@@ -27,7 +27,7 @@ sys.path.insert(0, HERE)
 import claims  # noqa: E402
 import compute_floor  # noqa: E402
 import make_figures  # noqa: E402
-import results as R  # noqa: E402
+import forage_results as R  # noqa: E402
 import synth  # noqa: E402
 
 FIXTURE = os.path.join(HERE, "fixtures", "root")

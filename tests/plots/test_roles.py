@@ -1,4 +1,5 @@
-"""Tests of plots/roles.py, plots/replay.py and plots/sensitivity.py.
+"""Tests of plots/roles.py, plots/replay.py and plots/sensitivity.py, and of the roles.csv
+and trace readers of plots/forage_results they use.
 
     cd /work/main && /usr/bin/python3 -m unittest discover -s tests/plots -v
 
@@ -27,6 +28,7 @@ REPO = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(REPO, "plots"))
 sys.path.insert(0, HERE)
 
+import forage_results as R  # noqa: E402
 import replay  # noqa: E402
 import roles  # noqa: E402
 import sensitivity  # noqa: E402
@@ -76,7 +78,7 @@ class DifferentiationTest(unittest.TestCase):
 
 class RolesFixtureTest(unittest.TestCase):
     def test_explorer_fixture_holds_with_19_points(self):
-        rows = roles.read_roles(os.path.join(FIX, "explorer"))
+        rows = R.read_roles(os.path.join(FIX, "explorer"))
         x = roles.role_index(rows, "train")
         self.assertEqual(x["explorer_agent"], 1)
         self.assertAlmostEqual(x["explorer_index_pts"], 19.0)  # 0.79 - 0.60
@@ -97,7 +99,7 @@ class RolesFixtureTest(unittest.TestCase):
         self.assertTrue(math.isnan(x["agent4_share_a"]))
 
     def test_explorer_fixture_eval_does_not_hold_and_tied_disruptor(self):
-        x = roles.role_index(roles.read_roles(os.path.join(FIX, "explorer")), "eval")
+        x = roles.role_index(R.read_roles(os.path.join(FIX, "explorer")), "eval")
         self.assertEqual(x["explorer_agent"], 0)
         self.assertAlmostEqual(x["explorer_index_pts"], 5.0)  # 0.30 - 0.25
         self.assertEqual(x["paper_role_claim"], "does not hold")
@@ -105,7 +107,7 @@ class RolesFixtureTest(unittest.TestCase):
         self.assertEqual(x["disruptor_index_pts"], 0.0)
 
     def test_flat_fixture_does_not_hold(self):
-        rows = roles.read_roles(os.path.join(FIX, "flat", "roles.csv"))
+        rows = R.read_roles(os.path.join(FIX, "flat", "roles.csv"))
         x = roles.role_index(rows, "train")
         self.assertEqual(x["explorer_agent"], 1)
         self.assertAlmostEqual(x["explorer_index_pts"], 5.0)  # 0.30 - 0.25
@@ -121,13 +123,13 @@ class RolesFixtureTest(unittest.TestCase):
         self.assertAlmostEqual(e["team_mean_d_adversary"], 3.0)
 
     def test_shares(self):
-        s = roles.reward_shares(roles.read_roles(os.path.join(FIX, "explorer")), "train")
+        s = roles.reward_shares(R.read_roles(os.path.join(FIX, "explorer")), "train")
         self.assertEqual(sorted(s), [0, 1, 2, 3, 4])
         self.assertEqual(s[1], (0.11, 0.1, 0.79))
         self.assertAlmostEqual(sum(s[0]), 1.0)
 
     def test_missing_file(self):
-        self.assertIsNone(roles.read_roles(os.path.join(FIX, "nowhere")))
+        self.assertIsNone(R.read_roles(os.path.join(FIX, "nowhere")))
         self.assertEqual(roles.run_index(os.path.join(FIX, "nowhere")), {})
 
 
@@ -164,8 +166,8 @@ class TraceBehaviourTest(unittest.TestCase):
         with open(os.path.join(d, "manifest.json")) as f:
             m = json.load(f)
         self.assertEqual(m["config"]["run"]["trace_eval"], m["config"]["run"]["eval_episodes"])
-        got = roles.trace_behaviour(replay.read_trace(os.path.join(d, "trace.csv")))
-        want = roles.phase_rows(roles.read_roles(d), "eval")
+        got = roles.trace_behaviour(R.read_trace(os.path.join(d, "trace.csv")))
+        want = roles.phase_rows(R.read_roles(d), "eval")
         self.assertEqual(sorted(got), sorted(want))
         self.assertGreater(sum(got[a]["resources"] for a in got), 5)  # a non-trivial check
         for a in want:
@@ -270,8 +272,8 @@ class ReplayTest(TempDir):
             f.write(TRACE)
         with open(os.path.join(self.dir, "resources.csv"), "w") as f:
             f.write(RESOURCES)
-        self.rows = replay.read_trace(os.path.join(self.dir, "trace.csv"))
-        self.res = replay.read_resources(os.path.join(self.dir, "resources.csv"))
+        self.rows = R.read_trace(os.path.join(self.dir, "trace.csv"))
+        self.res = R.read_resources(os.path.join(self.dir, "resources.csv"))
 
     def test_remaining_resources_per_step(self):
         ep = replay.episode_rows(self.rows, 0)

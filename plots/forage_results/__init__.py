@@ -1,0 +1,50 @@
+"""The one reader of forage run directories, and the statistics over them.
+
+Every plots script reads a results root (``<suite>/<cell>/seed-<k>/``, written by
+``forage run``) through this package and nothing else: it finds the complete runs,
+parses their manifests and CSV files (results and traces), deduplicates copies (same
+``config_sha256``) and groups the runs by what their config says they are. The format of a
+run directory -- its files, the manifest's name, the manifest keys by kind, which columns
+are timing -- comes from plots/schema.json, the output of ``forage schema --json``.
+
+    schema     plots/schema.json: the files, the key kinds, the timing suffixes
+    manifest   reading a manifest, the complete-run check, the keys read by name
+    csvfile    the run's CSV files, parsed strictly (ResultsError naming file and line)
+    traces     trace.csv, resources.csv and the grid size of a trace directory
+    runs       Run, Key, Results; find, dedupe, group, load_root; when the runs were made
+    measures   per-run numbers: evaluation wins and collection, reward shares, timing
+    stats      the seeded bootstrap over seeds and the within-seed variance
+
+A results file that cannot be read as the runner writes it (not UTF-8, a field that is
+not a number, a row of the wrong length) raises ResultsError, whose message is one line
+naming the file and the problem; a complete run without its evaluation (eval.csv missing,
+or fewer rows than the manifest's eval_episodes) is dropped with a note saying why.
+
+Only numpy and the standard library are used.
+"""
+
+from . import csvfile, manifest, schema
+from .csvfile import TEXT_COLUMNS, read_csv
+from .errors import ResultsError, check_root, note
+from .measures import (eval_per_agent, eval_wins, read_roles, reward_shares,
+                       timing_phases, timing_row)
+from .runs import (APPROACH_LABEL, APPROACH_ORDER, APPROACH_SHORT, VARIED_KEYS,
+                   Key, Results, Run, complete_runs, dedupe, eval_problem, find_run_dirs,
+                   largest_family, load_root, parse_split, parse_suites, run_period,
+                   unique_runs)
+from .stats import (BOOT_SEED, CI, LEVEL, N_BOOT, bootstrap, bootstrap_curves,
+                    diff_ci, mean_ci, mean_within_seed_variance, moving_average, ratio_ci,
+                    within_seed_variance)
+from .traces import config_size, has_trace, read_resources, read_trace
+
+__all__ = [
+    "schema", "manifest", "csvfile",
+    "TEXT_COLUMNS", "read_csv", "ResultsError", "check_root", "note",
+    "eval_per_agent", "eval_wins", "read_roles", "reward_shares", "timing_phases", "timing_row",
+    "APPROACH_LABEL", "APPROACH_ORDER", "APPROACH_SHORT", "VARIED_KEYS", "Key", "Results", "Run",
+    "complete_runs", "dedupe", "eval_problem", "find_run_dirs", "largest_family", "load_root",
+    "parse_split", "parse_suites", "run_period", "unique_runs",
+    "BOOT_SEED", "CI", "LEVEL", "N_BOOT", "bootstrap", "bootstrap_curves", "diff_ci", "mean_ci",
+    "mean_within_seed_variance", "moving_average", "ratio_ci", "within_seed_variance",
+    "config_size", "has_trace", "read_resources", "read_trace",
+]

@@ -1,0 +1,387 @@
+"""Finding, deduplicating and grouping the complete runs of a results root.
+
+A results root holds ``<suite>/<cell>/seed-<k>/`` run directories written by the C++
+runner (``forage run``). A run counts only if its manifest says it is complete; hidden
+directories are skipped; copies (same ``config_sha256``) count once, the original (no
+``same_as``) preferred. Runs are grouped by what the manifest's config says they are --
+approach, lifetime split and learning rate -- never by suite or cell names, so the same
+code reads the paper root and the quick root.
+"""
+
+import json
+import math
+import os
+
+from . import csvfile, manifest, schema
+from .errors import note
+
+APPROACH_ORDER = ("sharing", "marl", "centralised")
+APPROACH_LABEL = {"sharing": "single-agent learning\n(model sharing)",
+                  "marl": "MARL", "centralised": "centralised DQN"}
+APPROACH_SHORT = {"sharing": "sharing", "marl": "MARL", "centralised": "centralised"}
+
+# Config keys that tell runs of one experiment apart; every other key must be equal for
+# runs to be pooled or compared (the "fingerprint").
+VARIED_KEYS = (("run", "approach"), ("run", "lifetimes"), ("run", "episodes_per_lifetime"),
+               ("run", "seeds"), ("run", "trace_eval"), ("dqn", "learning_rate"))
+
+
+def _isclose(a, b):
+    return a is not None and b is not None and math.isclose(float(a), float(b), rel_tol=1e-9,
+                                                            abs_tol=1e-15)
+
+
+class Key:
+    """What a group of runs is: approach, split (sharing only) and learning rate."""
+
+    __slots__ = ("approach", "lifetimes", "epl", "lr")
+
+    def __init__(self, approach, lifetimes, epl, lr):
+        self.approach = approach
+        # The split only matters to model sharing; the baselines train the same episodes.
+        self.lifetimes = int(lifetimes) if approach == "sharing" and lifetimes is not None else None
+        self.epl = int(epl) if approach == "sharing" and epl is not None else None
+        self.lr = float(lr) if lr is not None else None
+
+    def _t(self):
+        return (self.approach, self.lifetimes, self.epl, self.lr)
+
+    def __eq__(self, other):
+        return isinstance(other, Key) and self._t() == other._t()
+
+    def __hash__(self):
+        return hash(self._t())
+
+    def __repr__(self):
+        return "Key(%s)" % self.label(lr=True)
+
+    def split(self):
+        return None if self.lifetimes is None else "%dx%d" % (self.lifetimes, self.epl)
+
+    def label(self, lr=False):
+        s = APPROACH_SHORT.get(self.approach, self.approach)
+        if self.lifetimes is not None:
+            s += " %d x %d" % (self.lifetimes, self.epl)
+        if lr:
+            s += ", lr %g" % self.lr
+        return s
+
+    def sort_key(self):
+        a = APPROACH_ORDER.index(self.approach) if self.approach in APPROACH_ORDER else 99
+        return (self.lr or 0.0, a, self.lifetimes or 0, self.epl or 0)
+
+
+class Run:
+    """One complete run directory; its CSV files are parsed on first use."""
+
+    def __init__(self, path, manifest_):
+        self.path = path
+        self.manifest = manifest_
+        self.config = manifest_.get("config") or {}
+        run = self.config.get("run", {})
+        env = self.config.get("env", {})
+        self.approach = run.get("approach", manifest_.get("approach"))
+        self.lifetimes = run.get("lifetimes")
+        self.epl = run.get("episodes_per_lifetime")
+        self.lr = self.config.get("dqn", {}).get("learning_rate")
+        self.seed = manifest_.get("seed")
+        self.sha = manifest_.get("config_sha256")
+        self.same_as = manifest_.get(manifest.SAME_AS)
+        self.n_team = 1 + int(env.get("allies", 4))
+        self.n_adv = int(env.get("adversaries", 5))
+        self.eval_episodes = int(manifest_.get("eval_episodes") or run.get("eval_episodes") or 0)
+        self.key = Key(self.approach, self.lifetimes, self.epl, self.lr)
+        self._cache = {}
+
+    @property
+    def manifest_path(self):
+        return manifest.path_in(self.path)
+
+    def csv(self, name):
+        """One of the run's CSV files (csvfile's names), parsed once; None when absent."""
+        if name not in self._cache:
+            self._cache[name] = csvfile.read_csv(os.path.join(self.path, name),
+                                                 csvfile.TEXT_COLUMNS.get(name))
+        return self._cache[name]
+
+    @property
+    def train(self):
+        return self.csv(csvfile.TRAIN)
+
+    @property
+    def eval(self):
+        return self.csv(csvfile.EVAL)
+
+    @property
+    def rewards(self):
+        return self.csv(csvfile.REWARDS)
+
+    @property
+    def roles(self):
+        return self.csv(csvfile.ROLES)
+
+    @property
+    def timing(self):
+        return self.csv(csvfile.TIMING)
+
+    @property
+    def cost(self):
+        """{metric: value} from cost.csv, or None."""
+        c = self.csv(csvfile.COST)
+        if c is None or "metric" not in c or "value" not in c:
+            return None
+        return {str(m): float(v) for m, v in zip(c["metric"], c["value"])}
+
+    @property
+    def wall_s(self):
+        """The run's wall seconds from its manifest, NaN when not recorded."""
+        return manifest.seconds(self.manifest, manifest.WALL_S, self.manifest_path)
+
+    @property
+    def cpu_s(self):
+        """The run's CPU seconds from its manifest, NaN when not recorded."""
+        return manifest.seconds(self.manifest, manifest.CPU_S, self.manifest_path)
+
+    @property
+    def started(self):
+        """When the run started (UTC datetime), None when its manifest does not say."""
+        return manifest.utc_time(self.manifest, manifest.STARTED_UTC, self.manifest_path)
+
+    @property
+    def finished(self):
+        """When the run finished (UTC datetime), None when its manifest does not say."""
+        return manifest.utc_time(self.manifest, manifest.FINISHED_UTC, self.manifest_path)
+
+    def facts(self, kinds=("bit_deciding", "machine")):
+        """{key: value} of the manifest keys of these kinds (schema.json) that it holds."""
+        return {k: self.manifest[k] for kind in kinds for k in schema.SCHEMA.keys(kind)
+                if k in self.manifest}
+
+    def fingerprint(self, free_keys=VARIED_KEYS):
+        """The config without the (table, key)s in free_keys, as a string: equal for runs
+        of one experiment."""
+        cfg = json.loads(json.dumps(self.config))
+        for table, key in free_keys:
+            cfg.get(table, {}).pop(key, None)
+        return json.dumps(cfg, sort_keys=True)
+
+    def __repr__(self):
+        return "Run(%s seed %s)" % (self.key.label(lr=True), self.seed)
+
+
+def eval_problem(run):
+    """Why the evaluation of a complete run cannot be used, or None: eval.csv missing,
+    empty, or with fewer rows than the manifest's eval_episodes (a run that evaluates
+    nothing, as the timing suites do, has a header-only eval.csv and is fine). Raises
+    ResultsError when the file is damaged (read_csv)."""
+    if not os.path.exists(os.path.join(run.path, csvfile.EVAL)):
+        return "eval.csv is missing"
+    e = run.eval
+    if e is None:
+        return "eval.csv is empty"
+    rows = len(next(iter(e.values()))) if e else 0
+    if rows < run.eval_episodes:
+        return "eval.csv has %d of the %d evaluation episodes" % (rows, run.eval_episodes)
+    return None
+
+
+class Results:
+    """The complete, deduplicated runs of one results root, grouped by Key."""
+
+    def __init__(self, root, runs, ignored_notes=()):
+        self.root = root
+        self.runs = runs
+        self.notes = list(ignored_notes)
+        self.groups = {}
+        for r in runs:
+            self.groups.setdefault(r.key, []).append(r)
+        for k in list(self.groups):
+            by_seed = {}
+            for r in sorted(self.groups[k], key=lambda r: (r.seed, r.path)):
+                if r.seed in by_seed:
+                    self.notes.append("%s: two runs of seed %s with different configs; kept %s"
+                                      % (k.label(lr=True), r.seed, by_seed[r.seed].path))
+                    continue
+                by_seed[r.seed] = r
+            self.groups[k] = list(by_seed.values())
+
+    def keys(self):
+        return sorted(self.groups, key=Key.sort_key)
+
+    def lrs(self):
+        return sorted({k.lr for k in self.groups if k.lr is not None})
+
+    def has_lr(self, lr):
+        return any(_isclose(lr, x) for x in self.lrs())
+
+    def get(self, approach, lr, split=None):
+        """The runs of one group (sorted by seed), [] when absent. split = (L, E)."""
+        for k, runs in self.groups.items():
+            if k.approach != approach or not _isclose(k.lr, lr):
+                continue
+            if approach == "sharing":
+                if split is None or (k.lifetimes, k.epl) != tuple(int(x) for x in split):
+                    continue
+            return runs
+        return []
+
+    def sharing_splits(self, lr):
+        """Sharing keys at a learning rate, from the least to the most frequent sharing."""
+        ks = [k for k in self.groups if k.approach == "sharing" and _isclose(k.lr, lr)]
+        return sorted(ks, key=lambda k: (k.lifetimes, k.epl))
+
+    def approach_groups(self, lr, split):
+        """[(approach, runs)] for sharing at `split`, MARL and centralised, where present."""
+        out = []
+        for a in APPROACH_ORDER:
+            runs = self.get(a, lr, split if a == "sharing" else None)
+            if runs:
+                out.append((a, runs))
+        return out
+
+
+# ------------------------------------------------------------------------- the loaders
+
+def find_run_dirs(root):
+    """Directories under root holding a manifest; hidden directories are skipped."""
+    found = []
+    name = schema.SCHEMA.manifest
+    for dirpath, dirnames, filenames in os.walk(root):
+        dirnames[:] = sorted(d for d in dirnames if not d.startswith("."))
+        if name in filenames:
+            found.append(dirpath)
+    return found
+
+
+def _read_run(d, need_config):
+    """(Run, None) for a complete run directory, else (None, the note saying why not)."""
+    m, why = manifest.read(d)
+    if why:
+        return None, "%s: %s, skipped" % (d, why)
+    if not manifest.is_complete(m):
+        status = m.get("status") if isinstance(m, dict) else None
+        return None, "%s: status %r, skipped" % (d, status)
+    if need_config and not m.get("config"):
+        return None, "%s: manifest without config, skipped" % d
+    return Run(d, m), None
+
+
+def complete_runs(root, need_config=False):
+    """(runs, notes): a Run for every directory under root whose manifest says it is
+    complete, in directory order, copies included. notes say which were skipped and why
+    (an unreadable manifest, another status, no config when need_config)."""
+    runs, notes = [], []
+    for d in find_run_dirs(root) if os.path.isdir(root) else []:
+        run, why = _read_run(d, need_config)
+        if why:
+            notes.append(why)
+        else:
+            runs.append(run)
+    return runs, notes
+
+
+def dedupe(runs):
+    """One run per config_sha256: the original (no same_as) preferred, then the first path."""
+    by_sha = {}
+    for r in sorted(runs, key=lambda r: (r.same_as is not None, r.path)):
+        if r.sha and r.sha in by_sha:
+            continue
+        by_sha[r.sha or r.path] = r
+    return list(by_sha.values())
+
+
+def unique_runs(root, suites=None, need_eval=False):
+    """(runs, notes, n_found): every complete run under root (of `suites` only, when
+    given, by manifest "suite"), deduplicated by config_sha256 preferring the original (no
+    same_as), then the first path; n_found counts the complete runs before deduplication.
+    need_eval: drop (with a note saying why) the runs whose evaluation cannot be used
+    (eval_problem), before deduplication, so an intact copy stands in for a damaged one."""
+    notes = []
+    runs = []
+    other_suites = 0
+    if not os.path.isdir(root):
+        notes.append("results root %s does not exist" % root)
+    for d in find_run_dirs(root) if os.path.isdir(root) else []:
+        run, why = _read_run(d, need_config=True)
+        if why:
+            notes.append(why)
+            continue
+        if suites is not None and run.manifest.get("suite") not in suites:
+            other_suites += 1
+            continue
+        why = eval_problem(run) if need_eval else None
+        if why:
+            notes.append("dropped %s: %s" % (d, why))
+            continue
+        runs.append(run)
+    if other_suites:
+        notes.append("%d run(s) of suites other than %s left out" % (
+            other_suites, ", ".join(sorted(suites))))
+    return dedupe(runs), notes, len(runs)
+
+
+def largest_family(runs, free_keys=VARIED_KEYS):
+    """The runs of the largest family equal in everything but free_keys (Run.fingerprint),
+    in their given order; ties go to the first fingerprint in sorted order."""
+    fams = {}
+    for r in runs:
+        fams.setdefault(r.fingerprint(free_keys), []).append(r)
+    if not fams:
+        return []
+    return fams[max(sorted(fams), key=lambda f: len(fams[f]))]
+
+
+def load_root(root, quiet=False, suites=None):
+    """Load every complete run under root (dropping, with a note, those whose eval.csv is
+    missing or short), dedupe by config_sha256, and keep the runs of
+    the largest family of comparable configs (equal in everything but approach, split,
+    learning rate and seed), so a sensitivity suite in the same root is not pooled in.
+    suites: only the runs of these suites (manifest "suite"), so that an identical run of
+    another suite (the sensitivity suite's default cell is the paper's 10 x 40 cell) does
+    not stand in for the paper suite's own, with its own timing."""
+    unique, notes, n_found = unique_runs(root, suites, need_eval=True)
+    chosen = largest_family(unique)
+    others = len(unique) - len(chosen)
+    if chosen and others:
+        notes.append("%d run(s) with other settings (e.g. another suite's world or reward "
+                     "weights) are not pooled with the %d runs used" % (others, len(chosen)))
+    res = Results(root, sorted(chosen, key=lambda r: r.path), notes)
+    res.n_found = n_found
+    res.n_unique = len(unique)
+    if not quiet:
+        for n in res.notes:
+            note(n)
+    return res
+
+
+def run_period(runs):
+    """(first start, last finish, n without times) over runs, from their manifests'
+    started_utc and finished_utc; a run missing either is counted as without times, and
+    first / last are None when no run has both. Never the files' modification times: a
+    fresh clone would give the clone's time."""
+    starts, finishes, missing = [], [], 0
+    for r in runs:
+        s, f = r.started, r.finished
+        if s is None or f is None:
+            missing += 1
+            continue
+        starts.append(s)
+        finishes.append(f)
+    if not starts:
+        return None, None, missing
+    return min(starts), max(finishes), missing
+
+
+def parse_suites(text):
+    """'a,b' -> {'a', 'b'}; None or '' -> None (every suite)."""
+    if not text:
+        return None
+    return {x.strip() for x in text.split(",") if x.strip()}
+
+
+def parse_split(text):
+    """'10,40' or '10x40' -> (10, 40)."""
+    parts = text.replace("x", ",").replace("X", ",").split(",")
+    if len(parts) != 2:
+        raise ValueError("a split is L,E (lifetimes, episodes per lifetime), got %r" % text)
+    return int(parts[0]), int(parts[1])
