@@ -35,33 +35,54 @@ add_custom_target(forage_git_commit
           -P ${CMAKE_SOURCE_DIR}/cmake/git_commit.cmake
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/git_commit.h)
 
-# The simulator and the suite loader: no torch, so they build and test in seconds.
-add_library(forage_sim STATIC
-  src/core/random.cc
-  src/core/sha256.cc
-  src/env/world.cc
-  src/agents/scripted.cc
-  src/suite/params.cc
-  src/suite/loader.cc
-  src/learn/cost_model.cc
-  src/core/files.cc
-  src/run/simulate.cc
-)
-target_include_directories(forage_sim PUBLIC src)
+# One library per folder of src/, in the order of the data flow; only forage_learn
+# includes torch, so everything else builds and tests in seconds.
 find_package(OpenSSL REQUIRED)
-target_link_libraries(forage_sim PUBLIC tomlplusplus::tomlplusplus Threads::Threads OpenSSL::Crypto)
-
-# The run directory's format: schema, manifest, completeness (torch-free).
 find_package(nlohmann_json REQUIRED)
+add_library(forage_core STATIC src/core/random.cc src/core/sha256.cc src/core/files.cc)
+target_include_directories(forage_core PUBLIC src)
+target_link_libraries(forage_core PUBLIC Threads::Threads OpenSSL::Crypto)
+
+add_library(forage_env STATIC src/env/world.cc)
+target_link_libraries(forage_env PUBLIC forage_core)
+
+add_library(forage_agents STATIC src/agents/scripted.cc)
+target_link_libraries(forage_agents PUBLIC forage_env)
+
+# The Config aggregate and the parameter registry, below the loader and the learners.
+add_library(forage_config STATIC src/config/params.cc)
+target_link_libraries(forage_config PUBLIC forage_env)
+
+add_library(forage_suite STATIC src/suite/loader.cc src/suite/names.cc)
+target_link_libraries(forage_suite PUBLIC forage_config tomlplusplus::tomlplusplus)
+
+# The run directory's format: schema, manifest, tables, traces, publishing.
 add_library(forage_results STATIC
   src/results/schema.cc
   src/results/run_dir.cc
   src/results/publish.cc
+  src/results/manifest.cc
+  src/results/trace.cc
 )
-target_link_libraries(forage_results PUBLIC forage_sim nlohmann_json::nlohmann_json)
+target_link_libraries(forage_results PUBLIC forage_env nlohmann_json::nlohmann_json)
+
+# `forage simulate`: scripted teams, no learning.
+add_library(forage_sim STATIC src/sim/simulate.cc)
+target_link_libraries(forage_sim PUBLIC forage_agents forage_config forage_results)
+
+# The cost model of learning (learn/cost_model.h) is torch-free: a library of its own, so
+# that list, submit and the torch-free tests use it without LibTorch.
+add_library(forage_cost_model STATIC src/learn/cost_model.cc)
+target_link_libraries(forage_cost_model PUBLIC forage_config)
 
 # Slurm submit and status, which read run directories through forage_results.
-add_library(forage_cluster STATIC src/run/slurm.cc)
+add_library(forage_cluster STATIC
+  src/cluster/process.cc
+  src/cluster/batch_script.cc
+  src/cluster/submit.cc
+  src/cluster/status.cc
+  src/cluster/text.cc
+)
 target_link_libraries(forage_cluster PUBLIC forage_results)
 
 # `forage verify`: new results against a published record, through forage_results.
@@ -70,22 +91,36 @@ target_link_libraries(forage_verify PUBLIC forage_results)
 
 # Learning: the only library that includes torch.
 add_library(forage_learn STATIC
-  src/learn/torch_learners.cc
+  src/learn/factory.cc
 )
-target_link_libraries(forage_learn PUBLIC forage_sim forage_numerics ${TORCH_LIBRARIES} OpenMP::OpenMP_CXX)
+target_link_libraries(forage_learn PUBLIC forage_config forage_cost_model forage_numerics ${TORCH_LIBRARIES} OpenMP::OpenMP_CXX)
 
-add_library(forage_runner STATIC
-  src/run/runner.cc
-  src/run/episode.cc
-  src/run/step_timer.cc
-  src/run/version.cc
+# One run from start to files, the plan of a `forage run`, the scheduler and progress.
+add_library(forage_train STATIC
+  src/train/execute.cc
+  src/train/plan.cc
+  src/train/scheduler.cc
+  src/train/progress.cc
+  src/train/episode.cc
+  src/train/step_timer.cc
+  src/train/version.cc
 )
-target_link_libraries(forage_runner PUBLIC forage_learn forage_results)
-add_dependencies(forage_runner forage_git_commit)
-target_include_directories(forage_runner PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(forage_train PUBLIC forage_learn forage_agents forage_suite forage_results forage_cost_model)
+add_dependencies(forage_train forage_git_commit)
+target_include_directories(forage_train PRIVATE ${CMAKE_BINARY_DIR}/generated)
 
-add_executable(forage src/run/main.cc)
-target_link_libraries(forage PRIVATE forage_runner forage_verify forage_cluster CLI11::CLI11)
+# The command line: one file per subcommand, each registering itself (src/cli/command.h).
+add_executable(forage
+  src/cli/main.cc
+  src/cli/run.cc
+  src/cli/list.cc
+  src/cli/validate.cc
+  src/cli/verify.cc
+  src/cli/simulate.cc
+  src/cli/params.cc
+  src/cli/submit.cc
+)
+target_link_libraries(forage PRIVATE forage_train forage_sim forage_verify forage_cluster CLI11::CLI11)
 
 enable_testing()
 add_executable(forage_tests_sim
@@ -96,19 +131,23 @@ add_executable(forage_tests_sim
   tests/env/world_test.cc
   tests/agents/scripted_test.cc
   tests/suite/loader_test.cc
-  tests/run/simulate_test.cc
-  tests/run/slurm_test.cc
+  tests/sim/simulate_test.cc
+  tests/cluster/process_test.cc
+  tests/cluster/batch_script_test.cc
+  tests/cluster/submit_test.cc
+  tests/cluster/status_test.cc
 )
-target_link_libraries(forage_tests_sim PRIVATE forage_sim forage_cluster Catch2::Catch2)
+target_link_libraries(forage_tests_sim PRIVATE forage_sim forage_suite forage_cost_model forage_cluster Catch2::Catch2)
 target_compile_definitions(forage_tests_sim PRIVATE FORAGE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_test(NAME sim COMMAND forage_tests_sim)
 
 add_executable(forage_tests_learn
   tests/main_learn.cc
   tests/learn/learn_test.cc
-  tests/run/runner_test.cc
+  tests/learn/approaches_test.cc
+  tests/train/runner_test.cc
 )
-target_link_libraries(forage_tests_learn PRIVATE forage_runner Catch2::Catch2)
+target_link_libraries(forage_tests_learn PRIVATE forage_train Catch2::Catch2)
 target_compile_definitions(forage_tests_learn PRIVATE FORAGE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_test(NAME learn COMMAND forage_tests_learn)
 
@@ -120,7 +159,7 @@ add_executable(forage_bench
   bench/env_bench.cc
   bench/learn_bench.cc
 )
-target_link_libraries(forage_bench PRIVATE forage_runner benchmark::benchmark)
+target_link_libraries(forage_bench PRIVATE forage_train benchmark::benchmark)
 add_test(NAME resume COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/resume_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 add_test(NAME regression COMMAND bash ${CMAKE_SOURCE_DIR}/ci/regression.sh $<TARGET_FILE:forage> /usr/bin/python3)
 add_test(NAME plots COMMAND /usr/bin/python3 -m unittest discover -s tests/plots WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

@@ -93,7 +93,7 @@ SEEDS ?=
 NUMERICS ?= portable
 RUN_FLAGS = --jobs $(JOBS) --numerics $(NUMERICS) $(if $(SEEDS),--seeds $(SEEDS))
 reproduce: build
-	@echo "== make reproduce into $(OUT) ($(NUMERICS) numerics$(if $(SEEDS), seeds $(SEEDS))): $$($(BUILD)/forage list $(PAPER_SUITES) | tail -n 1)"
+	@echo "== make reproduce into $(OUT) ($(NUMERICS) numerics$(if $(SEEDS), seeds $(SEEDS))): $$($(BUILD)/forage list $(PAPER_SUITES) --jobs $(JOBS) $(if $(SEEDS),--seeds $(SEEDS)) | tail -n 1)"
 	$(call write_estimates,$(OUT),$(PAPER_SUITES))
 	@start=$$(date +%s); \
 	$(BUILD)/forage run $(PAPER_SUITES) --root $(OUT) $(RUN_FLAGS) && \
@@ -107,7 +107,7 @@ reproduce: build
 # (tests/golden/quick, which make test checks too), in about a minute.
 QUICK_OUT = $(if $(filter command line,$(origin OUT)),$(OUT),out/reproduce-quick)
 reproduce-quick: build
-	@echo "== make reproduce-quick into $(QUICK_OUT): $$($(BUILD)/forage list suites/quick.toml | tail -n 1)"
+	@echo "== make reproduce-quick into $(QUICK_OUT): $$($(BUILD)/forage list suites/quick.toml --jobs $(JOBS) | tail -n 1)"
 	@start=$$(date +%s); \
 	$(BUILD)/forage run suites/quick.toml --out $(QUICK_OUT) $(RUN_FLAGS) && \
 	$(PYTHON) plots/make_figures.py --root $(QUICK_OUT) --out $(QUICK_OUT)/plots --compare-split 4,6 > /dev/null && \
@@ -135,7 +135,7 @@ clean:
 SENS_SUITES := suites/sensitivity.toml suites/sensitivity-sigma.toml
 .PHONY: sensitivity replay-demo
 sensitivity: build
-	@echo "== make sensitivity: $$($(BUILD)/forage list $(SENS_SUITES) | tail -n 1)"
+	@echo "== make sensitivity: $$($(BUILD)/forage list $(SENS_SUITES) --jobs 2 | tail -n 1)"
 	@start=$$(date +%s); \
 	$(BUILD)/forage run $(SENS_SUITES) --root results --jobs 2 && \
 	$(PYTHON) plots/roles.py --root results --out results/roles_index.csv && \
@@ -155,7 +155,7 @@ timing: build
 	$(PYTHON) plots/timing_scaling.py timing --root results/timing --out plots/out/timing
 
 scaling: build
-	@echo "== make scaling: $$($(BUILD)/forage list suites/scaling.toml | tail -n 1)"
+	@echo "== make scaling: $$($(BUILD)/forage list suites/scaling.toml --jobs 1 | tail -n 1)"
 	$(BUILD)/forage run suites/scaling.toml --root results --jobs 1
 	$(PYTHON) plots/timing_scaling.py scaling --root results/scaling --out plots/out/scaling
 

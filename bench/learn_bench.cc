@@ -6,8 +6,12 @@
 
 #include <vector>
 
-#include "learn/torch_learners.h"
-#include "run/episode.h"
+#include "learn/approach.h"
+#include "learn/centralised.h"
+#include "learn/marl.h"
+#include "learn/sharing.h"
+#include "learn/stacked_allies.h"
+#include "train/episode.h"
 
 namespace forage {
 namespace {
@@ -116,7 +120,7 @@ BENCHMARK(BM_Update)->Unit(benchmark::kMillisecond);
 // One sharing: deep copy + mutation for each of the 4 allies, and the restack.
 void BM_Share(benchmark::State& state) {
   Config c;
-  learn::SharingTeam team(c, 0);
+  learn::SharingTeam team(learn::TeamSettingsFor(c, 0), c.mutation);
   int lifetime = 0;
   for (auto _ : state) team.EndLifetime(lifetime++);
 }

@@ -58,7 +58,7 @@ rm -rf "$fresh"
 
 # Build: one object per source, rebuilt when it is newer than its object, or when a
 # header (src/, tests/fuzz/, the toml++ copy) or this script is newer than the binary.
-sources=(tests/fuzz/suite_fuzz.cc src/suite/params.cc src/suite/loader.cc src/learn/cost_model.cc)
+sources=(tests/fuzz/suite_fuzz.cc src/config/params.cc src/suite/loader.cc src/learn/cost_model.cc)
 flags=(-std=c++20 -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined
        -fno-sanitize-recover=all -DTOML_HEADER_ONLY=1 -include tests/fuzz/toml_assert.h -I"$inc" -Isrc
        -Wall -Wextra -Wno-unused-parameter)
@@ -90,13 +90,13 @@ done < <(find suites tests/data tests/fuzz/corpus -name '*.toml' | sort)
 # Dictionary: table and key names and range bounds from the parameter rows, the sweep
 # keys, TOML tokens.
 {
-  grep -ho 'FORAGE_[A-Z]*_PARAMS' src/env/world_config.h src/learn/settings.h | sort -u |
+  grep -ho 'FORAGE_[A-Z]*_PARAMS' src/env/world_config.h src/config/learn_settings.h | sort -u |
     sed -E 's/FORAGE_([A-Z]*)_PARAMS/\1/' | tr 'A-Z' 'a-z' |
     while read -r t; do echo "\"[$t]\""; echo "\"$t.\""; done
-  grep -hoE '^\s*X\([^,]+, *[a-z_0-9]+' src/env/world_config.h src/learn/settings.h |
+  grep -hoE '^\s*X\([^,]+, *[a-z_0-9]+' src/env/world_config.h src/config/learn_settings.h |
     sed -E 's/.*, *//' | sort -u | sed 's/.*/"&"/'
   # The bounds of every range, as integers where they are whole (1e6 -> 1000000).
-  grep -hoE '(Range|AtLeast|NonEmptyList)\([^)]*\)' src/env/world_config.h src/learn/settings.h |
+  grep -hoE '(Range|AtLeast|NonEmptyList)\([^)]*\)' src/env/world_config.h src/config/learn_settings.h |
     grep -oE '[-0-9.e]+' | sort -u |
     awk '{ v = $1 + 0; if (v == int(v) && v < 1e15 && v > -1e15) printf "\"%.0f\"\n", v; else print "\"" $1 "\"" }'
   printf '%s\n' '"[[sweep]]"' '"[suite]"' '"name"' '"description"' '" = "' '"["' '"]"' \

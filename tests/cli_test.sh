@@ -139,7 +139,7 @@ done
 bad_paths=()
 for entry in "${bad_suites[@]}"; do bad_paths+=("tests/data/bad/${entry%%|*}"); done
 run validate "${bad_paths[@]}"
-expect "validate of the bad suites fails" test "$rc" -ne 0
+expect "validate of the bad suites: exit 2 (bad input)" test "$rc" -eq 2
 expect "validate of the bad suites prints no ok" test -z "$out"
 for entry in "${bad_suites[@]}"; do
   IFS='|' read -r file where key hint <<<"$entry"
@@ -229,5 +229,57 @@ run run "$tmp/only.toml" --out "$tmp/only-bad" --only "$cell1/seed-7"
 expect "run --only unknown id fails" test "$rc" -ne 0
 expect "run --only unknown id is named" has "$err" "--only $cell1/seed-7: no such run"
 expect "run --only unknown id: nothing written" test ! -e "$tmp/only-bad"
+
+# --- usage and exit codes (0 ok, 1 a run or check failed, 2 bad input or usage) ----------
+run
+expect "no subcommand: exit 2" test "$rc" -eq 2
+expect "no subcommand: says so" has "$err" "forage: no subcommand given"
+expect "no subcommand: usage on stderr" has "$err" "Subcommands:"
+expect "no subcommand: nothing on stdout" test -z "$out"
+run frobnicate
+expect "unknown subcommand: exit 2" test "$rc" -eq 2
+expect "unknown subcommand: message prefixed forage:" has_line "$err" '^forage: '
+run run suites/quick.toml --jobs 0 --out "$tmp/never"
+expect "bad option value: exit 2" test "$rc" -eq 2
+expect "bad option value: message prefixed forage:" has_line "$err" '^forage: .*jobs'
+run -V
+expect "-V is --version" has_line "$out" '^libtorch [0-9]'
+run run --help
+expect "help shows the default of --jobs" has_line "$out" 'jobs .*=2$'
+expect "help has -j and -o" has "$out" "-j,--jobs"
+
+# --- simulate: the cell of a suite with several ---------------------------------------------
+run simulate suites/quick.toml --trace "$tmp/sim-many"
+expect "simulate of a many-cell suite without --cell: exit 2" test "$rc" -eq 2
+expect "simulate without --cell names the cells" has "$err" "sharing-4x6,lr=0.001"
+expect "simulate without --cell: nothing written" test ! -e "$tmp/sim-many"
+run simulate suites/quick.toml --cell "no-such-cell" --trace "$tmp/sim-none"
+expect "simulate --cell unknown: exit 2" test "$rc" -eq 2
+expect "simulate --cell unknown is named" has "$err" "no cell named 'no-such-cell'"
+run simulate suites/quick.toml --cell "marl,lr=0.001" --trace "$tmp/sim-marl"
+expect "simulate --cell: exit 0" test "$rc" -eq 0
+expect "simulate --cell: that cell's config" grep -q 'approach = "marl"' "$tmp/sim-marl/config.toml"
+
+# --- list: the wall time from --jobs, the rates from a bench baseline ------------------------
+run list suites/paper/sharing.toml --jobs 1 --baseline bench/baseline.json
+expect "list --jobs 1 says so" has "$out" "with --jobs 1"
+expect "list names where its rates come from" has "$out" "rates: bench/baseline.json (update"
+one=$(printf '%s\n' "$out" | sed -n 's/.*(\([0-9.]*\) min with --jobs 1.*/\1/p')
+run list suites/paper/sharing.toml --jobs 2 --baseline bench/baseline.json
+two=$(printf '%s\n' "$out" | sed -n 's/.*(\([0-9.]*\) min with --jobs 2.*/\1/p')
+expect "list: two jobs take half the wall time" awk -v a="$one" -v b="$two" 'BEGIN { exit !(a > 0 && (a / b) > 1.9 && (a / b) < 2.1) }'
+printf '{"benchmarks": [{"name": "BM_Update_median", "cpu_time": 1.0, "time_unit": "ms"}, {"name": "BM_Forward1_median", "cpu_time": 10.0, "time_unit": "us"}, {"name": "BM_EnvStep_median", "cpu_time": 1.0, "time_unit": "us"}]}' > "$tmp/fast.json"
+run list --csv suites/paper/sharing.toml --baseline "$tmp/fast.json"
+fast=$(printf '%s\n' "$out" | grep 'lifetimes=2,' | cut -d, -f6 | cut -d. -f1)
+run list --csv suites/paper/sharing.toml --baseline bench/baseline.json
+slow=$(printf '%s\n' "$out" | grep 'lifetimes=2,' | cut -d, -f6 | cut -d. -f1)
+expect "list: a faster baseline gives a smaller estimate" test "$fast" -lt "$slow"
+run list suites/paper/sharing.toml --baseline "$tmp/none.json"
+expect "list --baseline missing: exit 2" test "$rc" -eq 2
+printf '{"benchmarks": []}' > "$tmp/empty.json"
+run list suites/paper/sharing.toml --baseline "$tmp/empty.json"
+expect "list --baseline without the benchmarks: exit 2, named" has "$err" "no benchmark BM_Update"
+run list suites/paper/sharing.toml --seeds 0
+expect "list --seeds 0 counts one run a cell" has_line "$out" 'lifetimes=10,episodes_per_lifetime=40 +sharing +1 run'
 
 finish

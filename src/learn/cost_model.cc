@@ -2,17 +2,17 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <stdexcept>
 
 #include "env/world.h"
 
 namespace forage {
 namespace {
-// Measured with bench/learn_bench.cc (one thread, OpenBLAS, AMD EPYC 2.1 GHz): one batch-32
-// update of the paper's network (1.06 M MACs a sample) took 4.9 ms, i.e. 4 passes per
-// sample at 27.5 G MAC/s; one inference 86 us (12 G MAC/s); the simulator 3 us a step.
-constexpr double kTrainMacsPerSecond = 27.5e9;
-constexpr double kInferMacsPerSecond = 12e9;
-constexpr double kEnvSecondsPerStep = 3e-6;
+// An approach the loader accepts but this file does not model: a new approach's cost is
+// added here (docs/adding-an-approach.md).
+std::string NoModel(const std::string& approach) {
+  return "learn/cost_model.cc has no estimate for approach '" + approach + "'";
+}
 }  // namespace
 
 double ForwardMacs(const Config& c, int in_channels, int heads) {
@@ -23,33 +23,47 @@ double ForwardMacs(const Config& c, int in_channels, int heads) {
          s * s * n.conv2_channels * n.hidden + n.hidden * heads * 4.0;
 }
 
-double EstimateTrainStepSeconds(const Config& c) {
+EstimateRates RatesFromBench(const Config& paper, double update_s, double forward_s,
+                             double env_step_s, std::string source) {
+  const double single = ForwardMacs(paper, kObsChannels, 1);
+  EstimateRates r;
+  r.train_macs_per_s = paper.dqn.batch_size * 4.0 * single / update_s;
+  r.infer_macs_per_s = single / forward_s;
+  r.env_s_per_step = env_step_s;
+  r.source = std::move(source);
+  return r;
+}
+
+double EstimateTrainStepSeconds(const Config& c, const EstimateRates& rates) {
   const int team = 1 + c.world.env.allies;
   const double single = ForwardMacs(c, kObsChannels, 1);
-  const double update = c.dqn.batch_size * 4.0 / kTrainMacsPerSecond / c.dqn.update_every;
-  const double infer = 1.0 / kInferMacsPerSecond;
-  double step = kEnvSecondsPerStep;
+  const double update = c.dqn.batch_size * 4.0 / rates.train_macs_per_s / c.dqn.update_every;
+  const double infer = 1.0 / rates.infer_macs_per_s;
+  double step = rates.env_s_per_step;
   const std::string& a = c.run.approach;
   if (a == "marl") {
     step += team * single * (infer + update);
   } else if (a == "centralised") {
     const double central = ForwardMacs(c, kObsChannels * team, team);
     step += central * (infer + update);
-  } else {
+  } else if (a == "sharing") {
     // Allies take part from the second lifetime on.
     const double with_allies = c.run.lifetimes > 1 ? (c.run.lifetimes - 1.0) / c.run.lifetimes : 0;
     step += single * (infer + update) + with_allies * c.world.env.allies * single * infer;
+  } else {
+    throw std::invalid_argument(NoModel(a));
   }
   return step;
 }
 
-double EstimateRunSeconds(const Config& c) {
+double EstimateRunSeconds(const Config& c, const EstimateRates& rates) {
   const double train_steps = static_cast<double>(c.run.training_episodes()) * c.world.env.steps;
   const double eval_steps = static_cast<double>(c.run.eval_episodes) * c.world.env.steps;
   Config eval = c;
   eval.dqn.batch_size = 0;  // no updates in evaluation
   eval.run.lifetimes = 1 << 20;
-  return train_steps * EstimateTrainStepSeconds(c) + eval_steps * EstimateTrainStepSeconds(eval);
+  return train_steps * EstimateTrainStepSeconds(c, rates) +
+         eval_steps * EstimateTrainStepSeconds(eval, rates);
 }
 
 std::int64_t ReplaySlots(const Config& c) {
@@ -82,10 +96,12 @@ MemoryEstimate EstimatePeakMemory(const Config& c) {
   } else if (a == "centralised") {
     m.replay = slots * slot(kObsChannels * team, team);
     m.networks = per_learner * params(kObsChannels * team, team);
-  } else {
+  } else if (a == "sharing") {
     m.replay = slots * slot(kObsChannels, 1);
     // The leader, and each ally's mutated copy, stacked once more for batched inference.
     m.networks = per_learner * params(kObsChannels, 1) + 2 * c.world.env.allies * 4 * params(kObsChannels, 1);
+  } else {
+    throw std::invalid_argument(NoModel(a));
   }
   // The grid, and one byte a cell per agent for the cells it visited (roles.csv).
   const std::int64_t agents = team + c.world.env.adversaries;

@@ -13,11 +13,12 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 
 #include "core/types.h"
 #include "env/world.h"
 #include "numerics/numerics.h"
-#include "suite/config.h"
+#include "config/config.h"
 
 namespace forage {
 
@@ -64,7 +65,10 @@ class TeamLearner {
   virtual std::string ParameterBytes() const = 0;
 };
 
+// The learners of config.run.approach (learn/factory.cc).
 std::unique_ptr<TeamLearner> MakeTeamLearner(const Config& config, std::uint64_t seed);
+// Whether the factory can build NAME (every value of kApproaches must be there).
+bool HasApproach(std::string_view name);
 
 // Call at the start of every thread that runs a learner: one torch and BLAS thread.
 void InitLearningThread();

@@ -29,18 +29,6 @@ std::string CsvField(const std::string& value) {
 
 namespace {
 
-std::string StringKey(const ordered_json& j, const char* key, const std::string& path) {
-  if (!j.contains(key)) throw ResultsError(path + ": no \"" + key + "\"");
-  if (!j[key].is_string()) throw ResultsError(path + ": \"" + key + "\" is not a string");
-  return j[key].get<std::string>();
-}
-
-std::int64_t IntKey(const ordered_json& j, const char* key, const std::string& path) {
-  if (!j.contains(key)) throw ResultsError(path + ": no \"" + key + "\"");
-  if (!j[key].is_number_integer()) throw ResultsError(path + ": \"" + key + "\" is not an integer");
-  return j[key].get<std::int64_t>();
-}
-
 bool IsResultKey(const std::string& key) {
   auto in = [&](const std::vector<std::string>& v) {
     return std::find(v.begin(), v.end(), key) != v.end();
@@ -50,55 +38,6 @@ bool IsResultKey(const std::string& key) {
 }
 
 }  // namespace
-
-Manifest ReadManifest(const std::string& path) {
-  const auto text = ReadText(path);
-  if (!text) throw ResultsError(path + ": cannot read");
-  Manifest m;
-  try {
-    m.json = ordered_json::parse(*text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw ResultsError(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-  if (!m.json.is_object()) throw ResultsError(path + ": not a JSON object");
-  m.suite = StringKey(m.json, "suite", path);
-  m.cell = StringKey(m.json, "cell", path);
-  m.approach = StringKey(m.json, "approach", path);
-  m.status = StringKey(m.json, "status", path);
-  m.config_sha256 = StringKey(m.json, "config_sha256", path);
-  m.seed = IntKey(m.json, "seed", path);
-  m.training_episodes = static_cast<int>(IntKey(m.json, "training_episodes", path));
-  m.eval_episodes = static_cast<int>(IntKey(m.json, "eval_episodes", path));
-  m.eval_successes = static_cast<int>(IntKey(m.json, "eval_successes", path));
-  if (m.json.contains("same_as")) m.same_as = StringKey(m.json, "same_as", path);
-  if (m.json.contains(kFilesKey)) {
-    m.has_files = true;
-    const auto& files = m.json[kFilesKey];
-    if (!files.is_object()) throw ResultsError(path + ": \"files\" is not an object");
-    for (const auto& [name, entry] : files.items()) {
-      if (!entry.is_object() || !entry.contains("bytes") || !entry.contains("sha256") ||
-          !entry["bytes"].is_number_integer() || !entry["sha256"].is_string()) {
-        throw ResultsError(path + ": files." + name + " needs bytes and sha256");
-      }
-      m.files[name] = {entry["bytes"].get<std::int64_t>(), entry["sha256"].get<std::string>()};
-    }
-  }
-  return m;
-}
-
-std::string KeyText(const Manifest& m, const std::string& key) {
-  if (!m.json.contains(key)) return "";
-  const auto& v = m.json[key];
-  return v.is_string() ? v.get<std::string>() : v.dump();
-}
-
-std::string FactsSignature(const Manifest& m) {
-  std::string out;
-  for (const std::string& key : BitDecidingKeys()) {
-    out += (out.empty() ? "" : ";") + key + "=" + KeyText(m, key);
-  }
-  return out;
-}
 
 RunCheck InspectRun(const std::string& dir) {
   RunCheck check;
@@ -128,13 +67,13 @@ RunCheck InspectRun(const std::string& dir) {
     }
   }
   for (const std::string& name : RunFiles()) {  // a list that leaves a run file out
-    if (m.has_files && !m.files.count(name)) {
+    if (m.has_files && !m.FindFile(name)) {
       check.problem = path + ": does not list " + name;
       return check;
     }
   }
-  for (const auto& [name, entry] : m.files) {
-    const std::string file = dir + "/" + name;
+  for (const FileEntry& entry : m.files) {
+    const std::string file = dir + "/" + entry.name;
     const auto text = ReadText(file);
     if (!text) {
       check.problem = file + ": missing (the manifest lists it)";

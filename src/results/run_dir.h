@@ -1,46 +1,19 @@
-// A run directory (<out>/<cell>/seed-<k>/) as forage writes and reads it: the manifest
-// as a struct (JSON through nlohmann), whether the run is complete or damaged (every
-// file the manifest lists must have its size and sha256), and the deterministic content
-// of a result file (timing apart), for copies, status and verify.
+// A run directory (<out>/<cell>/seed-<k>/) as forage reads it: whether the run is
+// complete or damaged (every file its manifest lists must have its size and sha256), and
+// the deterministic content of a result file (timing apart), for copies, status and
+// verify. The manifest itself is results/manifest.h; how a directory is written,
+// results/publish.h.
 #pragma once
 
 #include <cstdint>
-#include <map>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "results/manifest.h"
+
 namespace forage::results {
-
-class ResultsError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-struct FileEntry {
-  std::int64_t bytes = 0;
-  std::string sha256;
-};
-
-struct Manifest {
-  std::string suite, cell, approach, status, config_sha256, same_as;
-  std::int64_t seed = 0;
-  int training_episodes = 0, eval_episodes = 0, eval_successes = 0;
-  std::map<std::string, FileEntry> files;  // what the run wrote, with sizes and sha256
-  bool has_files = false;                  // false in manifests written before forage 0.2
-  nlohmann::ordered_json json;             // every key, as written
-};
-
-// Parses DIR/manifest.json. Throws ResultsError naming the file and what is wrong.
-Manifest ReadManifest(const std::string& path);
-
-// The value of a manifest key as text ("" when absent): facts are compared as text.
-std::string KeyText(const Manifest& m, const std::string& key);
-
-// "key=value" of every bit-deciding key, ";"-joined: equal signatures, equal bits.
-std::string FactsSignature(const Manifest& m);
 
 enum class RunState { kMissing, kDamaged, kComplete };
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "suite/config.h"
+#include "config/config.h"
 
 namespace forage {
 

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "core/sha256.h"
-#include "suite/config.h"
+#include "config/config.h"
 #include "suite/loader.h"
 
 namespace forage {

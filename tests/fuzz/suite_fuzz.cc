@@ -21,7 +21,7 @@
 #include <string_view>
 
 #include "learn/cost_model.h"
-#include "suite/config.h"
+#include "config/config.h"
 #include "suite/loader.h"
 
 namespace {

@@ -3,7 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include "learn/cost_model.h"
-#include "suite/config.h"
+#include "config/config.h"
 
 namespace forage {
 namespace {

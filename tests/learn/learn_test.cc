@@ -4,8 +4,12 @@
 #include <cmath>
 
 #include "agents/scripted.h"
-#include "learn/torch_learners.h"
-#include "run/episode.h"
+#include "learn/approach.h"
+#include "learn/centralised.h"
+#include "learn/marl.h"
+#include "learn/sharing.h"
+#include "learn/stacked_allies.h"
+#include "train/episode.h"
 
 namespace forage {
 namespace {
@@ -110,7 +114,7 @@ TEST_CASE("relative mutation scales the noise by each tensor's mean absolute val
 
 TEST_CASE("sharing gives each ally its own mutated copy and leaves the leader alone") {
   Config c;
-  learn::SharingTeam team(c, 7);
+  learn::SharingTeam team(learn::TeamSettingsFor(c, 7), c.mutation);
   const auto leader_before = Flat(team.leader());
   team.EndLifetime(0);
   REQUIRE(Flat(team.leader()) == leader_before);
@@ -201,7 +205,7 @@ TEST_CASE("training changes the learners' parameters (the update is wired)") {
 
 TEST_CASE("one MARL learner's update leaves the other learners' parameters alone") {
   Config c = SmallConfig("marl");
-  learn::MarlTeam team(c, 1);
+  learn::MarlTeam team(learn::TeamSettingsFor(c, 1));
   World world(c.world);
   WorldStreams s(1, "train");
   world.Reset(4, true, s.spawn, s.resources);

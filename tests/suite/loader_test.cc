@@ -11,7 +11,7 @@
 #include <toml++/toml.h>
 #include <vector>
 
-#include "suite/config.h"
+#include "config/config.h"
 #include "suite/loader.h"
 
 using namespace forage;

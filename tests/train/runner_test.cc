@@ -6,7 +6,7 @@
 
 #include "results/run_dir.h"
 #include "core/files.h"
-#include "run/runner.h"
+#include "train/runner.h"
 #include "suite/loader.h"
 
 namespace forage {

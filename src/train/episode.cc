@@ -1,4 +1,4 @@
-#include "run/episode.h"
+#include "train/episode.h"
 
 namespace forage {
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "suite/config.h"
+#include "config/config.h"
 
 namespace forage {
 

@@ -16,8 +16,8 @@
 
 #include "core/types.h"
 #include "core/files.h"
-#include "run/simulate.h"
-#include "suite/config.h"
+#include "sim/simulate.h"
+#include "config/config.h"
 #include "suite/loader.h"
 
 using namespace forage;

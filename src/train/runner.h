@@ -3,10 +3,12 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "config/config.h"
 #include "suite/loader.h"
 
 namespace forage {
@@ -19,6 +21,9 @@ struct RunRequest {
   std::string id;   // CELL/seed-K, or SUITE/CELL/seed-K when several suites share a root
 };
 
+// What a run says while it works (train/progress.h).
+enum class Progress { kOff, kLines, kTerminal };
+
 struct RunnerOptions {
   std::string out_dir;
   // Results under out_dir/<suite>/<cell>/seed-<k> instead of out_dir/<cell>/seed-<k>.
@@ -26,7 +31,7 @@ struct RunnerOptions {
   int jobs = 2;
   std::vector<std::string> only;  // run ids; empty means all
   std::vector<std::int64_t> seeds;  // only the runs of these seeds; empty means all
-  bool progress = false;          // a progress line on stderr
+  Progress progress = Progress::kLines;
   bool force = false;             // replace run directories that hold another config's results
   std::int64_t max_memory = 0;    // bytes the runs at once may take; 0: the machine's available
 };
@@ -55,13 +60,14 @@ bool RunComplete(const RunRequest& run);
 void RequestStop(int signal);
 int StopSignal();  // 0 while no stop was requested
 
-// Trains and evaluates one run and writes its files. Its temporary directory exists from
-// the start (forage status sees the run in progress; an unwritable output fails before
-// the first episode). Throws OutputError, and RunInterrupted on a stop request.
+// Trains and evaluates one run and writes its files; returns its evaluation wins, and
+// calls ON_EPISODE after every episode. Its temporary directory exists from the start
+// (forage status sees the run in progress; an unwritable output fails before the first
+// episode). Throws OutputError, and RunInterrupted on a stop request.
 struct RunInterrupted : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-void ExecuteRun(const RunRequest& run);
+int ExecuteRun(const RunRequest& run, const std::function<void()>& on_episode = {});
 
 // Runs every requested run that is not already complete, longest first. A run whose
 // resolved config equals another's runs once; the other gets a copy of its results.

@@ -1,4 +1,4 @@
-#include "run/step_timer.h"
+#include "train/step_timer.h"
 
 #include <algorithm>
 #include <cmath>

@@ -2,7 +2,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "suite/config.h"
+#include "config/config.h"
 
 namespace forage {
 namespace {

@@ -1,4 +1,4 @@
-#include "run/version.h"
+#include "train/version.h"
 
 #include "git_commit.h"  // generated at every build by cmake/git_commit.cmake
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "env/world_config.h"
-#include "learn/settings.h"
+#include "config/learn_settings.h"
 
 namespace forage {
 

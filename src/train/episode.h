@@ -9,9 +9,9 @@
 #include "agents/scripted.h"
 #include "env/world.h"
 #include "learn/team.h"
-#include "run/step_timer.h"
-#include "run/trace.h"
-#include "suite/config.h"
+#include "train/step_timer.h"
+#include "results/trace.h"
+#include "config/config.h"
 
 namespace forage {
 

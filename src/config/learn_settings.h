@@ -4,13 +4,20 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "core/param.h"
 
 namespace forage {
 
+// Every approach forage knows, as run.approach accepts them. A new approach is added here,
+// in learn/factory.cc (how it is built), learn/cost_model.cc (what it costs) and
+// plots/forage_results (its place in the figures): docs/adding-an-approach.md. The
+// approaches tests fail until it is in all four.
+inline constexpr std::string_view kApproaches = "sharing|marl|centralised";
+
 #define FORAGE_RUN_PARAMS(X)                                                                 \
-  X(std::string, approach, "sharing", OneOf("sharing|marl|centralised"), "",                \
+  X(std::string, approach, "sharing", OneOf(kApproaches), "",                \
     "sharing: one DQN leader, allies on mutated copies; marl: every team agent learns; "    \
     "centralised: one DQN acts for the whole team")                                         \
   X(int, lifetimes, 10, Range(1, 1000000), "lifetimes",                                     \
