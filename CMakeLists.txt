@@ -139,6 +139,8 @@ add_executable(forage_tests_sim
 )
 target_link_libraries(forage_tests_sim PRIVATE forage_sim forage_suite forage_cost_model forage_cluster Catch2::Catch2)
 target_compile_definitions(forage_tests_sim PRIVATE FORAGE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# The helpers every test shares: #include "support/test_files.h".
+target_include_directories(forage_tests_sim PRIVATE tests)
 add_test(NAME sim COMMAND forage_tests_sim)
 
 add_executable(forage_tests_learn
@@ -149,6 +151,8 @@ add_executable(forage_tests_learn
 )
 target_link_libraries(forage_tests_learn PRIVATE forage_train Catch2::Catch2)
 target_compile_definitions(forage_tests_learn PRIVATE FORAGE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# The helpers every test shares: #include "support/test_files.h".
+target_include_directories(forage_tests_learn PRIVATE tests)
 add_test(NAME learn COMMAND forage_tests_learn)
 
 # The command line, as a user types it.
@@ -172,4 +176,4 @@ add_test(NAME signal COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/signal_test.sh $
 # docs/params.md is `forage params`: regenerate it with `make params-doc` when a key changes.
 add_test(NAME params_doc COMMAND bash -c "$<TARGET_FILE:forage> params | diff -u ${CMAKE_SOURCE_DIR}/docs/params.md - && echo '1 passed, 0 failed'")
 # The Python side reads the schema from plots/schema.json: it must be what forage prints.
-add_test(NAME schema_doc COMMAND bash -c "$<TARGET_FILE:forage> schema --json | diff -u ${CMAKE_SOURCE_DIR}/plots/schema.json - && echo '1 passed, 0 failed'")
+add_test(NAME schema_doc COMMAND bash -c "$<TARGET_FILE:forage> schema --json | diff -u ${CMAKE_SOURCE_DIR}/plots/schema.json - && $<TARGET_FILE:forage> schema --markdown | diff -u ${CMAKE_SOURCE_DIR}/docs/results-format.md - && echo '2 passed, 0 failed'")

@@ -16,7 +16,7 @@ DEPS := g++ cmake make git python3 libtorch-dev libcli11-dev libtomlplusplus-dev
 
 PAPER_SUITES := suites/paper/sharing.toml suites/paper/approaches.toml suites/paper/paper-lr.toml
 
-.PHONY: deps build test ci golden bench bench-baseline clean params-doc reproduce reproduce-quick plots
+.PHONY: deps build test ci golden bench bench-baseline clean params-doc schema-doc reproduce reproduce-quick plots
 
 deps:
 	@bash ci/deps.sh $(DEPS)
@@ -75,6 +75,12 @@ bench-baseline:
 
 params-doc: build
 	$(BUILD)/forage params > docs/params.md
+
+# docs/results-format.md and plots/schema.json are `forage schema`: rewrite them when the
+# run directory's format changes (the schema_doc test compares).
+schema-doc: build
+	$(BUILD)/forage schema --markdown > docs/results-format.md
+	$(BUILD)/forage schema --json > plots/schema.json
 
 # $(call write_estimates,ROOT,SUITES): the per-run floor of `forage list --csv`, for
 # $(call compute_report,ROOT) (ROOT/compute.md), which make plots draws when it exists.

@@ -225,6 +225,9 @@ expect "run --only twice exits 0" test "$rc" -eq 0
 expect "run --only: the first id ran" test -s "$tmp/only-out/$cell1/seed-1/manifest.json"
 expect "run --only: the second id ran" test -s "$tmp/only-out/$cell2/seed-0/manifest.json"
 expect "run --only: nothing else ran" test "$(find "$tmp/only-out" -name manifest.json | wc -l)" -eq 2
+expect "progress off a terminal: a line per finished run with k/N, wins, elapsed, ETA" \
+  test "$(printf '%s\n' "$err" | grep -cE '^done .+/seed-[01] \([12]/2, [01]/1 evaluation wins, elapsed [0-9hms]+, ETA [0-9hms]+\)$')" -eq 2
+expect "progress off a terminal: no carriage returns" test "$(printf '%s' "$err" | tr -cd '\r' | wc -c)" -eq 0
 run run "$tmp/only.toml" --out "$tmp/only-bad" --only "$cell1/seed-7"
 expect "run --only unknown id fails" test "$rc" -ne 0
 expect "run --only unknown id is named" has "$err" "--only $cell1/seed-7: no such run"
@@ -249,16 +252,27 @@ expect "help shows the default of --jobs" has_line "$out" 'jobs .*=2$'
 expect "help has -j and -o" has "$out" "-j,--jobs"
 
 # --- simulate: the cell of a suite with several ---------------------------------------------
-run simulate suites/quick.toml --trace "$tmp/sim-many"
-expect "simulate of a many-cell suite without --cell: exit 2" test "$rc" -eq 2
-expect "simulate without --cell names the cells" has "$err" "sharing-4x6,lr=0.001"
+# quick.toml's cells differ only in learning: one world, played without --cell, said so.
+run simulate suites/quick.toml --trace "$tmp/sim-one-world"
+expect "simulate of cells that share a world: exit 0" test "$rc" -eq 0
+expect "simulate says which cell's config.toml it wrote" has "$err" "play one world; config.toml is cell sharing-2x12,lr=0.001's"
+cat > "$tmp/worlds.toml" <<'TOML'
+[env]
+radius = 3
+steps = 5
+[[sweep]]
+"env.size" = [20, 30]
+TOML
+run simulate "$tmp/worlds.toml" --trace "$tmp/sim-many"
+expect "simulate of cells with different worlds, no --cell: exit 2" test "$rc" -eq 2
+expect "simulate without --cell names the cells" has "$err" "its cells are: size=20, size=30"
 expect "simulate without --cell: nothing written" test ! -e "$tmp/sim-many"
-run simulate suites/quick.toml --cell "no-such-cell" --trace "$tmp/sim-none"
+run simulate "$tmp/worlds.toml" --cell "no-such-cell" --trace "$tmp/sim-none"
 expect "simulate --cell unknown: exit 2" test "$rc" -eq 2
 expect "simulate --cell unknown is named" has "$err" "no cell named 'no-such-cell'"
-run simulate suites/quick.toml --cell "marl,lr=0.001" --trace "$tmp/sim-marl"
+run simulate "$tmp/worlds.toml" --cell "size=30" --trace "$tmp/sim-30"
 expect "simulate --cell: exit 0" test "$rc" -eq 0
-expect "simulate --cell: that cell's config" grep -q 'approach = "marl"' "$tmp/sim-marl/config.toml"
+expect "simulate --cell: that cell's world" grep -q '^size = 30$' "$tmp/sim-30/config.toml"
 
 # --- list: the wall time from --jobs, the rates from a bench baseline ------------------------
 run list suites/paper/sharing.toml --jobs 1 --baseline bench/baseline.json

@@ -29,15 +29,18 @@ class SchemaCommand : public Command {
     return "print the run directory's format: files, manifest keys by kind, timing columns";
   }
   void AddOptions(CLI::App& c) override {
-    c.add_flag("--json", json_, "as JSON (what plots/schema.json holds)");
+    auto* json = c.add_flag("--json", json_, "as JSON (what plots/schema.json holds)");
+    c.add_flag("--markdown", markdown_, "as a Markdown page (docs/results-format.md)")->excludes(json);
   }
   int Run(const Context&) override {
-    std::cout << (json_ ? results::SchemaJson() : results::SchemaText());
+    std::cout << (json_ ? results::SchemaJson()
+                  : markdown_ ? results::SchemaMarkdown()
+                              : results::SchemaText());
     return kExitOk;
   }
 
  private:
-  bool json_ = false;
+  bool json_ = false, markdown_ = false;
 };
 
 [[maybe_unused]] const bool kParams = Register(std::make_unique<ParamsCommand>());

@@ -3,11 +3,21 @@
 #include <cstdio>
 
 #include "cli/command.h"
+#include "config/config.h"
 #include "sim/simulate.h"
 #include "suite/loader.h"
 
 namespace forage::cli {
 namespace {
+
+// The world's parameters ([env] and [reward]) as text: equal text, equal world.
+std::string WorldToml(const Config& config) {
+  std::string out;
+  for (const ParamSpec& p : AllParams()) {
+    if (p.table == "env" || p.table == "reward") out += p.path() + "=" + FormatValue(p.get(config)) + ";";
+  }
+  return out;
+}
 
 class SimulateCommand : public Command {
  public:
@@ -17,7 +27,7 @@ class SimulateCommand : public Command {
 
   void AddOptions(CLI::App& c) override {
     c.add_option("suite", suite_, "suite file (TOML)")->required();
-    c.add_option("--cell", cell_, "the cell to play, by name (needed when the suite has several)");
+    c.add_option("--cell", cell_, "the cell to play, by name (needed when the cells' worlds differ)");
     c.add_option("--episodes", episodes_, "episodes to play")->check(CLI::PositiveNumber);
     c.add_option("--seed", seed_, "seed of the run's random streams")
         ->check(CLI::Range(std::uint64_t{0}, static_cast<std::uint64_t>(INT64_MAX)));
@@ -33,14 +43,28 @@ class SimulateCommand : public Command {
     std::string names;
     for (const Cell& c : suite.cells) {
       names += (names.empty() ? "" : ", ") + c.name;
-      if (c.name == cell_ || (cell_.empty() && suite.cells.size() == 1)) cell = &c;
+      if (c.name == cell_) cell = &c;
+    }
+    if (!cell_.empty() && !cell) {
+      std::fprintf(stderr, "forage: simulate: %s: no cell named '%s'; its cells are: %s\n",
+                   suite_.c_str(), cell_.c_str(), names.c_str());
+      return kExitBadInput;
     }
     if (!cell) {
-      std::fprintf(stderr, "forage: simulate: %s: %s; its cells are: %s\n", suite_.c_str(),
-                   cell_.empty() ? "the suite has several cells, name one with --cell"
-                                 : ("no cell named '" + cell_ + "'").c_str(),
-                   names.c_str());
-      return kExitBadInput;
+      // Simulation plays the world alone: cells that differ only in learning are one world.
+      cell = &suite.cells.front();
+      for (const Cell& c : suite.cells) {
+        if (WorldToml(c.config) != WorldToml(cell->config)) {
+          std::fprintf(stderr, "forage: simulate: %s: its cells play different worlds (%s and %s "
+                       "differ in [env] or [reward]): name one with --cell; its cells are: %s\n",
+                       suite_.c_str(), cell->name.c_str(), c.name.c_str(), names.c_str());
+          return kExitBadInput;
+        }
+      }
+      if (suite.cells.size() > 1) {
+        std::fprintf(stderr, "forage: simulate: the %zu cells of %s play one world; config.toml "
+                     "is cell %s's\n", suite.cells.size(), suite_.c_str(), cell->name.c_str());
+      }
     }
     SimulateOptions o;
     o.episodes = episodes_;

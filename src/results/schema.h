@@ -38,5 +38,7 @@ std::string SchemaText();
 // The same as JSON (`forage schema --json`; plots/schema.json is a copy the Python side
 // reads, kept equal by the schema_doc test).
 std::string SchemaJson();
+// The same as a Markdown page (`forage schema --markdown`, docs/results-format.md).
+std::string SchemaMarkdown();
 
 }  // namespace forage::results

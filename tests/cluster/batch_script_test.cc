@@ -13,6 +13,7 @@
 
 using namespace forage;
 using namespace forage::cluster_test;
+using namespace forage::testing;
 
 TEST_CASE("runs per task: K given, or tiny runs packed up to the target", "[slurm]") {
   std::vector<std::string> ids;
@@ -126,7 +127,7 @@ TEST_CASE("the batch script: array size and limit, resources, paths, run ids", "
 }
 
 TEST_CASE("a task of the script runs forage run with its own run ids", "[slurm]") {
-  ScratchDir tmp;
+  TempDir tmp("cluster-test");
   const std::string fake = tmp / "bin/forage";
   // A stand-in forage: prints each argument on a line, and the task id it ran under.
   WriteExecutable(fake, "#!/bin/bash\nfor a in \"$@\"; do printf '%s\\n' \"$a\"; done\n");
@@ -138,7 +139,7 @@ TEST_CASE("a task of the script runs forage run with its own run ids", "[slurm]"
   SubmitOptions o = Options(tmp / "out dir");  // a blank in the path, quoted all the way
   o.forage_binary = fake;
   const std::string script = tmp / "job.sbatch";
-  Write(script, BatchScript(tasks, o));
+  WriteText(script, BatchScript(tasks, o));
   for (int t = 0; t < static_cast<int>(tasks.size()); ++t) {
     const CommandResult r = RunCommand({"env", "SLURM_ARRAY_TASK_ID=" + std::to_string(t),
                                         "SLURM_ARRAY_JOB_ID=77", "bash", script});

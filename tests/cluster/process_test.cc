@@ -10,6 +10,7 @@
 
 using namespace forage;
 using namespace forage::cluster_test;
+using namespace forage::testing;
 namespace fs = std::filesystem;
 
 TEST_CASE("paths made absolute", "[slurm]") {
@@ -30,11 +31,11 @@ TEST_CASE("RunCommand: exit code, stdout and stderr apart, errors", "[slurm]") {
   CHECK(RunCommand({"cat"}).out.empty());
   CHECK(RunCommand({"bash", "-c", "kill -TERM $$"}).exit_code == 128 + 15);
 
-  ScratchDir tmp;
+  TempDir tmp("cluster-test");
   const CommandResult absent = RunCommand({"forage-no-such-command-on-path"});
   CHECK(!absent.started);
   CHECK(absent.error.find("not found on PATH") != std::string::npos);
-  Write(tmp / "not-executable", "#!/bin/bash\n");
+  WriteText(tmp / "not-executable", "#!/bin/bash\n");
   CHECK(!RunCommand({tmp / "not-executable"}).started);
   CHECK(!RunCommand({}).started);
 }

@@ -18,6 +18,7 @@
 
 using namespace forage;
 using namespace forage::cluster_test;
+using namespace forage::testing;
 namespace fs = std::filesystem;
 
 namespace {
@@ -45,8 +46,8 @@ std::string Manifest(const std::string& sha, const std::string& status = "comple
 
 // A complete run as status reads it: every run file (empty) and a manifest listing them.
 void WriteRun(const std::string& dir, const std::string& sha) {
-  for (const std::string& name : results::RunFiles()) Write(dir + "/" + name, "");
-  Write(dir + "/manifest.json", Manifest(sha));
+  for (const std::string& name : results::RunFiles()) WriteText(dir + "/" + name, "");
+  WriteText(dir + "/manifest.json", Manifest(sha));
 }
 
 const RunStatus& Find(const std::vector<RunStatus>& all, const std::string& id) {
@@ -60,7 +61,7 @@ const RunStatus& Find(const std::vector<RunStatus>& all, const std::string& id) 
 }  // namespace
 
 TEST_CASE("status of a hand-made results directory", "[slurm]") {
-  ScratchDir tmp;
+  TempDir tmp("cluster-test");
   const std::string out = tmp / "res";
   const std::int64_t live = 4001, dead = 4002, live_shell = 4003, dead_shell = 4004;
   StatusOptions so;
@@ -73,43 +74,45 @@ TEST_CASE("status of a hand-made results directory", "[slurm]") {
   fs::create_directories(out + "/interrupted/.seed-0.tmp-" + std::to_string(dead));
   // One task failed a run and finished the other; one hit its time limit; one runs on
   // another node; one's shell died here; one ran another run and exited non-zero.
-  Write(out + "/.slurm/10_0.out",
-        "forage-task: start job=10_0 host=node1 pid=1\n"
-        "forage-task: run failed,x=1/seed-0\n"
-        "forage-task: run done/seed-1\n"
-        "done done/seed-1\n"
-        "forage: run failed,x=1/seed-0 failed: cannot write results/x: No space left on device\n"
-        "forage: 1 run(s) failed\n"
-        "forage-task: end job=10_0 rc=1\n");
+  WriteText(
+      out + "/.slurm/10_0.out",
+      "forage-task: start job=10_0 host=node1 pid=1\n"
+      "forage-task: run failed,x=1/seed-0\n"
+      "forage-task: run done/seed-1\n"
+      "done done/seed-1\n"
+      "forage: run failed,x=1/seed-0 failed: cannot write results/x: No space left on device\n"
+      "forage: 1 run(s) failed\n"
+      "forage-task: end job=10_0 rc=1\n");
   WriteRun(out + "/done/seed-1", "bbb");
-  Write(out + "/.slurm/10_1.out",
-        "forage-task: start job=10_1 host=node1 pid=2\n"
-        "forage-task: run timeout/seed-0\n"
-        "slurmstepd: error: *** JOB 11 ON node1 CANCELLED AT 2024-01-01T00:00:00 DUE TO TIME LIMIT "
-        "***\n");
-  Write(out + "/.slurm/10_2.out",
-        "forage-task: start job=10_2 host=node7 pid=5\n"
-        "forage-task: run remote/seed-0\n"
-        "forage-task: run remote/seed-1\n");
-  Write(out + "/.slurm/10_3.out",
-        "forage-task: start job=10_3 host=node1 pid=" + std::to_string(dead_shell) +
-            "\nforage-task: run gone/seed-0\n");
-  Write(out + "/.slurm/10_4.out",
-        "forage-task: start job=10_4 host=node1 pid=" + std::to_string(live_shell) +
-            "\nforage-task: run local/seed-0\n");
-  Write(out + "/.slurm/10_5.out",
-        "forage-task: start job=10_5 host=node1 pid=3\n"
-        "forage-task: run crashed/seed-0\n"
-        "forage-task: end job=10_5 rc=139\n");
+  WriteText(
+      out + "/.slurm/10_1.out",
+      "forage-task: start job=10_1 host=node1 pid=2\n"
+      "forage-task: run timeout/seed-0\n"
+      "slurmstepd: error: *** JOB 11 ON node1 CANCELLED AT 2024-01-01T00:00:00 DUE TO TIME LIMIT "
+      "***\n");
+  WriteText(out + "/.slurm/10_2.out",
+            "forage-task: start job=10_2 host=node7 pid=5\n"
+            "forage-task: run remote/seed-0\n"
+            "forage-task: run remote/seed-1\n");
+  WriteText(out + "/.slurm/10_3.out",
+            "forage-task: start job=10_3 host=node1 pid=" + std::to_string(dead_shell) +
+                "\nforage-task: run gone/seed-0\n");
+  WriteText(out + "/.slurm/10_4.out",
+            "forage-task: start job=10_4 host=node1 pid=" + std::to_string(live_shell) +
+                "\nforage-task: run local/seed-0\n");
+  WriteText(out + "/.slurm/10_5.out",
+            "forage-task: start job=10_5 host=node1 pid=3\n"
+            "forage-task: run crashed/seed-0\n"
+            "forage-task: end job=10_5 rc=139\n");
   // An older job failed this one; the newer one (a resubmission) is what counts.
-  Write(out + "/.slurm/9_0.out",
-        "forage-task: start job=9_0 host=node1 pid=4\n"
-        "forage-task: run retried/seed-0\n"
-        "forage: run retried/seed-0 failed: boom\n"
-        "forage-task: end job=9_0 rc=1\n");
-  Write(out + "/.slurm/12_0.out",
-        "forage-task: start job=12_0 host=node7 pid=6\n"
-        "forage-task: run retried/seed-0\n");
+  WriteText(out + "/.slurm/9_0.out",
+            "forage-task: start job=9_0 host=node1 pid=4\n"
+            "forage-task: run retried/seed-0\n"
+            "forage: run retried/seed-0 failed: boom\n"
+            "forage-task: end job=9_0 rc=1\n");
+  WriteText(out + "/.slurm/12_0.out",
+            "forage-task: start job=12_0 host=node7 pid=6\n"
+            "forage-task: run retried/seed-0\n");
 
   SECTION("from the directory alone") {
     const auto st = ScanStatus(out, so);
@@ -167,7 +170,7 @@ TEST_CASE("status of a hand-made results directory", "[slurm]") {
 }
 
 TEST_CASE("status: the default liveness check of a temporary directory's pid", "[slurm]") {
-  ScratchDir tmp;
+  TempDir tmp("cluster-test");
   const std::string out = tmp / "res";
   // This test binary is a forage process; INT_MAX is no process at all.
   CHECK(ForagePidAlive(::getpid()));
@@ -190,7 +193,7 @@ TEST_CASE("status: the default liveness check of a temporary directory's pid", "
 }
 
 TEST_CASE("status: temporary directories as results/publish.h names them", "[slurm]") {
-  ScratchDir tmp;
+  TempDir tmp("cluster-test");
   const std::string out = tmp / "res";
   const std::string here = results::ThisHost();
   const std::int64_t live = 5001, dead = 5002;
@@ -206,7 +209,7 @@ TEST_CASE("status: temporary directories as results/publish.h names them", "[slu
   // Temporaries that are not of a run: another name, or a file's.
   fs::create_directories(out + "/c/.notes.tmp-" + std::to_string(live));
   fs::create_directories(out + "/c/.seed-x.tmp-" + std::to_string(live));
-  Write(out + "/c/.seed-5.tmp-" + std::to_string(live), "a file, not a directory");
+  WriteText(out + "/c/.seed-5.tmp-" + std::to_string(live), "a file, not a directory");
 
   const auto st = ScanStatus(out, so);
   REQUIRE(st.size() == 5);

@@ -14,6 +14,7 @@
 
 using namespace forage;
 using namespace forage::cluster_test;
+using namespace forage::testing;
 namespace fs = std::filesystem;
 
 namespace {
@@ -34,9 +35,9 @@ void CheckAllMissing(const std::string& out, size_t count, const std::string& wh
 }  // namespace
 
 TEST_CASE("sbatch: job id, missing command, failure with its stderr", "[slurm]") {
-  ScratchDir tmp;
+  TempDir tmp("cluster-test");
   const std::string script = tmp / "x.sbatch";
-  Write(script, "#!/bin/bash\n");
+  WriteText(script, "#!/bin/bash\n");
   const std::string good = tmp / "good-sbatch";
   WriteExecutable(good, "#!/bin/bash\necho \"$@\" > \"$0.args\"\necho '4242;cluster'\n");
   CHECK(Sbatch(script, good) == "4242");
@@ -61,7 +62,7 @@ TEST_CASE("sbatch: job id, missing command, failure with its stderr", "[slurm]")
 }
 
 TEST_CASE("submit writes the script of the missing runs only, and submits it", "[slurm]") {
-  ScratchDir tmp;
+  TempDir tmp("cluster-test");
   const std::string out = tmp / "results";
   const std::string sbatch = tmp / "sbatch";
   // Keeps a copy of what it was given, says job 99.

@@ -2,24 +2,17 @@
 // still the hash of its resolved config (the hashes of the record never change).
 #include <catch2/catch.hpp>
 #include <filesystem>
-#include <fstream>
 #include <regex>
-#include <sstream>
+#include <string>
 
 #include "core/sha256.h"
 #include "config/config.h"
 #include "suite/loader.h"
+#include "support/test_files.h"
 
 namespace forage {
 namespace {
 namespace fs = std::filesystem;
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 TEST_CASE("sha256: FIPS 180-4 known answers") {
   CHECK(Sha256Hex("") == "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
@@ -41,7 +34,7 @@ TEST_CASE("sha256: every committed run's config_sha256 is its resolved config's 
       const fs::path dir = entry.path().parent_path();
       if (!fs::exists(dir / "config.toml")) continue;
       std::smatch m;
-      const std::string manifest = Slurp(entry.path());
+      const std::string manifest = testing::ReadText(entry.path());
       REQUIRE(std::regex_search(manifest, m, kSha));
       const Suite suite = LoadSuite((dir / "config.toml").string());
       const Config& config = suite.cells.front().config;

@@ -1,14 +1,36 @@
-"""Hand-made results roots for the plots tests: run directories written from Python with
-exactly the layout the C++ runner writes (manifest.json, eval.csv, train.csv, rewards.csv,
-timing.csv, cost.csv), with numbers chosen by the test so the expected verdicts are known.
+"""The one helper module of the plots tests. Hand-made results roots: run directories
+written from Python with exactly the layout the C++ runner writes (manifest.json, eval.csv,
+train.csv, rewards.csv, timing.csv, cost.csv), with numbers chosen by the test so the
+expected verdicts are known; and the fixtures every test file shares: a temporary directory
+per test (TempDirTest) and a silenced stderr (quiet).
 """
 
+import contextlib
 import hashlib
+import io
 import json
 import os
+import shutil
+import tempfile
+import unittest
 
 TEAM = ["leader", "ally1", "ally2", "ally3", "ally4"]
 ADVS = ["adv1", "adv2", "adv3", "adv4", "adv5"]
+
+
+def quiet():
+    """A context that swallows stderr: the warnings the code under test prints."""
+    return contextlib.redirect_stderr(io.StringIO())
+
+
+class TempDirTest(unittest.TestCase):
+    """A test case with a fresh temporary directory self.tmp, removed after each test."""
+
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="forage-plots-test-")
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp, ignore_errors=True)
 
 
 def config(approach, lifetimes, epl, lr, seed, eval_episodes=50, size=100):

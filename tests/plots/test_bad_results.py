@@ -7,10 +7,8 @@ or a run dropped with the reason on stderr, never a traceback or a silent drop.
 import contextlib
 import io
 import os
-import shutil
 import subprocess
 import sys
-import tempfile
 import unittest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -25,9 +23,9 @@ import synth  # noqa: E402
 MAKE_FIGURES = os.path.join(REPO, "plots", "make_figures.py")
 
 
-class DamagedRootTest(unittest.TestCase):
+class DamagedRootTest(synth.TempDirTest):
     def setUp(self):
-        self.tmp = tempfile.mkdtemp(prefix="forage-bad-results-test-")
+        super().setUp()
         self.root = os.path.join(self.tmp, "root")
         self.out = os.path.join(self.tmp, "out")
         # Three seeds each of sharing 10 x 40 and MARL: every approach figure has data.
@@ -38,9 +36,6 @@ class DamagedRootTest(unittest.TestCase):
                 self.dirs[approach, s] = synth.write_run(
                     self.root, "s", approach, approach, s, team_eval=team, adv_eval=adv,
                     rewards=[(10, 10, 10)] * 5, train_episodes=20)
-
-    def tearDown(self):
-        shutil.rmtree(self.tmp, ignore_errors=True)
 
     def main(self, *args):
         """make_figures.main in process: (exit code, stdout, stderr)."""

@@ -14,7 +14,6 @@ import json
 import os
 import shutil
 import sys
-import tempfile
 import unittest
 
 import numpy as np
@@ -33,18 +32,6 @@ import synth  # noqa: E402
 FIXTURE = os.path.join(HERE, "fixtures", "root")
 FIGS = ["fig1_sharing_resources", "fig2_sharing_successes", "fig3_reward_breakdown",
         "fig4_approach_resources", "fig5_approach_successes", "fig6_step_time", "learning_curves"]
-
-
-def quiet():
-    return contextlib.redirect_stderr(io.StringIO())
-
-
-class TempDir(unittest.TestCase):
-    def setUp(self):
-        self.tmp = tempfile.mkdtemp(prefix="forage-plots-test-")
-
-    def tearDown(self):
-        shutil.rmtree(self.tmp, ignore_errors=True)
 
 
 # ---------------------------------------------------------------------------- statistics
@@ -118,9 +105,9 @@ class BootstrapTest(unittest.TestCase):
 
 # -------------------------------------------------------------------------------- loader
 
-class LoaderTest(TempDir):
+class LoaderTest(synth.TempDirTest):
     def test_fixture_root_groups_by_config(self):
-        with quiet():
+        with synth.quiet():
             res = R.load_root(FIXTURE)
         self.assertEqual(len(res.runs), 20)
         self.assertEqual(res.lrs(), [0.001, 0.01])
@@ -161,7 +148,7 @@ class LoaderTest(TempDir):
         os.makedirs(os.path.join(root, "quick", "broken", "seed-0"))
         with open(os.path.join(root, "quick", "broken", "seed-0", "manifest.json"), "w") as f:
             f.write("{not json")
-        with quiet():
+        with synth.quiet():
             res = R.load_root(root)
         self.assertEqual(len(res.runs), 20)
         marl = res.get("marl", 0.001)
@@ -174,7 +161,7 @@ class LoaderTest(TempDir):
         for s in range(3):
             synth.write_run(root, "main", "c", "marl", s, team_eval=t, adv_eval=a)
         synth.write_run(root, "sens", "c", "marl", 9, team_eval=t, adv_eval=a, size=50)
-        with quiet():
+        with synth.quiet():
             res = R.load_root(root)
         self.assertEqual([r.seed for r in res.get("marl", 0.001)], [0, 1, 2])
         self.assertTrue(any("not pooled" in n for n in res.notes))
@@ -184,7 +171,7 @@ class LoaderTest(TempDir):
         team, adv = [30, 25, 10, 40], [25, 25, 20, 5]   # a win, a tie, a loss, a win
         d = synth.write_run(root, "s", "c", "sharing", 0, team_eval=team, adv_eval=adv,
                             rewards=[(10, 20, 10), (5, 5, 40), (4, 1, 5), (10, 10, 0), (0, 0, 0)])
-        with quiet():
+        with synth.quiet():
             run = R.load_root(root).runs[0]
         self.assertEqual(run.path, d)
         self.assertEqual(R.eval_wins(run), (2.0, 1.0, 4))
@@ -204,17 +191,17 @@ class LoaderTest(TempDir):
         self.assertEqual(name, "ally1")
 
     def test_missing_root(self):
-        with quiet():
+        with synth.quiet():
             res = R.load_root(os.path.join(self.tmp, "nope"))
         self.assertEqual(res.runs, [])
 
 
 # --------------------------------------------------------------------------- make_figures
 
-class FiguresTest(TempDir):
+class FiguresTest(synth.TempDirTest):
     def test_fixture_root_writes_every_figure(self):
         out = os.path.join(self.tmp, "out")
-        with quiet(), contextlib.redirect_stdout(io.StringIO()):
+        with synth.quiet(), contextlib.redirect_stdout(io.StringIO()):
             rc = make_figures.main(["--root", FIXTURE, "--out", out, "--compare-split", "4,6"])
         self.assertEqual(rc, 0)
         for name in FIGS + [f + "_lr0.01" for f in FIGS]:
@@ -241,14 +228,14 @@ class FiguresTest(TempDir):
         self.assertIn("skipped", err.getvalue())
 
     def test_empty_root(self):
-        with quiet():
+        with synth.quiet():
             self.assertEqual(make_figures.make_all(self.tmp, os.path.join(self.tmp, "o")), [])
 
     def test_six_splits_layout(self):
         root = os.path.join(self.tmp, "root")
         synth.paper_like_root(root, seeds=3)
         out = os.path.join(self.tmp, "out")
-        with quiet():
+        with synth.quiet():
             res = R.load_root(root)
         groups = [("%d x %d" % (k.lifetimes, k.epl), res.groups[k]) for k in res.sharing_splits(0.001)]
         self.assertEqual(len(groups), 6)
@@ -264,10 +251,10 @@ def verdicts(rows):
     return {r["id"]: r["verdict"] for r in rows}
 
 
-class ClaimsTest(TempDir):
+class ClaimsTest(synth.TempDirTest):
     def run_claims(self, root, split=(10, 40)):
         out = os.path.join(self.tmp, "report", "claims")
-        with quiet():
+        with synth.quiet():
             rows_by_lr, _ = claims.run(root, out, split)
         return rows_by_lr, out
 
@@ -360,7 +347,7 @@ class ClaimsTest(TempDir):
                 f.write(text.replace("train_cpu_s,%s," % (0.002 * (1 + 0.01 * s) * 80000),
                                      "train_cpu_s,%s," % (0.004 * (1 + 0.01 * s) * 80000)))
         e1 = lambda rows: next(r for r in rows[0.001] if r["id"] == "e1")["estimate"]  # noqa
-        with quiet():
+        with synth.quiet():
             mixed, _ = claims.run(root, os.path.join(self.tmp, "all"))
             own, _ = claims.run(root, os.path.join(self.tmp, "own"),
                                 suites=R.parse_suites("sharing,approaches"))
@@ -447,7 +434,7 @@ class ClaimsTest(TempDir):
             self.assertGreater(len(list(csv.DictReader(f))), 20)
 
 
-class ComputeFloorTest(TempDir):
+class ComputeFloorTest(synth.TempDirTest):
     """Measured CPU against the cost model's floor, on runs whose seconds the test sets."""
 
     def run_with(self, suite, cell, approach, seed, cpu, wall, same_as=None):
@@ -476,7 +463,7 @@ class ComputeFloorTest(TempDir):
         # A run of a cell that is not listed (another suite in the same root): ignored.
         self.run_with("u", "default", "sharing", 0, cpu=1e6, wall=1e6)
         out = os.path.join(self.tmp, "compute")
-        with quiet(), contextlib.redirect_stdout(io.StringIO()):
+        with synth.quiet(), contextlib.redirect_stdout(io.StringIO()):
             self.assertEqual(compute_floor.main(["--root", self.tmp, "--estimates", est,
                                                  "--out", out]), 0)
         with open(out + ".csv") as f:
@@ -494,7 +481,7 @@ class ComputeFloorTest(TempDir):
         self.assertIn("other work shared the machine", md)
 
     def test_missing_estimates_is_an_error(self):
-        with quiet():
+        with synth.quiet():
             self.assertEqual(compute_floor.main(["--root", self.tmp, "--estimates",
                                                  os.path.join(self.tmp, "none.csv"),
                                                  "--out", os.path.join(self.tmp, "c")]), 2)

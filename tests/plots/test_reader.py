@@ -6,15 +6,11 @@ started_utc / finished_utc, or that it is not recorded, never from file times.
     cd /work/main && /usr/bin/python3 -m unittest discover -s tests/plots -v
 """
 
-import contextlib
 import glob
-import io
 import json
 import os
 import re
-import shutil
 import sys
-import tempfile
 import unittest
 from unittest import mock
 
@@ -30,16 +26,8 @@ import forage_results as R  # noqa: E402
 import synth  # noqa: E402
 
 
-def quiet():
-    return contextlib.redirect_stderr(io.StringIO())
-
-
-class TempDir(unittest.TestCase):
-    def setUp(self):
-        self.tmp = tempfile.mkdtemp(prefix="forage-reader-test-")
-
-    def tearDown(self):
-        shutil.rmtree(self.tmp, ignore_errors=True)
+class ReaderTestCase(synth.TempDirTest):
+    """A temporary directory, with edited copies of schema.json and of run directories."""
 
     def edited_schema(self, change):
         """A copy of plots/schema.json with change(dict) applied, loaded."""
@@ -66,7 +54,7 @@ class TempDir(unittest.TestCase):
         return path
 
 
-class SchemaTest(TempDir):
+class SchemaTest(ReaderTestCase):
     def test_the_lists_are_schema_json(self):
         with open(SCHEMA_JSON) as f:
             data = json.load(f)
@@ -100,7 +88,7 @@ class SchemaTest(TempDir):
         self.assertEqual(R.find_run_dirs(root), [])  # the committed schema: no manifest.json
         with mock.patch.object(R.schema, "SCHEMA", s):
             self.assertEqual(R.find_run_dirs(root), [d])
-            with quiet():
+            with synth.quiet():
                 run = R.load_root(root).runs[0]
             self.assertEqual(s.kind("gpu_model"), "machine")
             self.assertEqual(run.facts()["gpu_model"], "Test GPU")
@@ -151,10 +139,10 @@ class SchemaTest(TempDir):
         self.assertFalse(os.path.exists(os.path.join(PLOTS, "results.py")))
 
 
-class RunTimesTest(TempDir):
+class RunTimesTest(ReaderTestCase):
     def report(self, root):
         out = os.path.join(self.tmp, "out", "claims")
-        with quiet():
+        with synth.quiet():
             claims.run(root, out)
         with open(out + ".md") as f:
             return f.read().splitlines()[2]
@@ -203,7 +191,7 @@ class RunTimesTest(TempDir):
         root, dirs = self.runs(2)
         self.edit_manifest(dirs[0], lambda m: m.update(started_utc="2026-12-15T15:56:05Z",
                                                        finished_utc="2026-12-15T16:25:49Z"))
-        with quiet():
+        with synth.quiet():
             runs = R.load_root(root).runs
         first, last, missing = R.run_period(runs)
         self.assertEqual((first.isoformat(), last.isoformat(), missing),

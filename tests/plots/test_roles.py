@@ -20,7 +20,6 @@ import math
 import os
 import shutil
 import sys
-import tempfile
 import unittest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -35,18 +34,6 @@ import sensitivity  # noqa: E402
 import synth  # noqa: E402
 
 FIX = os.path.join(HERE, "fixtures_roles")
-
-
-def quiet():
-    return contextlib.redirect_stderr(io.StringIO())
-
-
-class TempDir(unittest.TestCase):
-    def setUp(self):
-        self.tmp = tempfile.mkdtemp(prefix="forage-roles-test-")
-
-    def tearDown(self):
-        shutil.rmtree(self.tmp, ignore_errors=True)
 
 
 # ------------------------------------------------------------------------ role metrics
@@ -193,7 +180,7 @@ def _write_manifest(d, suite, cell, seed, config, status="complete", same_as=Non
         json.dump(m, f)
 
 
-class IndexCliTest(TempDir):
+class IndexCliTest(synth.TempDirTest):
     def test_cli_writes_one_row_per_run_and_phase(self):
         cfg = synth.config("sharing", 10, 40, 0.001, 0)
         for seed, fx in ((0, "explorer"), (1, "flat")):
@@ -204,7 +191,7 @@ class IndexCliTest(TempDir):
         _write_manifest(d, "sens", "we=1", 2, cfg, status="running")
         shutil.copy(os.path.join(FIX, "explorer", "roles.csv"), d)
         out = os.path.join(self.tmp, "idx.csv")
-        with quiet(), contextlib.redirect_stdout(io.StringIO()):
+        with synth.quiet(), contextlib.redirect_stdout(io.StringIO()):
             self.assertEqual(roles.main(["--root", self.tmp, "--out", out]), 0)
         with open(out, newline="") as f:
             rows = list(csv.DictReader(f))
@@ -221,7 +208,7 @@ class IndexCliTest(TempDir):
         self.assertEqual(rows[3]["explorer_index_pts"], "")
         self.assertEqual(list(rows[0])[:13], roles.COLUMNS[:13])
         # default output path
-        with quiet(), contextlib.redirect_stdout(io.StringIO()):
+        with synth.quiet(), contextlib.redirect_stdout(io.StringIO()):
             roles.main(["--root", self.tmp])
         self.assertTrue(os.path.exists(os.path.join(self.tmp, "roles_index.csv")))
 
@@ -263,7 +250,7 @@ RESOURCES = """episode,x,y
 """
 
 
-class ReplayTest(TempDir):
+class ReplayTest(synth.TempDirTest):
     def setUp(self):
         super().setUp()
         self.dir = os.path.join(self.tmp, "trace")
@@ -399,14 +386,14 @@ def sensitivity_root(root):
     sens_run(root, "approaches", "marl", 0, 0.5, 0.5, 0.01, 50, 10, approach="marl")
 
 
-class SensitivityTest(TempDir):
+class SensitivityTest(synth.TempDirTest):
     def setUp(self):
         super().setUp()
         self.root = os.path.join(self.tmp, "root")
         sensitivity_root(self.root)
 
     def test_cells_and_verdicts(self):
-        with quiet():
+        with synth.quiet():
             pts = sensitivity.load_points(self.root)
         self.assertEqual(len(pts), 3 * (len(GRID) + len(SIGMAS)))  # copies and outsiders out
         cells = sensitivity.group_cells(pts)
@@ -431,7 +418,7 @@ class SensitivityTest(TempDir):
         self.assertEqual([c.sigma for c in sensitivity.sigma_line(cells)], [0.01, 0.1, 0.3])
 
     def test_seed_filter_and_strict_majority(self):
-        with quiet():
+        with synth.quiet():
             cells = sensitivity.group_cells(sensitivity.load_points(self.root, seeds={0, 1}))
         self.assertTrue(cells[(0.5, 2.0, 0.01)].holds())    # 15, 20: 2 of 2
         self.assertFalse(cells[(0.5, 0.5, 0.01)].holds())   # 5, 12: 1 of 2 is no majority
@@ -440,7 +427,7 @@ class SensitivityTest(TempDir):
 
     def test_draws_every_figure_and_summary(self):
         out = os.path.join(self.tmp, "figs")
-        with quiet(), contextlib.redirect_stdout(io.StringIO()):
+        with synth.quiet(), contextlib.redirect_stdout(io.StringIO()):
             self.assertEqual(sensitivity.main(["--root", self.root, "--out", out]), 0)
         for stem in ("weights_explorer_index", "weights_successes", "weights_team_resources",
                      "sigma_explorer_index", "sigma_successes", "sigma_team_resources"):
@@ -461,7 +448,7 @@ class SensitivityTest(TempDir):
 
     def test_absent_data_is_skipped(self):
         out = os.path.join(self.tmp, "none")
-        with quiet():
+        with synth.quiet():
             self.assertEqual(sensitivity.draw(os.path.join(self.tmp, "missing"), out), [])
         self.assertFalse(os.path.exists(out))
         # Only the sigma suite: the heatmaps are skipped, the sigma figures drawn.

@@ -2,15 +2,11 @@
 // the rules of the world (moves, collection, reward formula).
 #include <catch2/catch.hpp>
 
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -19,51 +15,13 @@
 #include "sim/simulate.h"
 #include "config/config.h"
 #include "suite/loader.h"
+#include "support/test_files.h"
 
 using namespace forage;
+using namespace forage::testing;
 namespace fs = std::filesystem;
 
 namespace {
-
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static int counter = 0;
-    path = fs::temp_directory_path() /
-           ("forage-simulate-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    fs::remove_all(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
-};
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  REQUIRE(in);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> Split(const std::string& line, char sep = ',') {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, sep)) out.push_back(field);
-  if (!line.empty() && line.back() == sep) out.emplace_back();
-  return out;
-}
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) out.push_back(line);
-  return out;
-}
 
 struct Row {
   int episode, step, agent;
@@ -75,7 +33,7 @@ struct Row {
 };
 
 std::vector<Row> ReadTrace(const std::string& path, std::string* header) {
-  const auto lines = Lines(Slurp(path));
+  const auto lines = Lines(ReadText(path));
   REQUIRE(!lines.empty());
   *header = lines[0];
   std::vector<Row> rows;
@@ -93,7 +51,7 @@ std::vector<Row> ReadTrace(const std::string& path, std::string* header) {
 // episode -> resource cells at reset.
 std::map<int, std::set<std::pair<int, int>>> ReadResources(const std::string& path,
                                                            std::string* header) {
-  const auto lines = Lines(Slurp(path));
+  const auto lines = Lines(ReadText(path));
   REQUIRE(!lines.empty());
   *header = lines[0];
   std::map<int, std::set<std::pair<int, int>>> out;
@@ -136,7 +94,7 @@ constexpr const char* kTraceHeader = "episode,step,agent,role,x,y,action,collect
 }  // namespace
 
 TEST_CASE("Simulate writes the three files in the documented format", "[simulate]") {
-  TempDir tmp;
+  TempDir tmp("simulate-test");
   const Config config = SmallConfig();
   const std::string dir = tmp / "nested/trace";  // parents are created
   Run(config, dir, 4);
@@ -188,7 +146,7 @@ TEST_CASE("Simulate writes the three files in the documented format", "[simulate
   CHECK(rows[0].y == 3);
 
   // config.toml is a suite that reruns this run.
-  const Suite s = ParseSuite(Slurp(dir + "/config.toml"), dir + "/config.toml");
+  const Suite s = ParseSuite(ReadText(dir + "/config.toml"), dir + "/config.toml");
   const Config& back = s.cells[0].config;
   CHECK(back.run.seeds == IntList{4});
   CHECK(back.world.env.size == 7);
@@ -204,7 +162,7 @@ TEST_CASE("Simulate writes the three files in the documented format", "[simulate
 }
 
 TEST_CASE("Simulate follows the rules of the world", "[simulate]") {
-  TempDir tmp;
+  TempDir tmp("simulate-test");
   const Config config = SmallConfig();
   const double rc = 2.0, we = 0.25, wa = 0.75, d_max = 12.0;
   const int agents = 5;
@@ -296,7 +254,7 @@ TEST_CASE("Simulate follows the rules of the world", "[simulate]") {
 }
 
 TEST_CASE("Simulate is reproducible", "[simulate]") {
-  TempDir tmp;
+  TempDir tmp("simulate-test");
   const Config config = SmallConfig();
   Run(config, tmp / "a", 7);
   Run(config, tmp / "b", 7);
@@ -304,26 +262,25 @@ TEST_CASE("Simulate is reproducible", "[simulate]") {
   Run(config, tmp / "d", 7, 3, TeamPolicy::kRandom);
   for (const char* f : {"trace.csv", "resources.csv", "config.toml"}) {
     INFO(f);
-    CHECK(Slurp(tmp / ("a/" + std::string(f))) == Slurp(tmp / ("b/" + std::string(f))));
+    CHECK(ReadText(tmp / ("a/" + std::string(f))) == ReadText(tmp / ("b/" + std::string(f))));
   }
-  CHECK(Slurp(tmp / "a/trace.csv") != Slurp(tmp / "c/trace.csv"));
-  CHECK(Slurp(tmp / "a/resources.csv") != Slurp(tmp / "c/resources.csv"));
-  CHECK(Slurp(tmp / "a/config.toml") != Slurp(tmp / "c/config.toml"));  // the seed
-  CHECK(Slurp(tmp / "a/trace.csv") != Slurp(tmp / "d/trace.csv"));
+  CHECK(ReadText(tmp / "a/trace.csv") != ReadText(tmp / "c/trace.csv"));
+  CHECK(ReadText(tmp / "a/resources.csv") != ReadText(tmp / "c/resources.csv"));
+  CHECK(ReadText(tmp / "a/config.toml") != ReadText(tmp / "c/config.toml"));  // the seed
+  CHECK(ReadText(tmp / "a/trace.csv") != ReadText(tmp / "d/trace.csv"));
   // Resets draw only from the world's own streams, so the resources at reset do not
   // depend on the team's policy.
-  CHECK(Slurp(tmp / "a/resources.csv") == Slurp(tmp / "d/resources.csv"));
+  CHECK(ReadText(tmp / "a/resources.csv") == ReadText(tmp / "d/resources.csv"));
 
   SECTION("rerunning into the same directory replaces the files") {
     Run(config, tmp / "a", 8);
-    CHECK(Slurp(tmp / "a/trace.csv") == Slurp(tmp / "c/trace.csv"));
+    CHECK(ReadText(tmp / "a/trace.csv") == ReadText(tmp / "c/trace.csv"));
   }
 }
 
 TEST_CASE("Simulate reports an unwritable trace directory", "[simulate]") {
-  TempDir tmp;
-  fs::create_directories(tmp.path);
-  std::ofstream(tmp / "file") << "x";
+  TempDir tmp("simulate-test");
+  WriteText(tmp / "file", "x");
   SimulateOptions o;
   o.trace_dir = tmp / "file/sub";
   try {

@@ -2,19 +2,18 @@
 // a specific hint; defaults, the resolved spawn_sigma, and the ResolvedToml round trip.
 #include <catch2/catch.hpp>
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <toml++/toml.h>
 #include <vector>
 
 #include "config/config.h"
 #include "suite/loader.h"
+#include "support/test_files.h"
 
 using namespace forage;
+using namespace forage::testing;
 using Catch::Matchers::Contains;
 
 namespace {
@@ -50,21 +49,6 @@ Config Parse(const std::string& text) {
   REQUIRE(s.cells.size() == 1);
   return s.cells[0].config;
 }
-
-struct TempDir {
-  std::filesystem::path path;
-  TempDir() {
-    static int counter = 0;
-    path = std::filesystem::temp_directory_path() /
-           ("forage-loader-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    std::filesystem::remove_all(path);
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-};
 
 }  // namespace
 
@@ -371,18 +355,18 @@ TEST_CASE("ClosestMatch", "[loader]") {
 }
 
 TEST_CASE("LoadSuite: files, a missing file, a directory", "[loader]") {
-  TempDir dir;
+  TempDir dir("loader-test");
   SECTION("a file") {
-    const std::string path = (dir.path / "mine.toml").string();
-    std::ofstream(path) << "[env]\nsize = 9\n";
+    const std::string path = dir / "mine.toml";
+    WriteText(path, "[env]\nsize = 9\n");
     const Suite s = LoadSuite(path);
     CHECK(s.name == "mine");
     CHECK(s.path == path);
     CHECK(s.cells[0].config.world.env.size == 9);
   }
   SECTION("an error in a file names the file") {
-    const std::string path = (dir.path / "bad.toml").string();
-    std::ofstream(path) << "[env]\nsise = 9\n";
+    const std::string path = dir / "bad.toml";
+    WriteText(path, "[env]\nsise = 9\n");
     try {
       LoadSuite(path);
       FAIL("no error");
@@ -392,7 +376,7 @@ TEST_CASE("LoadSuite: files, a missing file, a directory", "[loader]") {
     }
   }
   SECTION("a missing file") {
-    const std::string path = (dir.path / "none.toml").string();
+    const std::string path = dir / "none.toml";
     try {
       LoadSuite(path);
       FAIL("no error");
@@ -404,10 +388,10 @@ TEST_CASE("LoadSuite: files, a missing file, a directory", "[loader]") {
   }
   SECTION("a directory") {
     try {
-      LoadSuite(dir.path.string());
+      LoadSuite(dir.path().string());
       FAIL("no error");
     } catch (const SuiteError& e) {
-      CHECK_THAT(std::string(e.what()), Contains(dir.path.string()));
+      CHECK_THAT(std::string(e.what()), Contains(dir.path().string()));
       CHECK_THAT(std::string(e.what()), Contains("is a directory"));
     }
   }
