@@ -53,7 +53,7 @@ target_link_libraries(forage_agents PUBLIC forage_env)
 add_library(forage_config STATIC src/config/params.cc)
 target_link_libraries(forage_config PUBLIC forage_env)
 
-add_library(forage_suite STATIC src/suite/loader.cc src/suite/names.cc)
+add_library(forage_suite STATIC src/suite/loader.cc src/suite/sweep.cc src/suite/names.cc)
 target_link_libraries(forage_suite PUBLIC forage_config tomlplusplus::tomlplusplus)
 
 # The run directory's format: schema, manifest, tables, traces, publishing.

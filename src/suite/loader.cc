@@ -1,5 +1,7 @@
 #include "suite/loader.h"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
@@ -7,472 +9,301 @@
 #include <map>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
+#include "suite/loader_impl.h"
 #include "suite/names.h"
 
 namespace forage {
-using namespace suite;
 
-SuiteError::SuiteError(std::string file, int line, int column, std::string key,
-                       std::string message)
-    : std::runtime_error(file +
-                         (line > 0 ? ":" + std::to_string(line) + ":" + std::to_string(column)
-                                   : std::string()) +
-                         ": " + (key.empty() ? "" : key + ": ") + message),
+SuiteError::SuiteError(std::string file, int line, int column, std::string key, std::string message)
+    : std::runtime_error(
+          file +
+          (line > 0 ? ":" + std::to_string(line) + ":" + std::to_string(column) : std::string()) +
+          ": " + (key.empty() ? "" : key + ": ") + message),
       file_(std::move(file)),
       line_(line),
       column_(column),
       key_(std::move(key)),
       message_(std::move(message)) {}
 
-namespace {
+namespace suite {
 
-class Loader {
- public:
-  explicit Loader(std::string path) : path_(std::move(path)) {}
+// A place in the file as file:line:col, as the start of every message gives it.
+std::string Loader::At(const toml::source_region& where) const {
+  return path_ + ":" + std::to_string(where.begin.line) + ":" + std::to_string(where.begin.column);
+}
 
-  [[noreturn]] void Fail(const toml::source_region& where, const std::string& key,
-                         const std::string& message) const {
-    throw SuiteError(path_, static_cast<int>(where.begin.line),
-                     static_cast<int>(where.begin.column), key, message);
+Suite Loader::Load(std::string_view text) {
+  toml::table root;
+  try {
+    root = toml::parse(text, path_);
+  } catch (const toml::parse_error& e) {
+    Fail(e.source(), "", "TOML syntax error: " + std::string(e.description()));
   }
-
-  // A place in the file as file:line:col, as the start of every message gives it.
-  std::string At(const toml::source_region& where) const {
-    return path_ + ":" + std::to_string(where.begin.line) + ":" + std::to_string(where.begin.column);
+  Suite suite;
+  const toml::array* sweep = nullptr;
+  suite.path = path_;
+  suite.name = std::filesystem::path(path_).stem().string();
+  bool named = false;  // by [suite] name (checked where it is written)
+  Config config;
+  for (auto&& [key, node] : root) {
+    const std::string name(key.str());
+    if (name == "suite") {
+      ReadSuiteTable(key, node, suite);
+      named = named || (node.is_table() && node.as_table()->contains("name"));
+      continue;
+    }
+    if (name == "sweep") {
+      if (!node.is_array_of_tables()) {
+        Fail(key.source(), "sweep",
+             "write each sweep axis as its own [[sweep]] table (an array of tables)");
+      }
+      sweep = node.as_array();
+      continue;
+    }
+    const auto& tables = AllTables();
+    if (std::find(tables.begin(), tables.end(), name) == tables.end()) {
+      if (!node.is_table()) {
+        Fail(key.source(), name, "keys must sit in a table; " + WhereKeyBelongs(name));
+      }
+      std::vector<std::string> options(tables.begin(), tables.end());
+      options.push_back("suite");
+      std::string near = ClosestMatch(name, options);
+      // A longer spelling of a table name ([environment], [enviroment] for [env]).
+      if (near.empty()) near = PrefixMatch(name, options);
+      Fail(key.source(), name,
+           "unknown table [" + name + "]" +
+               (near.empty() ? "; valid tables: " + Join(options)
+                             : "; did you mean [" + near + "]?"));
+    }
+    if (!node.is_table()) Fail(key.source(), name, "[" + name + "] must be a table");
+    ReadParamTable(name, *node.as_table(), config);
   }
-
-  Suite Load(std::string_view text) {
-    toml::table root;
-    try {
-      root = toml::parse(text, path_);
-    } catch (const toml::parse_error& e) {
-      Fail(e.source(), "", "TOML syntax error: " + std::string(e.description()));
+  if (!named) {
+    const std::string too_long = TooLong(suite.name.size());
+    if (!too_long.empty()) {
+      throw SuiteError(path_, 0, 0, "",
+                       "suite name '" + Shown(suite.name) + "' (the file's name) " + too_long +
+                           "; name the suite with [suite] name");
     }
-    Suite suite;
-    const toml::array* sweep = nullptr;
-    suite.path = path_;
-    suite.name = std::filesystem::path(path_).stem().string();
-    bool named = false;  // by [suite] name (checked where it is written)
-    Config config;
-    for (auto&& [key, node] : root) {
-      const std::string name(key.str());
-      if (name == "suite") {
-        ReadSuiteTable(key, node, suite);
-        named = named || (node.is_table() && node.as_table()->contains("name"));
-        continue;
-      }
-      if (name == "sweep") {
-        if (!node.is_array_of_tables()) {
-          Fail(key.source(), "sweep",
-               "write each sweep axis as its own [[sweep]] table (an array of tables)");
-        }
-        sweep = node.as_array();
-        continue;
-      }
-      const auto& tables = AllTables();
-      if (std::find(tables.begin(), tables.end(), name) == tables.end()) {
-        if (!node.is_table()) {
-          Fail(key.source(), name, "keys must sit in a table; " + WhereKeyBelongs(name));
-        }
-        std::vector<std::string> options(tables.begin(), tables.end());
-        options.push_back("suite");
-        std::string near = ClosestMatch(name, options);
-        // A longer spelling of a table name ([environment], [enviroment] for [env]).
-        if (near.empty()) near = PrefixMatch(name, options);
-        Fail(key.source(), name,
-             "unknown table [" + name + "]" +
-                 (near.empty() ? "; valid tables: " + Join(options) : "; did you mean [" + near + "]?"));
-      }
-      if (!node.is_table()) Fail(key.source(), name, "[" + name + "] must be a table");
-      ReadParamTable(name, *node.as_table(), config);
-    }
-    if (!named) {
-      const std::string too_long = TooLong(suite.name.size());
-      if (!too_long.empty()) {
-        throw SuiteError(path_, 0, 0, "",
-                         "suite name '" + Shown(suite.name) + "' (the file's name) " + too_long +
-                             "; name the suite with [suite] name");
-      }
-    }
-    std::vector<Axis> axes;
-    // Where each swept key is written: a key varies in one axis only (in two, the later
-    // table's value silently replaced the earlier one's in every cell).
-    std::map<std::string, toml::source_region> swept;
-    if (sweep) {
-      for (const toml::node& entry : *sweep) {
-        axes.push_back(ReadAxis(*entry.as_table()));
-        for (const AxisKey& k : axes.back().keys) {
-          const std::string path = k.spec->path();
-          const auto [it, fresh] = swept.emplace(path, k.key_where);
-          if (!fresh) {
-            Fail(k.key_where, "sweep." + path,
-                 "in two [[sweep]] tables (" + At(it->second) + " and " + At(k.key_where) +
-                     "); a key may vary in one [[sweep]] table only (list its values there)");
-          }
-        }
-      }
-    }
-    ExpandCells(axes, config, suite);
-    return suite;
   }
-
- private:
-  // One [[sweep]] table: keys whose listed values vary together (zipped); the cells are
-  // the product of the axes.
-  struct AxisKey {
-    const ParamSpec* spec;
-    std::vector<ParamValue> values;
-    std::vector<toml::source_region> where;
-    toml::source_region list_where;
-    toml::source_region key_where;
-  };
-  struct Axis {
-    std::vector<AxisKey> keys;
-    std::vector<std::string> names;  // optional names of the values
-    toml::source_region names_where;
-    toml::source_region where;
-    size_t size() const { return keys.empty() ? names.size() : keys[0].values.size(); }
-  };
-
-  Axis ReadAxis(const toml::table& t) {
-    Axis axis;
-    axis.where = t.source();
-    auto add = [&](const std::string& path, const toml::node& v, const toml::key& k) {
-      if (path == "name") {
-        const toml::array* a = v.as_array();
-        if (!a) Fail(v.source(), "sweep.name", "expected a list of strings");
-        axis.names_where = v.source();
-        for (const toml::node& e : *a) {
-          if (!e.is_string()) Fail(e.source(), "sweep.name", "expected a list of strings");
-          const std::string n = *e.value<std::string>();
-          const std::string bad = BadDirectoryName(n);
-          if (!bad.empty()) Fail(e.source(), "sweep.name", "cell name '" + Shown(n) + "' " + bad);
-          axis.names.push_back(n);
+  std::vector<Axis> axes;
+  // Where each swept key is written: a key varies in one axis only (in two, the later
+  // table's value silently replaced the earlier one's in every cell).
+  std::map<std::string, toml::source_region> swept;
+  if (sweep) {
+    for (const toml::node& entry : *sweep) {
+      axes.push_back(ReadAxis(*entry.as_table()));
+      for (const AxisKey& k : axes.back().keys) {
+        const std::string path = k.spec->path();
+        const auto [it, fresh] = swept.emplace(path, k.key_where);
+        if (!fresh) {
+          Fail(k.key_where, "sweep." + path,
+               "in two [[sweep]] tables (" + At(it->second) + " and " + At(k.key_where) +
+                   "); a key may vary in one [[sweep]] table only (list its values there)");
         }
+      }
+    }
+  }
+  ExpandCells(axes, config, suite);
+  return suite;
+}
+
+void Loader::ReadSuiteTable(const toml::key& key, const toml::node& node, Suite& suite) {
+  const toml::table* t = node.as_table();
+  if (!t) Fail(key.source(), "suite", "[suite] must be a table");
+  for (auto&& [k, v] : *t) {
+    const std::string name(k.str());
+    if (name != "name" && name != "description") {
+      const std::string near = ClosestMatch(name, {"name", "description"});
+      Fail(k.source(), "suite." + name,
+           "unknown key in [suite]" + (near.empty() ? std::string("; valid keys: name, description")
+                                                    : "; did you mean '" + near + "'?"));
+    }
+    if (!v.is_string()) Fail(v.source(), "suite." + name, "expected a string");
+    (name == "name" ? suite.name : suite.description) = *v.value<std::string>();
+    if (name == "name") {
+      const std::string bad = BadDirectoryName(suite.name);
+      if (!bad.empty())
+        Fail(v.source(), "suite.name", "suite name '" + Shown(suite.name) + "' " + bad);
+    }
+  }
+}
+
+void Loader::ReadParamTable(const std::string& table, const toml::table& t, Config& config) {
+  for (auto&& [k, v] : t) {
+    const std::string key(k.str());
+    const ParamSpec* spec = FindParam(table, key);
+    if (!spec) {
+      std::vector<std::string> keys;
+      for (const ParamSpec& p : AllParams()) {
+        if (p.table == table) keys.emplace_back(p.key);
+      }
+      const std::string near = ClosestMatch(key, keys);
+      std::string hint;
+      if (!near.empty()) {
+        hint = "; did you mean '" + near + "'?";
       } else {
-        const size_t dot = path.find('.');
-        const std::string table = dot == std::string::npos ? "" : path.substr(0, dot);
-        const std::string key = dot == std::string::npos ? path : path.substr(dot + 1);
-        const ParamSpec* spec = FindParam(table, key);
-        if (!spec) {
-          std::vector<std::string> paths;
-          for (const ParamSpec& p : AllParams()) paths.push_back(p.path());
-          const std::string near = ClosestMatch(path, paths);
-          Fail(k.source(), "sweep." + path,
-               "unknown parameter '" + path + "' in [[sweep]]; keys are written table.key" +
-                   (near.empty() ? std::string() : "; did you mean '" + near + "'?"));
-        }
-        if (spec->table == "run" && spec->key == "seeds") {
-          Fail(k.source(), "sweep." + path, "seeds are not a sweep axis: list them in [run] seeds");
-        }
-        const toml::array* a = v.as_array();
-        if (!a || a->empty()) Fail(v.source(), "sweep." + path, "expected a non-empty list of values");
-        AxisKey ak{spec, {}, {}, v.source(), k.source()};
-        for (const toml::node& e : *a) {
-          ParamValue value = ReadValue(*spec, e);
-          const std::string why = CheckValue(*spec, value);
-          if (!why.empty()) Fail(e.source(), spec->path(), "value " + FormatValue(value) + " " + why);
-          ak.values.push_back(std::move(value));
-          ak.where.push_back(e.source());
-        }
-        axis.keys.push_back(std::move(ak));
+        const std::string other = WhereKeyBelongs(key);
+        hint = other.rfind("no table", 0) == 0 ? "; valid keys: " + Join(keys) : "; " + other;
       }
-    };
-    for (auto&& [k, v] : t) {
-      const std::string name(k.str());
-      if (v.is_table()) {  // dotted keys: run.lifetimes = [...] nests a table "run"
-        for (auto&& [k2, v2] : *v.as_table()) add(name + "." + std::string(k2.str()), v2, k2);
-      } else {
-        add(name, v, k);
-      }
+      Fail(k.source(), table + "." + key, "unknown key in [" + table + "]" + hint);
     }
-    if (axis.keys.empty()) Fail(t.source(), "sweep", "a [[sweep]] table lists no parameter");
-    // TOML tables are unordered: name cells in the order the keys are written.
-    std::stable_sort(axis.keys.begin(), axis.keys.end(), [](const AxisKey& a, const AxisKey& b) {
-      const auto& x = a.where[0].begin;
-      const auto& y = b.where[0].begin;
-      return x.line != y.line ? x.line < y.line : x.column < y.column;
-    });
-    // One key written twice, quoted ("env.size") and dotted (env.size): TOML allows both.
-    for (size_t i = 0; i < axis.keys.size(); ++i) {
-      for (size_t j = 0; j < i; ++j) {
-        if (axis.keys[j].spec != axis.keys[i].spec) continue;
-        Fail(axis.keys[i].key_where, "sweep." + axis.keys[i].spec->path(),
-             "twice in one [[sweep]] table (" + At(axis.keys[j].key_where) + " and " +
-                 At(axis.keys[i].key_where) + ")");
-      }
-    }
-    // Keys of one axis vary together: every list as long as the first one written.
-    const AxisKey& first = axis.keys[0];
-    const std::string first_path = first.spec->path();
-    auto check_length = [&](size_t n, const toml::source_region& where, const std::string& key) {
-      if (n == first.values.size()) return;
-      Fail(where, "sweep." + key,
-           "lists " + std::to_string(n) + " values but '" + first_path + "' lists " +
-               std::to_string(first.values.size()) + ": keys of one [[sweep]] vary together");
-    };
-    for (const AxisKey& k : axis.keys) check_length(k.values.size(), k.list_where, k.spec->path());
-    if (!axis.names.empty()) check_length(axis.names.size(), axis.names_where, "name");
-    return axis;
+    const ParamValue value = ReadValue(*spec, v);
+    const std::string why = CheckValue(*spec, value);
+    if (!why.empty()) Fail(v.source(), spec->path(), "value " + FormatValue(value) + " " + why);
+    spec->set(config, value);
+    where_[spec->path()] = v.source();
   }
+}
 
-  // More cells than any experiment has (each is a run per seed): the product of a few
-  // short [[sweep]] lists in a small file would otherwise take hours and all the memory.
-  static constexpr size_t kMaxCells = 100000;
-  // The same for runs (cells x seeds): each is a results directory and minutes to hours of
-  // training, and a suite of 6 million seeds sat at 1.7 GB writing nothing. A [run] seeds
-  // list longer than this is refused before it is copied out of the TOML document.
-  static constexpr size_t kMaxRuns = 100000;
-
-  void ExpandCells(const std::vector<Axis>& axes, const Config& base, Suite& suite) {
-    size_t count = 1;  // saturates at kMaxCells + 1; each axis lists fewer than 2^32 values
-    for (const Axis& axis : axes) count = std::min(count * axis.size(), kMaxCells + 1);
-    if (count > kMaxCells) {
-      Fail(axes.back().where, "sweep",
-           "the " + std::to_string(axes.size()) + " [[sweep]] axes expand to more than " +
-               std::to_string(kMaxCells) + " cells (the product of their lengths)");
-    }
-    // Seeds are no sweep axis: every cell runs the seeds of [run] (at most kMaxRuns).
-    const size_t seeds = base.run.seeds.size();
-    if (count * seeds > kMaxRuns) {
-      Fail(Where(where_, "run.seeds"), "run.seeds",
-           std::to_string(count) + " cell" + (count == 1 ? "" : "s") + " x " + std::to_string(seeds) +
-               " seeds = " + std::to_string(count * seeds) + " runs; a suite expands to at most " +
-               std::to_string(kMaxRuns) + " runs (cells x seeds)");
-    }
-    std::set<std::string> names;
-    std::vector<size_t> index(axes.size(), 0);
-    while (true) {
-      Config config = base;
-      std::map<std::string, toml::source_region> where = where_;
-      std::string name;
-      for (size_t a = 0; a < axes.size(); ++a) {
-        const Axis& axis = axes[a];
-        const size_t i = index[a];
-        std::string part;
-        for (const AxisKey& k : axis.keys) {
-          k.spec->set(config, k.values[i]);
-          where[k.spec->path()] = k.where[i];
-          part += (part.empty() ? "" : ",") + std::string(k.spec->key) + "=" + ValueName(k.values[i]);
+ParamValue Loader::ReadValue(const ParamSpec& spec, const toml::node& v) const {
+  auto wrong_type = [&]() {
+    Fail(v.source(), spec.path(),
+         "expected " + std::string(KindName(spec.kind)) + ", got " + TypeName(v));
+  };
+  switch (spec.kind) {
+    case ParamKind::kInt: {
+      if (!v.is_integer()) wrong_type();
+      const std::int64_t i = *v.value<std::int64_t>();
+      if (i < INT32_MIN || i > INT32_MAX) {
+        // The key's declared range (every integer key's lies within 32 bits, else the
+        // part of it that does).
+        std::string why = CheckValue(spec, i);
+        if (why.empty()) {
+          const double lo = std::max(spec.check.min, static_cast<double>(INT32_MIN));
+          const double hi = std::min(spec.check.max, static_cast<double>(INT32_MAX));
+          why = "is out of range: must be " + std::to_string(static_cast<std::int64_t>(lo)) +
+                " to " + std::to_string(static_cast<std::int64_t>(hi));
         }
-        if (!axis.names.empty()) part = axis.names[i];
-        name += (name.empty() ? "" : ",") + part;
+        Fail(v.source(), spec.path(), "value " + std::to_string(i) + " " + why);
       }
-      if (name.empty()) name = "default";
-      const std::string too_long = TooLong(name.size());
-      if (!too_long.empty()) {
-        Fail(axes.back().where, "sweep",
-             "cell name '" + Shown(name) + "' " + too_long +
-                 "; name the values of the [[sweep]] tables with shorter names, name = [...]");
+      return i;
+    }
+    case ParamKind::kFloat:
+      if (v.is_integer()) return static_cast<double>(*v.value<std::int64_t>());
+      if (!v.is_floating_point()) wrong_type();
+      return *v.value<double>();
+    case ParamKind::kBool:
+      if (!v.is_boolean()) wrong_type();
+      return *v.value<bool>();
+    case ParamKind::kString:
+      if (!v.is_string()) wrong_type();
+      return *v.value<std::string>();
+    case ParamKind::kIntList: {
+      const toml::array* a = v.as_array();
+      if (!a) wrong_type();
+      if (spec.table == "run" && spec.key == "seeds" && a->size() > kMaxRuns) {
+        Fail(v.source(), spec.path(),
+             "lists " + std::to_string(a->size()) + " seeds; a suite expands to at most " +
+                 std::to_string(kMaxRuns) + " runs (cells x seeds)");
       }
-      Validate(config, where);
-      if (!names.insert(name).second) {
-        Fail(axes.empty() ? toml::source_region{} : axes.back().where, "sweep",
-             "two cells are both named '" + name + "'");
+      IntList out;
+      for (const toml::node& e : *a) {
+        if (!e.is_integer()) {
+          Fail(e.source(), spec.path(),
+               "expected a list of integers, got an element of type " + TypeName(e));
+        }
+        out.push_back(*e.value<std::int64_t>());
       }
-      suite.cells.push_back(Cell{name, config});
-      // Next index, last axis fastest.
-      size_t a = axes.size();
-      while (a > 0) {
-        --a;
-        if (++index[a] < axes[a].size()) break;
-        index[a] = 0;
-        if (a == 0) return;
-      }
-      if (axes.empty()) return;
+      return out;
     }
   }
+  wrong_type();
+  return {};
+}
 
-  void ReadSuiteTable(const toml::key& key, const toml::node& node, Suite& suite) {
-    const toml::table* t = node.as_table();
-    if (!t) Fail(key.source(), "suite", "[suite] must be a table");
-    for (auto&& [k, v] : *t) {
-      const std::string name(k.str());
-      if (name != "name" && name != "description") {
-        const std::string near = ClosestMatch(name, {"name", "description"});
-        Fail(k.source(), "suite." + name,
-             "unknown key in [suite]" + (near.empty() ? std::string("; valid keys: name, description")
-                                                      : "; did you mean '" + near + "'?"));
-      }
-      if (!v.is_string()) Fail(v.source(), "suite." + name, "expected a string");
-      (name == "name" ? suite.name : suite.description) = *v.value<std::string>();
-      if (name == "name") {
-        const std::string bad = BadDirectoryName(suite.name);
-        if (!bad.empty()) Fail(v.source(), "suite.name", "suite name '" + Shown(suite.name) + "' " + bad);
-      }
-    }
+std::string Loader::TypeName(const toml::node& v) {
+  switch (v.type()) {
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a float";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::table:
+      return "a table";
+    default:
+      return "a date or time";
   }
+}
 
-  void ReadParamTable(const std::string& table, const toml::table& t, Config& config) {
-    for (auto&& [k, v] : t) {
-      const std::string key(k.str());
-      const ParamSpec* spec = FindParam(table, key);
-      if (!spec) {
-        std::vector<std::string> keys;
-        for (const ParamSpec& p : AllParams()) {
-          if (p.table == table) keys.emplace_back(p.key);
-        }
-        const std::string near = ClosestMatch(key, keys);
-        std::string hint;
-        if (!near.empty()) {
-          hint = "; did you mean '" + near + "'?";
-        } else {
-          const std::string other = WhereKeyBelongs(key);
-          hint = other.rfind("no table", 0) == 0 ? "; valid keys: " + Join(keys) : "; " + other;
-        }
-        Fail(k.source(), table + "." + key, "unknown key in [" + table + "]" + hint);
-      }
-      const ParamValue value = ReadValue(*spec, v);
-      const std::string why = CheckValue(*spec, value);
-      if (!why.empty()) Fail(v.source(), spec->path(), "value " + FormatValue(value) + " " + why);
-      spec->set(config, value);
-      where_[spec->path()] = v.source();
-    }
+toml::source_region Loader::Where(const std::map<std::string, toml::source_region>& where,
+                                  const std::string& path) {
+  auto it = where.find(path);
+  if (it != where.end()) return it->second;
+  toml::source_region r;
+  r.begin = {1, 1};
+  return r;
+}
+
+// Rules between keys.
+void Loader::Validate(Config& config,
+                      const std::map<std::string, toml::source_region>& where) const {
+  auto Where = [&](const std::string& path) { return Loader::Where(where, path); };
+  EnvParams& env = config.world.env;
+  if (env.spawn_sigma < 0 && env.spawn_sigma != -1.0) {
+    Fail(Where("env.spawn_sigma"), "env.spawn_sigma", "must be >= 0, or -1 for size/10");
   }
-
-  ParamValue ReadValue(const ParamSpec& spec, const toml::node& v) const {
-    auto wrong_type = [&]() {
-      Fail(v.source(), spec.path(),
-           "expected " + std::string(KindName(spec.kind)) + ", got " + TypeName(v));
-    };
-    switch (spec.kind) {
-      case ParamKind::kInt: {
-        if (!v.is_integer()) wrong_type();
-        const std::int64_t i = *v.value<std::int64_t>();
-        if (i < INT32_MIN || i > INT32_MAX) {
-          // The key's declared range (every integer key's lies within 32 bits, else the
-          // part of it that does).
-          std::string why = CheckValue(spec, i);
-          if (why.empty()) {
-            const double lo = std::max(spec.check.min, static_cast<double>(INT32_MIN));
-            const double hi = std::min(spec.check.max, static_cast<double>(INT32_MAX));
-            why = "is out of range: must be " + std::to_string(static_cast<std::int64_t>(lo)) +
-                  " to " + std::to_string(static_cast<std::int64_t>(hi));
-          }
-          Fail(v.source(), spec.path(), "value " + std::to_string(i) + " " + why);
-        }
-        return i;
-      }
-      case ParamKind::kFloat:
-        if (v.is_integer()) return static_cast<double>(*v.value<std::int64_t>());
-        if (!v.is_floating_point()) wrong_type();
-        return *v.value<double>();
-      case ParamKind::kBool:
-        if (!v.is_boolean()) wrong_type();
-        return *v.value<bool>();
-      case ParamKind::kString:
-        if (!v.is_string()) wrong_type();
-        return *v.value<std::string>();
-      case ParamKind::kIntList: {
-        const toml::array* a = v.as_array();
-        if (!a) wrong_type();
-        if (spec.table == "run" && spec.key == "seeds" && a->size() > kMaxRuns) {
-          Fail(v.source(), spec.path(),
-               "lists " + std::to_string(a->size()) + " seeds; a suite expands to at most " +
-                   std::to_string(kMaxRuns) + " runs (cells x seeds)");
-        }
-        IntList out;
-        for (const toml::node& e : *a) {
-          if (!e.is_integer()) {
-            Fail(e.source(), spec.path(), "expected a list of integers, got an element of type " +
-                                              TypeName(e));
-          }
-          out.push_back(*e.value<std::int64_t>());
-        }
-        return out;
-      }
-    }
-    wrong_type();
-    return {};
+  env.spawn_sigma = env.ResolvedSpawnSigma();
+  std::vector<std::int64_t> seeds = config.run.seeds;
+  std::sort(seeds.begin(), seeds.end());
+  if (std::adjacent_find(seeds.begin(), seeds.end()) != seeds.end()) {
+    Fail(Where("run.seeds"), "run.seeds", "lists a seed twice");
   }
-
-  static std::string TypeName(const toml::node& v) {
-    switch (v.type()) {
-      case toml::node_type::string: return "a string";
-      case toml::node_type::integer: return "an integer";
-      case toml::node_type::floating_point: return "a float";
-      case toml::node_type::boolean: return "a boolean";
-      case toml::node_type::array: return "an array";
-      case toml::node_type::table: return "a table";
-      default: return "a date or time";
-    }
+  const RunParams& run = config.run;
+  // Name the line where this cell's split is written (a sweep's value, or [run]).
+  const std::string split_key = where.count("run.lifetimes") ? "run.lifetimes"
+                                : where.count("run.episodes_per_lifetime")
+                                    ? "run.episodes_per_lifetime"
+                                    : "run.total_episodes";
+  // The product in 64 bits: training_episodes() is an int, and the factors may each be
+  // up to 1e6 and 1e8. A run trains at most as many episodes as total_episodes may declare.
+  const std::int64_t max_episodes =
+      static_cast<std::int64_t>(FindParam("run", "total_episodes")->check.max);
+  const std::int64_t product = static_cast<std::int64_t>(run.lifetimes) * run.episodes_per_lifetime;
+  if (product > max_episodes) {
+    Fail(Where(split_key), split_key,
+         "lifetimes x episodes_per_lifetime = " + std::to_string(run.lifetimes) + " x " +
+             std::to_string(run.episodes_per_lifetime) + " = " + std::to_string(product) +
+             " training episodes; at most " + std::to_string(max_episodes));
   }
-
-  static toml::source_region Where(const std::map<std::string, toml::source_region>& where,
-                                   const std::string& path) {
-    auto it = where.find(path);
-    if (it != where.end()) return it->second;
-    toml::source_region r;
-    r.begin = {1, 1};
-    return r;
+  if (run.total_episodes > 0 && run.training_episodes() != run.total_episodes) {
+    const std::string& key = split_key;
+    Fail(Where(key), key,
+         "lifetimes x episodes_per_lifetime = " + std::to_string(run.lifetimes) + " x " +
+             std::to_string(run.episodes_per_lifetime) + " = " +
+             std::to_string(run.training_episodes()) + ", not the declared total_episodes " +
+             std::to_string(run.total_episodes) +
+             (key == "run.lifetimes" && where.count("run.episodes_per_lifetime")
+                  ? " (episodes_per_lifetime " + std::to_string(run.episodes_per_lifetime) +
+                        " is at line " +
+                        std::to_string(Where("run.episodes_per_lifetime").begin.line) + ")"
+                  : std::string()));
   }
-
-  // Rules between keys.
-  void Validate(Config& config, const std::map<std::string, toml::source_region>& where) const {
-    auto Where = [&](const std::string& path) { return Loader::Where(where, path); };
-    EnvParams& env = config.world.env;
-    if (env.spawn_sigma < 0 && env.spawn_sigma != -1.0) {
-      Fail(Where("env.spawn_sigma"), "env.spawn_sigma", "must be >= 0, or -1 for size/10");
-    }
-    env.spawn_sigma = env.ResolvedSpawnSigma();
-    std::vector<std::int64_t> seeds = config.run.seeds;
-    std::sort(seeds.begin(), seeds.end());
-    if (std::adjacent_find(seeds.begin(), seeds.end()) != seeds.end()) {
-      Fail(Where("run.seeds"), "run.seeds", "lists a seed twice");
-    }
-    const RunParams& run = config.run;
-    // Name the line where this cell's split is written (a sweep's value, or [run]).
-    const std::string split_key = where.count("run.lifetimes")               ? "run.lifetimes"
-                                  : where.count("run.episodes_per_lifetime") ? "run.episodes_per_lifetime"
-                                                                             : "run.total_episodes";
-    // The product in 64 bits: training_episodes() is an int, and the factors may each be
-    // up to 1e6 and 1e8. A run trains at most as many episodes as total_episodes may declare.
-    const std::int64_t max_episodes =
-        static_cast<std::int64_t>(FindParam("run", "total_episodes")->check.max);
-    const std::int64_t product = static_cast<std::int64_t>(run.lifetimes) * run.episodes_per_lifetime;
-    if (product > max_episodes) {
-      Fail(Where(split_key), split_key,
-           "lifetimes x episodes_per_lifetime = " + std::to_string(run.lifetimes) + " x " +
-               std::to_string(run.episodes_per_lifetime) + " = " + std::to_string(product) +
-               " training episodes; at most " + std::to_string(max_episodes));
-    }
-    if (run.total_episodes > 0 && run.training_episodes() != run.total_episodes) {
-      const std::string& key = split_key;
-      Fail(Where(key), key,
-           "lifetimes x episodes_per_lifetime = " + std::to_string(run.lifetimes) + " x " +
-               std::to_string(run.episodes_per_lifetime) + " = " +
-               std::to_string(run.training_episodes()) + ", not the declared total_episodes " +
-               std::to_string(run.total_episodes) +
-               (key == "run.lifetimes" && where.count("run.episodes_per_lifetime")
-                    ? " (episodes_per_lifetime " + std::to_string(run.episodes_per_lifetime) +
-                          " is at line " +
-                          std::to_string(Where("run.episodes_per_lifetime").begin.line) + ")"
-                    : std::string()));
-    }
-    if (config.epsilon.min > config.epsilon.start) {
-      // Name the key the file wrote: min, or start when min is left at its default.
-      const std::string key = where.count("epsilon.min") ? "epsilon.min" : "epsilon.start";
-      Fail(Where(key), key, "epsilon.min must not exceed epsilon.start");
-    }
+  if (config.epsilon.min > config.epsilon.start) {
+    // Name the key the file wrote: min, or start when min is left at its default.
+    const std::string key = where.count("epsilon.min") ? "epsilon.min" : "epsilon.start";
+    Fail(Where(key), key, "epsilon.min must not exceed epsilon.start");
   }
+}
 
-  std::string path_;
-  std::map<std::string, toml::source_region> where_;
-};
-
-}  // namespace
+}  // namespace suite
 
 Suite ParseSuite(std::string_view text, const std::string& path) {
-  return Loader(path).Load(text);
+  return suite::Loader(path).Load(text);
 }
 
 Suite LoadSuite(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(path, ec)) throw SuiteError(path, 0, 0, "", "no such file");
-  if (fs::is_directory(path, ec)) throw SuiteError(path, 0, 0, "", "is a directory, not a suite file");
+  if (fs::is_directory(path, ec))
+    throw SuiteError(path, 0, 0, "", "is a directory, not a suite file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SuiteError(path, 0, 0, "", "cannot be read");
   std::ostringstream text;

@@ -68,8 +68,10 @@ std::string BadDirectoryName(const std::string& name) {
     return "must not have the form seed-<k> (that is a run's directory)";
   }
   for (char c : name) {
-    if (c == '/' || c == '\\') return "must not contain '" + std::string(1, c) + "' (it names a directory)";
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return "must not contain control characters";
+    if (c == '/' || c == '\\')
+      return "must not contain '" + std::string(1, c) + "' (it names a directory)";
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      return "must not contain control characters";
   }
   return TooLong(name.size());
 }
