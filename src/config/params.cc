@@ -56,41 +56,22 @@ void FromValue(const ParamValue& v, IntList& field) { field = std::get<IntList>(
 
 std::vector<ParamSpec> BuildRegistry() {
   std::vector<ParamSpec> specs;
-  {
-    constexpr std::string_view table = "env";
-    auto group = [](auto& c) -> auto& { return c.world.env; };
-    FORAGE_ENV_PARAMS(FORAGE_REGISTER)
+  // One block per table: `table` and `group` (the settings struct) are what
+  // FORAGE_REGISTER's rows refer to.
+#define FORAGE_TABLE(name, member, PARAMS)                         \
+  {                                                                \
+    constexpr std::string_view table = name;                       \
+    auto group = [](auto& c) -> auto& { return c.member; };        \
+    PARAMS(FORAGE_REGISTER)                                        \
   }
-  {
-    constexpr std::string_view table = "reward";
-    auto group = [](auto& c) -> auto& { return c.world.reward; };
-    FORAGE_REWARD_PARAMS(FORAGE_REGISTER)
-  }
-  {
-    constexpr std::string_view table = "run";
-    auto group = [](auto& c) -> auto& { return c.run; };
-    FORAGE_RUN_PARAMS(FORAGE_REGISTER)
-  }
-  {
-    constexpr std::string_view table = "network";
-    auto group = [](auto& c) -> auto& { return c.network; };
-    FORAGE_NETWORK_PARAMS(FORAGE_REGISTER)
-  }
-  {
-    constexpr std::string_view table = "dqn";
-    auto group = [](auto& c) -> auto& { return c.dqn; };
-    FORAGE_DQN_PARAMS(FORAGE_REGISTER)
-  }
-  {
-    constexpr std::string_view table = "epsilon";
-    auto group = [](auto& c) -> auto& { return c.epsilon; };
-    FORAGE_EPSILON_PARAMS(FORAGE_REGISTER)
-  }
-  {
-    constexpr std::string_view table = "mutation";
-    auto group = [](auto& c) -> auto& { return c.mutation; };
-    FORAGE_MUTATION_PARAMS(FORAGE_REGISTER)
-  }
+  FORAGE_TABLE("env", world.env, FORAGE_ENV_PARAMS)
+  FORAGE_TABLE("reward", world.reward, FORAGE_REWARD_PARAMS)
+  FORAGE_TABLE("run", run, FORAGE_RUN_PARAMS)
+  FORAGE_TABLE("network", network, FORAGE_NETWORK_PARAMS)
+  FORAGE_TABLE("dqn", dqn, FORAGE_DQN_PARAMS)
+  FORAGE_TABLE("epsilon", epsilon, FORAGE_EPSILON_PARAMS)
+  FORAGE_TABLE("mutation", mutation, FORAGE_MUTATION_PARAMS)
+#undef FORAGE_TABLE
   return specs;
 }
 
