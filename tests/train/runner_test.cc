@@ -1,17 +1,23 @@
 // The runner: determinism across repeats and across --jobs, resume, the result files.
 #include <catch2/catch.hpp>
+
+#include <unistd.h>
+
 #include <filesystem>
-#include <fstream>
 #include <sstream>
+#include <string>
 
 #include "results/run_dir.h"
 #include "core/files.h"
 #include "train/runner.h"
 #include "suite/loader.h"
+#include "support/test_files.h"
 
 namespace forage {
 namespace {
 namespace fs = std::filesystem;
+using testing::TempDir;
+using testing::WriteText;
 
 const char* kTinySuite = R"(
 [suite]
@@ -33,13 +39,6 @@ warmup = 8
 batch_size = 4
 replay_capacity = 100
 )";
-
-std::string TempDir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("forage-runner-test-" + name + "-" +
-                                                  std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p.string();
-}
 
 // A result file without its timing, machine facts and checksums: the one definition of
 // the run directory's deterministic content (results/run_dir.h).
@@ -71,8 +70,9 @@ TEST_CASE("a run writes every result file, and the same seed gives the same resu
     std::string text = kTinySuite;
     text.replace(text.find("\"sharing\""), 9, std::string("\"") + approach + "\"");
     const Suite suite = ParseSuite(text, "tiny.toml");
-    const std::string a = TempDir(std::string("a-") + approach);
-    const std::string b = TempDir(std::string("b-") + approach);
+    const TempDir tmp("runner-test");
+    const std::string a = tmp / "a";
+    const std::string b = tmp / "b";
     RunnerOptions o;
     o.out_dir = a;
     o.jobs = 1;
@@ -91,14 +91,13 @@ TEST_CASE("a run writes every result file, and the same seed gives the same resu
     // The resolved config is itself a suite that reruns the run.
     const Suite again = LoadSuite((fs::path(a) / "default/seed-1/config.toml").string());
     REQUIRE(ConfigSha256(again.cells[0].config, 1) == ConfigSha256(suite.cells[0].config, 1));
-    fs::remove_all(a);
-    fs::remove_all(b);
   }
 }
 
 TEST_CASE("train.csv has a row per training episode with the paper's columns") {
   const Suite suite = ParseSuite(kTinySuite, "tiny.toml");
-  const std::string dir = TempDir("columns");
+  const TempDir tmp("runner-test");
+  const std::string dir = tmp / "columns";
   RunnerOptions o;
   o.out_dir = dir;
   o.only = {"default/seed-2"};
@@ -130,12 +129,12 @@ TEST_CASE("train.csv has a row per training episode with the paper's columns") {
     INFO(key);
     REQUIRE(manifest.find(key) != std::string::npos);
   }
-  fs::remove_all(dir);
 }
 
 TEST_CASE("complete results of the same config are skipped; a changed config reruns with --force") {
   Suite suite = ParseSuite(kTinySuite, "tiny.toml");
-  const std::string dir = TempDir("resume");
+  const TempDir tmp("runner-test");
+  const std::string dir = tmp / "resume";
   RunnerOptions o;
   o.out_dir = dir;
   o.only = {"default/seed-0"};
@@ -167,7 +166,6 @@ TEST_CASE("complete results of the same config are skipped; a changed config rer
   REQUIRE(!fs::exists(dir + "/default/.seed-1.tmp-999999"));
   REQUIRE(fs::exists(elsewhere));
   REQUIRE(fs::exists(live));
-  fs::remove_all(dir);
 }
 
 TEST_CASE("a run identical to another is trained once and copied, unless it asks for traces") {
@@ -180,7 +178,8 @@ TEST_CASE("a run identical to another is trained once and copied, unless it asks
   };
   const Suite a = tiny("tiny", 0), b = tiny("same", 0), traced = tiny("traced", 1);
   REQUIRE(ConfigSha256(a.cells[0].config, 0) == ConfigSha256(traced.cells[0].config, 0));
-  const std::string dir = TempDir("copies");
+  const TempDir tmp("runner-test");
+  const std::string dir = tmp / "copies";
   RunnerOptions o;
   o.out_dir = dir;
   o.per_suite = true;
@@ -208,18 +207,17 @@ TEST_CASE("a run identical to another is trained once and copied, unless it asks
   REQUIRE(RunSuites({&b, &traced}, o) == 0);
   CHECK(ReadFile(dir + "/same/default/seed-0/manifest.json").find("\"same_as\": \"traced/default/seed-0\"") !=
         std::string::npos);
-  fs::remove_all(dir);
 }
 
 TEST_CASE("an output directory that cannot be written is a clear error") {
   const Suite suite = ParseSuite(kTinySuite, "tiny.toml");
-  const std::string file = TempDir("not-a-dir");
-  { std::ofstream(file) << "x"; }
+  const TempDir tmp("runner-test");
+  const std::string file = tmp / "not-a-dir";
+  WriteText(file, "x");
   RunnerOptions o;
   o.out_dir = file;  // a file, not a directory
   o.only = {"default/seed-0"};
   REQUIRE(RunSuite(suite, o) == 1);
-  fs::remove_all(file);
 }
 
 }  // namespace
