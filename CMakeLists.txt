@@ -132,6 +132,7 @@ add_executable(forage_tests_sim
   tests/agents/scripted_test.cc
   tests/suite/loader_test.cc
   tests/sim/simulate_test.cc
+  tests/results/run_dir_test.cc
   tests/cluster/process_test.cc
   tests/cluster/batch_script_test.cc
   tests/cluster/submit_test.cc

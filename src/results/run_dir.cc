@@ -161,7 +161,8 @@ std::vector<std::string> DeterministicLines(const std::string& name, const std::
       if (name == "cost.csv" && !row.empty() && IsTimingMetric(row[0])) continue;
       std::string line;
       for (size_t k = 0; k < keep.size(); ++k) {
-        if (keep[k] < row.size()) line += (k ? "," : "") + row[keep[k]];
+        // Quoted: a field holding a comma must not read as two.
+        if (keep[k] < row.size()) line += (k ? "," : "") + CsvField(row[keep[k]]);
       }
       lines.push_back(line);
     }

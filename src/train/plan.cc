@@ -207,9 +207,10 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
     run_sha.erase(run_sha.begin() + static_cast<long>(i));
   };
   // Every output directory must be creatable and writable before the first episode: a run
-  // that cannot write its results is refused now, not after its training.
-  for (size_t i = 0; i < runs.size();) {
-    const std::string probe = results::TempDirFor(runs[i].dir);
+  // (or a copy waiting on one) that cannot write its results is refused now, not after
+  // the training.
+  auto unwritable = [](const std::string& dir) {
+    const std::string probe = results::TempDirFor(dir);
     std::string error;
     try {
       MakeDirs(probe);
@@ -219,12 +220,23 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
     }
     std::error_code ec;
     fs::remove_all(probe, ec);
-    if (error.empty()) {
-      ++i;
-      continue;
+    return error;
+  };
+  for (auto& [index, copy] : copies) {
+    if (index == SIZE_MAX) continue;
+    if (const std::string error = unwritable(copy.dir); !error.empty()) {
+      std::fprintf(stderr, "forage: run %s refused: %s\n", copy.id.c_str(), error.c_str());
+      ++refused;
+      index = SIZE_MAX;
     }
-    std::fprintf(stderr, "forage: run %s refused: %s\n", runs[i].id.c_str(), error.c_str());
-    refuse(i);
+  }
+  for (size_t i = 0; i < runs.size();) {
+    if (const std::string error = unwritable(runs[i].dir); !error.empty()) {
+      std::fprintf(stderr, "forage: run %s refused: %s\n", runs[i].id.c_str(), error.c_str());
+      refuse(i);
+    } else {
+      ++i;
+    }
   }
   // Memory: refuse a run that cannot fit before anything is allocated, and run fewer at
   // once when the largest `jobs` runs together would not.

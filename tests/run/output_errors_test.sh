@@ -50,4 +50,34 @@ check "unwritable cell: refused first, before any training" \
   grep -q "^forage: run marl/seed-0 refused: cannot create directory" <(head -n 1 "$work/part.out")
 check "unwritable cell: the other run done" grep -q "^done sharing/seed-0" "$work/part.out"
 
+# A copy (a cell with the same config as another) whose directory cannot be written is
+# refused before the training too, not when the copy is made after it.
+cat > "$work/copies.toml" <<'TOML'
+[env]
+size = 12
+radius = 3
+steps = 10
+allies = 1
+adversaries = 1
+[run]
+lifetimes = 1
+episodes_per_lifetime = 1
+eval_episodes = 1
+[dqn]
+warmup = 4
+batch_size = 2
+replay_capacity = 50
+[[sweep]]
+name = ["first", "second"]
+"reward.collect" = [1.0, 1.0]
+TOML
+mkdir -p "$work/copy"
+touch "$work/copy/second"  # a file where the copy's cell directory would go
+"$forage" run "$work/copies.toml" --out "$work/copy" --jobs 1 > "$work/copy.out" 2>&1
+rc=$?
+check "unwritable copy: exit 1" test $rc -eq 1
+check "unwritable copy: refused first, before any training" \
+  grep -q "^forage: run second/seed-0 refused: cannot create directory" <(head -n 1 "$work/copy.out")
+check "unwritable copy: its source still ran" grep -q "^done first/seed-0" "$work/copy.out"
+
 finish
