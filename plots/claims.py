@@ -332,15 +332,15 @@ def claims_d(res, lr, split):
                   "single-agent learning (sharing) has the highest mean collection",
                   "centralised has equal success to single-agent learning")
     g = dict(res.approach_groups(lr, split))
-    missing = [a for a in R.APPROACH_ORDER if a not in g]
+    missing = [a for a in R.PAPER_APPROACHES if a not in g]
     if missing:
         why = "missing: " + ", ".join(missing)
         return [nodata("d1", lr, t1, why), nodata("d2", lr, t2, why), nodata("d3", lr, t3, why)]
     n = min(len(v) for v in g.values())
     W = {a: wins(g[a]) for a in g}
     C = {a: collection(g[a]) for a in g}
-    wm = ", ".join("%s %s" % (R.APPROACH_SHORT[a], R.mean_ci(W[a]).fmt(1)) for a in R.APPROACH_ORDER)
-    cm = ", ".join("%s %s" % (R.APPROACH_SHORT[a], R.mean_ci(C[a]).fmt(2)) for a in R.APPROACH_ORDER)
+    wm = ", ".join("%s %s" % (R.APPROACH_SHORT[a], R.mean_ci(W[a]).fmt(1)) for a in R.PAPER_APPROACHES)
+    cm = ", ".join("%s %s" % (R.APPROACH_SHORT[a], R.mean_ci(C[a]).fmt(2)) for a in R.PAPER_APPROACHES)
     d1a, d1b = R.diff_ci(W["marl"], W["sharing"]), R.diff_ci(W["marl"], W["centralised"])
     d2a, d2b = R.diff_ci(C["sharing"], C["marl"]), R.diff_ci(C["sharing"], C["centralised"])
     d3 = R.diff_ci(W["centralised"], W["sharing"])
@@ -377,14 +377,14 @@ def claims_e(res, lr, split, quiet_steps=None):
                         detail="; ".join(det)))
     else:
         rows.append(nodata("e1", lr, t1, "need sharing and MARL costs"))
-    if all(a in S and len(S[a]) for a in R.APPROACH_ORDER):
+    if all(a in S and len(S[a]) for a in R.PAPER_APPROACHES):
         da, db = R.diff_ci(S["sharing"], S["centralised"]), R.diff_ci(S["marl"], S["centralised"])
         ms = ", ".join("%s %s ms" % (R.APPROACH_SHORT[a], R.mean_ci(S[a] * 1e3).fmt(3))
-                       for a in R.APPROACH_ORDER)
+                       for a in R.PAPER_APPROACHES)
         det = ""
-        if all(a in Q for a in R.APPROACH_ORDER):
+        if all(a in Q for a in R.PAPER_APPROACHES):
             det = "quiet timing suite, wall ms per step: " + ", ".join(
-                "%s %.3f" % (R.APPROACH_SHORT[a], Q[a] * 1e3) for a in R.APPROACH_ORDER)
+                "%s %.3f" % (R.APPROACH_SHORT[a], Q[a] * 1e3) for a in R.PAPER_APPROACHES)
         rows.append(row("e2", lr, t2, "CPU per step: %s; sharing - centralised %s ms, MARL - "
                         "centralised %s ms"
                         % (ms, R.CI(da.est * 1e3, da.lo * 1e3, da.hi * 1e3, da.n).fmt(3),

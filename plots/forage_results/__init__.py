@@ -28,7 +28,7 @@ from .csvfile import TEXT_COLUMNS, read_csv
 from .errors import ResultsError, check_root, note
 from .measures import (eval_per_agent, eval_wins, read_roles, reward_shares,
                        timing_phases, timing_row)
-from .runs import (APPROACH_LABEL, APPROACH_ORDER, APPROACH_SHORT, VARIED_KEYS,
+from .runs import (APPROACH_LABEL, APPROACH_ORDER, APPROACH_SHORT, PAPER_APPROACHES, VARIED_KEYS,
                    Key, Results, Run, complete_runs, dedupe, eval_problem, find_run_dirs,
                    largest_family, load_root, parse_split, parse_suites, run_period,
                    unique_runs)
@@ -41,7 +41,7 @@ __all__ = [
     "schema", "manifest", "csvfile",
     "TEXT_COLUMNS", "read_csv", "ResultsError", "check_root", "note",
     "eval_per_agent", "eval_wins", "read_roles", "reward_shares", "timing_phases", "timing_row",
-    "APPROACH_LABEL", "APPROACH_ORDER", "APPROACH_SHORT", "VARIED_KEYS", "Key", "Results", "Run",
+    "APPROACH_LABEL", "APPROACH_ORDER", "APPROACH_SHORT", "PAPER_APPROACHES", "VARIED_KEYS", "Key", "Results", "Run",
     "complete_runs", "dedupe", "eval_problem", "find_run_dirs", "largest_family", "load_root",
     "parse_split", "parse_suites", "run_period", "unique_runs",
     "BOOT_SEED", "CI", "LEVEL", "N_BOOT", "bootstrap", "bootstrap_curves", "diff_ci", "mean_ci",

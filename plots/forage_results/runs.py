@@ -15,10 +15,14 @@ import os
 from . import csvfile, manifest, schema
 from .errors import note
 
-APPROACH_ORDER = ("sharing", "marl", "centralised")
+# Every approach, in the figures' order; the paper's three are the ones its claims name.
+APPROACH_ORDER = ("sharing", "marl", "centralised", "shared-dqn")
+PAPER_APPROACHES = ("sharing", "marl", "centralised")
 APPROACH_LABEL = {"sharing": "single-agent learning\n(model sharing)",
-                  "marl": "MARL", "centralised": "centralised DQN"}
-APPROACH_SHORT = {"sharing": "sharing", "marl": "MARL", "centralised": "centralised"}
+                  "marl": "MARL", "centralised": "centralised DQN",
+                  "shared-dqn": "parameter sharing\n(shared DQN)"}
+APPROACH_SHORT = {"sharing": "sharing", "marl": "MARL", "centralised": "centralised",
+                  "shared-dqn": "shared-dqn"}
 
 # Config keys that tell runs of one experiment apart; every other key must be equal for
 # runs to be pooled or compared (the "fingerprint").

@@ -14,12 +14,13 @@ namespace forage {
 // in learn/factory.cc (how it is built), learn/cost_model.cc (what it costs) and
 // plots/forage_results (its place in the figures): docs/adding-an-approach.md. The
 // approaches tests fail until it is in all four.
-inline constexpr std::string_view kApproaches = "sharing|marl|centralised";
+inline constexpr std::string_view kApproaches = "sharing|marl|centralised|shared-dqn";
 
 #define FORAGE_RUN_PARAMS(X)                                                                 \
   X(std::string, approach, "sharing", OneOf(kApproaches), "",                \
     "sharing: one DQN leader, allies on mutated copies; marl: every team agent learns; "    \
-    "centralised: one DQN acts for the whole team")                                         \
+    "centralised: one DQN acts for the whole team; shared-dqn (beyond the paper): one DQN "  \
+    "every team agent acts on and trains on all their transitions (parameter sharing)")                                         \
   X(int, lifetimes, 10, Range(1, 1000000), "lifetimes",                                     \
     "training lifetimes; the leader's model is shared at the end of each")                  \
   X(int, episodes_per_lifetime, 40, Range(1, 100000000), "episodes",                        \

@@ -46,6 +46,9 @@ double EstimateTrainStepSeconds(const Config& c, const EstimateRates& rates) {
   } else if (a == "centralised") {
     const double central = ForwardMacs(c, kObsChannels * team, team);
     step += central * (infer + update);
+  } else if (a == "shared-dqn") {
+    // Every agent acts on the one network; one update every update_every steps.
+    step += team * single * infer + single * update;
   } else if (a == "sharing") {
     // Allies take part from the second lifetime on.
     const double with_allies = c.run.lifetimes > 1 ? (c.run.lifetimes - 1.0) / c.run.lifetimes : 0;
@@ -66,9 +69,10 @@ double EstimateRunSeconds(const Config& c, const EstimateRates& rates) {
          eval_steps * EstimateTrainStepSeconds(eval, rates);
 }
 
-std::int64_t ReplaySlots(const Config& c) {
+std::int64_t ReplaySlots(const Config& c, int transitions_per_step) {
   const std::int64_t steps = static_cast<std::int64_t>(c.run.training_episodes()) * c.world.env.steps;
-  return std::max<std::int64_t>(1, std::min<std::int64_t>(c.dqn.replay_capacity, steps));
+  return std::max<std::int64_t>(
+      1, std::min<std::int64_t>(c.dqn.replay_capacity, steps * transitions_per_step));
 }
 
 MemoryEstimate EstimatePeakMemory(const Config& c) {
@@ -96,6 +100,9 @@ MemoryEstimate EstimatePeakMemory(const Config& c) {
   } else if (a == "centralised") {
     m.replay = slots * slot(kObsChannels * team, team);
     m.networks = per_learner * params(kObsChannels * team, team);
+  } else if (a == "shared-dqn") {
+    m.replay = ReplaySlots(c, static_cast<int>(team)) * slot(kObsChannels, 1);
+    m.networks = per_learner * params(kObsChannels, 1);
   } else if (a == "sharing") {
     m.replay = slots * slot(kObsChannels, 1);
     // The leader, and each ally's mutated copy, stacked once more for batched inference.

@@ -43,8 +43,9 @@ struct MemoryEstimate {
   std::int64_t total() const { return replay + networks + grid + base; }
 };
 MemoryEstimate EstimatePeakMemory(const Config& config);
-// The transitions one learner's replay memory holds at most.
-std::int64_t ReplaySlots(const Config& config);
+// The transitions one learner's replay memory holds at most: its capacity, or what the
+// run can store (training steps x the transitions it gets per step), whichever is less.
+std::int64_t ReplaySlots(const Config& config, int transitions_per_step = 1);
 // "1.2 GB" / "340 MB".
 std::string FormatBytes(std::int64_t bytes);
 

@@ -76,6 +76,8 @@ class DqnLearner {
   }
 
   int64_t updates() const { return updates_; }
+  int64_t stored() const { return replay_.size(); }
+  const DqnParams& params() const { return params_; }
   int batch_size() const { return params_.batch_size; }
 
  private:

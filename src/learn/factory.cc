@@ -4,6 +4,7 @@
 #include "learn/approach.h"
 #include "learn/centralised.h"
 #include "learn/marl.h"
+#include "learn/shared_dqn.h"
 #include "learn/sharing.h"
 
 #if __has_include(<omp.h>)
@@ -41,6 +42,9 @@ const Approach kApproachFactory[] = {
      }},
     {"centralised", [](const Config& c, std::uint64_t s) -> std::unique_ptr<TeamLearner> {
        return std::make_unique<CentralisedTeam>(TeamSettingsFor(c, s));
+     }},
+    {"shared-dqn", [](const Config& c, std::uint64_t s) -> std::unique_ptr<TeamLearner> {
+       return std::make_unique<SharedDqnTeam>(TeamSettingsFor(c, s), Capped(c, 1 + c.world.env.allies));
      }},
 };
 

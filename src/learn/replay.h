@@ -15,10 +15,11 @@ namespace forage::learn {
 
 // Replay memory: preallocated tensors, a ring buffer, uniform sampling from a Stream.
 // A run's DQN settings with the replay memory no larger than what the run can store
-// (training steps; one transition per learner per step): the same draws, the same bits.
-inline DqnParams Capped(const Config& c) {
+// (training steps x the transitions the learner gets per step): the same draws, the
+// same bits, no memory that is never written.
+inline DqnParams Capped(const Config& c, int transitions_per_step = 1) {
   DqnParams p = c.dqn;
-  p.replay_capacity = static_cast<int>(ReplaySlots(c));
+  p.replay_capacity = static_cast<int>(ReplaySlots(c, transitions_per_step));
   return p;
 }
 

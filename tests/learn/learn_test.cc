@@ -7,6 +7,7 @@
 #include "learn/approach.h"
 #include "learn/centralised.h"
 #include "learn/marl.h"
+#include "learn/shared_dqn.h"
 #include "learn/sharing.h"
 #include "learn/stacked_allies.h"
 #include "train/episode.h"
@@ -181,7 +182,7 @@ std::string TrainThenEvaluate(const Config& c, std::string* after_eval) {
 }
 
 TEST_CASE("evaluation leaves every parameter bitwise unchanged") {
-  for (const char* approach : {"sharing", "marl", "centralised"}) {
+  for (const char* approach : {"sharing", "marl", "centralised", "shared-dqn"}) {
     INFO(approach);
     Config c = SmallConfig(approach);
     std::string after;
@@ -192,7 +193,7 @@ TEST_CASE("evaluation leaves every parameter bitwise unchanged") {
 }
 
 TEST_CASE("training changes the learners' parameters (the update is wired)") {
-  for (const char* approach : {"sharing", "marl", "centralised"}) {
+  for (const char* approach : {"sharing", "marl", "centralised", "shared-dqn"}) {
     INFO(approach);
     Config c = SmallConfig(approach);
     auto fresh = MakeTeamLearner(c, 3)->ParameterBytes();
@@ -227,6 +228,29 @@ TEST_CASE("one MARL learner's update leaves the other learners' parameters alone
       REQUIRE(Flat(team.learner(i).online()) == before[i]);
     }
   }
+}
+
+TEST_CASE("shared-dqn: every team agent's transition reaches the one replay memory") {
+  Config c = SmallConfig("shared-dqn");
+  learn::SharedDqnTeam team(learn::TeamSettingsFor(c, 1), learn::Capped(c, 5));
+  World world(c.world);
+  WorldStreams s(1, "train");
+  world.Reset(4, true, s.spawn, s.resources);
+  REQUIRE(world.team().size() == 5);
+  const int os = world.observation_size();
+  std::vector<float> obs(5 * os, 0.f);
+  std::vector<Action> actions(world.num_agents(), Action::kUp);
+  std::vector<StepOutcome> outcomes(world.num_agents());
+  team.Record(world, obs.data(), actions, outcomes, obs.data());
+  CHECK(team.learner().stored() == 5);
+  for (int i = 1; i < 10; ++i) {
+    team.Record(world, obs.data(), actions, outcomes, obs.data());
+    team.Learn();
+  }
+  CHECK(team.learner().stored() == 50);
+  // Updates go by environment steps: none before the warm-up's 16 transitions are in,
+  // then one every update_every (4) steps.
+  CHECK(team.cost().updates == 2);  // steps 4 and 8 (steps 1..9 called Learn)
 }
 
 TEST_CASE("each centralised head learns from its own agent's reward") {
