@@ -66,6 +66,10 @@ RULES = {
     "d3": "D = team wins (centralised) - team wins (sharing). 'Equal' means the 95% CI of D "
           "includes 0: holds if it does, does not hold if it excludes 0. (With few seeds this "
           "is a weak test: absence of a difference, not evidence of equality.)",
+    "x1": "D = team wins (shared-dqn) - team wins (sharing at the comparison split): holds if "
+          "the CI lower bound > 0, does not hold if the upper bound <= 0, else not "
+          "significant. Both make one update every update_every steps (the same compute); "
+          "shared-dqn trains on every agent's transitions, sharing on the leader's.",
     "e1": "Ratio of CPU time per training step (cost.csv: train_cpu_s / training_steps) "
           "sharing / MARL, CI by resampling the seeds of each approach: holds if the CI overlaps "
           "[0.15, 0.25], does not hold if it lies wholly outside. CPU time, not wall time, so "
@@ -87,6 +91,8 @@ PAPER = {
     "d1": "MARL shows the highest team success.",
     "d2": "Single-agent learning (model sharing) has the highest mean resource collection.",
     "d3": "Centralised DQN performs equally to single-agent learning in success rate.",
+    "x1": "Beyond the paper: not a claim of the paper. Parameter sharing (one network every "
+          "agent acts on and trains, the standard MARL baseline) at model sharing's compute.",
     "e1": "The single-agent step time is about 20% of MARL's.",
     "e2": "Centralised DQN is the fastest per step.",
 }
@@ -355,6 +361,23 @@ def claims_d(res, lr, split):
     ]
 
 
+def claims_x(res, lr, split):
+    """Beyond the paper: parameter sharing against model sharing, where shared-dqn ran (a
+    root without it has no row: it is not a claim of the paper)."""
+    t = "parameter sharing (shared-dqn) wins more than model sharing (beyond the paper)"
+    g = dict(res.approach_groups(lr, split))
+    if "shared-dqn" not in g:
+        return []
+    if "sharing" not in g:
+        return [nodata("x1", lr, t, "missing: " + ", ".join(
+            a for a in ("sharing", "shared-dqn") if a not in g))]
+    ws, wp = wins(g["sharing"]), wins(g["shared-dqn"])
+    d = R.diff_ci(wp, ws)
+    return [row("x1", lr, t, "wins: shared-dqn %s, sharing %s; shared-dqn - sharing %s"
+                % (R.mean_ci(wp).fmt(1), R.mean_ci(ws).fmt(1), d.fmt(1)), d,
+                min(len(g["sharing"]), len(g["shared-dqn"])), verdict_greater(d, 0))]
+
+
 def claims_e(res, lr, split, quiet_steps=None):
     t1, t2 = ("single-agent step time is about 20% of MARL's", "centralised is the fastest per step")
     g = dict(res.approach_groups(lr, split))
@@ -400,7 +423,8 @@ def claims_e(res, lr, split, quiet_steps=None):
 def evaluate(res, lr, split, quiet_steps=None):
     """Every claim at one learning rate: list of row dicts."""
     return (claims_a(res, lr) + claims_b(res, lr) + claims_c(res, lr, split)
-            + claims_d(res, lr, split) + claims_e(res, lr, split, quiet_steps))
+            + claims_d(res, lr, split) + claims_x(res, lr, split)
+            + claims_e(res, lr, split, quiet_steps))
 
 
 # ------------------------------------------------------------------------------ costs
@@ -558,8 +582,9 @@ def write_report(res, rows_by_lr, costs, split, out_md, root, lrs):
     L.append("")
     L.append("## What the paper says, and the rule for each verdict")
     L.append("")
-    for cid in ("a", "b1", "b2", "b3", "c", "d1", "d2", "d3", "e1", "e2"):
-        L.append("- **%s** - paper: %s  \n  rule: %s" % (cid, PAPER[cid], RULES[cid]))
+    for cid in ("a", "b1", "b2", "b3", "c", "d1", "d2", "d3", "x1", "e1", "e2"):
+        if cid != "x1" or cid in ids:
+            L.append("- **%s** - paper: %s  \n  rule: %s" % (cid, PAPER[cid], RULES[cid]))
     L.append("")
     L.append("Verdicts: `holds` / `does not hold` as the rule says; `not significant` when the "
              "CI straddles the threshold or a cell has a single seed (no CI); `no data` when the "

@@ -258,6 +258,22 @@ class ClaimsTest(synth.TempDirTest):
             rows_by_lr, _ = claims.run(root, out, split)
         return rows_by_lr, out
 
+    def test_parameter_sharing_row_beyond_the_paper(self):
+        # x1 appears only where shared-dqn ran, and follows its wins against sharing 10x40.
+        for shared_wins, expected in ((46, claims.HOLDS), (20, claims.FAILS)):
+            root = os.path.join(self.tmp, "root-x1-%d" % shared_wins)
+            synth.paper_like_root(root)
+            rows, _ = self.run_claims(root)
+            self.assertNotIn("x1", verdicts(rows[0.001]))
+            for s in range(5):
+                t, a = synth.episodes(shared_wins + synth.NOISE[s], win_value=26, loss_value=20)
+                synth.write_run(root, "approaches", "approach=shared-dqn", "shared-dqn", s,
+                                team_eval=t, adv_eval=a, rewards=[(10, 10, 10)] * 5)
+            rows, out = self.run_claims(root)
+            self.assertEqual(verdicts(rows[0.001])["x1"], expected)
+            with open(out + ".md") as f:
+                self.assertIn("Beyond the paper", f.read())
+
     def test_every_claim_holds_on_paper_like_data(self):
         root = os.path.join(self.tmp, "root")
         synth.paper_like_root(root)
