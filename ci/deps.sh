@@ -19,8 +19,10 @@ select_openmp_blas() {
     [ -e "$want" ] || continue
     if [ "$(update-alternatives --query "$name-$arch" 2>/dev/null | sed -n 's/^Value: //p')" != "$want" ]; then
       if [ "$(id -u)" -ne 0 ]; then
-        echo "forage: $name is not the OpenMP OpenBLAS; run: sudo update-alternatives --set $name-$arch $want" >&2
-        return 1
+        # Not fatal: forage makes every OpenBLAS build single-threaded, with the same bits
+        # (tests/run/numerics_test.sh); the OpenMP build is the tidy choice.
+        echo "forage: note: $name is not the OpenMP OpenBLAS (the same bits, forage pins one thread); to select it: sudo update-alternatives --set $name-$arch $want" >&2
+        continue
       fi
       echo "selecting $want for $name"
       update-alternatives --set "$name-$arch" "$want"

@@ -494,7 +494,9 @@ TEST_CASE("the paper suites expand to the cells SPEC lists", "[sweep]") {
   }
   CHECK(sharing.cells[4].name == "lifetimes=10,episodes_per_lifetime=40");
   const Suite approaches = LoadSuite(dir + "approaches.toml");
-  REQUIRE(approaches.cells.size() == 3);
+  // The paper's three approaches, and parameter sharing (beyond the paper).
+  REQUIRE(approaches.cells.size() == 4);
+  CHECK(approaches.cells[3].config.run.approach == "shared-dqn");
   const Suite paper_lr = LoadSuite(dir + "paper-lr.toml");
   REQUIRE(paper_lr.cells.size() == 3);
   for (const Cell& c : paper_lr.cells) CHECK(c.config.dqn.learning_rate == 0.01);
