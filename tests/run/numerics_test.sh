@@ -41,6 +41,10 @@ quick "$work/hostile" OPENBLAS_CORETYPE=Sandybridge ONEDNN_MAX_CPU_ISA=SSE41 DNN
   ATEN_CPU_CAPABILITY=default
 check "hostile environment: run" test $? -eq 0
 check "hostile environment: same files as a clean one" same "$work/clean" "$work/hostile"
+hostile_manifest="$work/hostile/marl,lr=0.001/seed-0/manifest.json"
+check "hostile environment: ATen still AVX2" test "$(key "$hostile_manifest" aten_capability)" = AVX2
+check "hostile environment: OpenBLAS still Haswell" test "$(key "$hostile_manifest" openblas_core)" = Haswell
+check "hostile environment: oneDNN still avx2" test "$(key "$hostile_manifest" onednn_isa)" = avx2
 quick "$work/hostile2" OPENBLAS_CORETYPE=SkylakeX ONEDNN_MAX_CPU_ISA=AVX512_CORE ATEN_CPU_CAPABILITY=avx512
 check "AVX-512 environment: same files as a clean one" same "$work/clean" "$work/hostile2"
 

@@ -12,6 +12,8 @@ repo=$2
 cd "$repo"
 golden=tests/golden/quick
 run=marl,lr=0.001/seed-0
+runs=$(find "$golden" -name manifest.json | wc -l)        # the record's runs and cells
+cells=$(find "$golden" -mindepth 1 -maxdepth 1 -type d | wc -l)
 verify() {  # verify NAME REF NEW: output in $work/NAME.out, exit code in rc
   "$forage" verify "$2" "$3" --report "$work/$1" > "$work/$1.out" 2>&1
   rc=$?
@@ -21,10 +23,10 @@ verify() {  # verify NAME REF NEW: output in $work/NAME.out, exit code in rc
 cp -r "$golden" "$work/copy"
 verify copy "$golden" "$work/copy"
 check "copy: exit 0" test $rc -eq 0
-check "copy: every run bit-identical" grep -q " 20 bit-identical, 0 agreed statistically, 0 differed" "$work/copy.out"
+check "copy: every run bit-identical" grep -q " $runs bit-identical, 0 agreed statistically, 0 differed" "$work/copy.out"
 check "copy: claims compared and reproduced" grep -q "every claim's verdict reproduced" "$work/copy.out"
 check "copy: report .md" grep -q "^# Verification" "$work/copy.md"
-check "copy: report .csv, a row per run" test "$(grep -c "bit-identical" "$work/copy.csv")" -eq 20
+check "copy: report .csv, a row per run" test "$(grep -c "bit-identical" "$work/copy.csv")" -eq "$runs"
 check "copy: the record untouched" test ! -e "$golden/verification.md"
 
 # One number changed in one file: damaged (its checksum), and the line named.
@@ -99,7 +101,7 @@ mkdir -p "$work/subset/marl,lr=0.001"
 cp -r "$golden/$run" "$work/subset/$run"
 verify subset "$golden" "$work/subset"
 check "subset: exit 0" test $rc -eq 0
-check "subset: claims not compared" grep -q "claims not compared: the new results hold 1 of the reference's 20" "$work/subset.out"
+check "subset: claims not compared" grep -q "claims not compared: the new results hold 1 of the reference's $runs" "$work/subset.out"
 
 # Bad input.
 verify missing "$golden" "$work/nowhere"
@@ -126,7 +128,7 @@ if grep -q '"openblas_core": "SkylakeX"' "$work/native/$run/manifest.json"; then
 else
   check "native: bit-identical" grep -q " 2 bit-identical" "$work/native.out"
 fi
-check "native: the rule stated" grep -q "Measured pooled SD over 10 reference cells" "$work/native.md"
+check "native: the rule stated" grep -q "Measured pooled SD over $cells reference cells" "$work/native.md"
 check "native: both sides' facts" grep -q "numerics=native" "$work/native.md"
 
 finish
