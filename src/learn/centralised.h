@@ -59,8 +59,7 @@ class CentralisedTeam final : public TeamLearner {
 
   std::string ParameterBytes() const override {
     std::string out;
-    AppendBytes(learner_.online(), out);
-    AppendBytes(learner_.target(), out);
+    AppendLearnerBytes(learner_, out);
     return out;
   }
 

@@ -35,13 +35,9 @@ class MarlTeam final : public TeamLearner {
 
   void Record(const World& world, const float* obs, std::span<const Action> actions,
               std::span<const StepOutcome> outcomes, const float* next_obs) override {
-    const auto& team = world.team();
-    for (size_t i = 0; i < team.size(); ++i) {
-      const std::int64_t a = static_cast<std::int64_t>(actions[team[i]]);
-      const float r = Reward(outcomes[team[i]]);
-      const size_t off = i * world.observation_size();
-      learners_[i]->Add(obs + off, &a, &r, next_obs + off);
-    }
+    ForEachAgentTransition(world, obs, actions, outcomes, next_obs,
+                           [&](size_t i, const float* o, const std::int64_t* a, const float* r,
+                               const float* next) { learners_[i]->Add(o, a, r, next); });
   }
 
   void Learn() override {
@@ -53,10 +49,7 @@ class MarlTeam final : public TeamLearner {
 
   std::string ParameterBytes() const override {
     std::string out;
-    for (const auto& l : learners_) {
-      AppendBytes(l->online(), out);
-      AppendBytes(l->target(), out);
-    }
+    for (const auto& l : learners_) AppendLearnerBytes(*l, out);
     return out;
   }
 

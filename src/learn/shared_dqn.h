@@ -38,13 +38,10 @@ class SharedDqnTeam final : public TeamLearner {
 
   void Record(const World& world, const float* obs, std::span<const Action> actions,
               std::span<const StepOutcome> outcomes, const float* next_obs) override {
-    const auto& team = world.team();
-    for (size_t i = 0; i < team.size(); ++i) {
-      const std::int64_t a = static_cast<std::int64_t>(actions[team[i]]);
-      const float r = Reward(outcomes[team[i]]);
-      const size_t off = i * world.observation_size();
-      learner_.Add(obs + off, &a, &r, next_obs + off);
-    }
+    // Every agent's transition, with its own window and reward, into the one memory.
+    ForEachAgentTransition(world, obs, actions, outcomes, next_obs,
+                           [&](size_t, const float* o, const std::int64_t* a, const float* r,
+                               const float* next) { learner_.Add(o, a, r, next); });
   }
 
   void Learn() override {
@@ -62,8 +59,7 @@ class SharedDqnTeam final : public TeamLearner {
 
   std::string ParameterBytes() const override {
     std::string out;
-    AppendBytes(learner_.online(), out);
-    AppendBytes(learner_.target(), out);
+    AppendLearnerBytes(learner_, out);
     return out;
   }
 

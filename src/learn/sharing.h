@@ -68,8 +68,7 @@ class SharingTeam final : public TeamLearner {
 
   std::string ParameterBytes() const override {
     std::string out;
-    AppendBytes(leader_.online(), out);
-    AppendBytes(leader_.target(), out);
+    AppendLearnerBytes(leader_, out);
     for (const auto& a : allies_) AppendBytes(a, out);
     return out;
   }
