@@ -26,6 +26,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import forage_results as R  # noqa: E402
+import pareto  # noqa: E402
 import roles  # noqa: E402
 
 HOLDS, FAILS, NS, NODATA = "holds", "does not hold", "not significant", "no data"
@@ -613,6 +614,8 @@ def write_report(res, rows_by_lr, costs, split, out_md, root, lrs):
         for n in res.notes:
             L.append("- " + md_escape(n))
     L.append("")
+    # Beyond the paper, last: wins per CPU hour and per MB communicated (plots/pareto.py).
+    L += pareto.report_section(res, lrs, split)
     with open(out_md, "w") as f:
         f.write("\n".join(L))
 
