@@ -243,7 +243,9 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
   const std::int64_t limit = options.max_memory > 0 ? options.max_memory : AvailableMemory();
   int jobs_that_fit = options.jobs;
   if (limit > 0) {
+    // Runs at once share one process: LibTorch and the process itself (base) count once.
     std::vector<std::int64_t> sizes;
+    std::int64_t base = 0;
     for (size_t i = 0; i < runs.size();) {
       const MemoryEstimate m = EstimatePeakMemory(runs[i].cell->config);
       if (m.total() > limit) {
@@ -257,11 +259,12 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
         refuse(i);
         continue;
       }
-      sizes.push_back(m.total());
+      sizes.push_back(m.total() - m.base);
+      base = std::max(base, m.base);
       ++i;
     }
     std::sort(sizes.rbegin(), sizes.rend());
-    std::int64_t sum = 0;
+    std::int64_t sum = base;
     int k = 0;
     while (k < options.jobs && k < static_cast<int>(sizes.size()) && sum + sizes[k] <= limit) sum += sizes[k++];
     if (k < std::min<int>(options.jobs, static_cast<int>(sizes.size()))) {

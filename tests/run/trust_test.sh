@@ -122,6 +122,11 @@ check "huge replay: list estimates MB, not GB" test "$(grep -c ' MB each' "$work
 check "over --max-memory: exit 1" test $? -eq 1
 check "over --max-memory: the estimate in the message" grep -q "marl/seed-0 refused: it needs about .* MB (replay .*), more than the 50 MB of --max-memory" "$work/big.log"
 check "over --max-memory: nothing written" test -z "$(find "$work/big" -name manifest.json 2>/dev/null)"
+# Two small runs at once share one process: LibTorch's 300 MB count once, so 400 MB holds
+# both (each alone is estimated at about 300 MB).
+"$forage" run "$suite" --out "$work/twosmall" --jobs 2 --only sharing/seed-0 --only marl/seed-0 --max-memory 400M > "$work/twosmall.log" 2>&1
+check "two small runs in 400 MB: exit 0" test $? -eq 0
+check "two small runs in 400 MB: both at once" bash -c "! grep -q 'at once instead of' '$work/twosmall.log'"
 sed -e 's/^allies = .*/allies = 10000/' -e 's/^size = .*/size = 4096/' "$suite" > "$work/huge.toml"
 # (under an 8 GB address-space limit, so that a broken check cannot exhaust the machine)
 (ulimit -v 8000000; "$forage" run "$work/huge.toml" --out "$work/huge" --only sharing/seed-0) > "$work/huge.log" 2>&1
