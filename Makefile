@@ -104,6 +104,7 @@ reproduce: build
 	@start=$$(date +%s); \
 	$(BUILD)/forage run $(PAPER_SUITES) --root $(OUT) $(RUN_FLAGS) && \
 	$(PYTHON) plots/make_figures.py --root $(OUT) --out $(OUT)/plots --suites $(PAPER_SUITE_NAMES) && \
+	$(PYTHON) plots/pareto.py --root $(OUT) --out $(OUT)/plots --suites $(PAPER_SUITE_NAMES) > /dev/null && \
 	$(PYTHON) plots/claims.py --root $(OUT) --out $(OUT)/claims --suites $(PAPER_SUITE_NAMES) > /dev/null && \
 	echo "== make reproduce: trained and drawn in $$(( ($$(date +%s) - start) / 60 )) min (runs already complete in $(OUT) were skipped)"
 	$(call compute_report,$(OUT))
@@ -128,6 +129,7 @@ PAPER_SUITE_NAMES := sharing,approaches,paper-lr
 plots: deps
 	$(PYTHON) plots/make_figures.py --root results --out plots/out --suites $(PAPER_SUITE_NAMES)
 	$(PYTHON) plots/claims.py --root results --out results/claims --suites $(PAPER_SUITE_NAMES)
+	$(PYTHON) plots/pareto.py --root results --out plots/out --suites $(PAPER_SUITE_NAMES)
 	$(call compute_report,results)
 
 
