@@ -50,5 +50,10 @@ inline void AppendLearnerBytes(const DqnLearner& learner, std::string& out) {
   AppendBytes(learner.online(), out);
   AppendBytes(learner.target(), out);
 }
+inline std::string LearnerBytes(const DqnLearner& learner) {
+  std::string out;
+  AppendLearnerBytes(learner, out);
+  return out;
+}
 
 }  // namespace forage::learn

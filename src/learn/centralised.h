@@ -57,11 +57,7 @@ class CentralisedTeam final : public TeamLearner {
   void EndLifetime(int) override {}
   LearnCost cost() const override { return cost_; }
 
-  std::string ParameterBytes() const override {
-    std::string out;
-    AppendLearnerBytes(learner_, out);
-    return out;
-  }
+  std::string ParameterBytes() const override { return LearnerBytes(learner_); }
 
  private:
   TeamSettings team_;
