@@ -627,20 +627,12 @@ COST_FIELDS = ("approach", "split", "lr", "n_seeds", "train_cpu_s", "train_cpu_s
                "bytes_communicated", "training_steps", "parameters_trained")
 
 
-def _cell(v):
-    if v is None:
-        return ""
-    if isinstance(v, float):
-        return "" if math.isnan(v) else "%.10g" % v
-    return v
-
-
 def write_csv(path, fields, rows):
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(fields)
         for r in rows:
-            w.writerow([_cell(r.get(k)) for k in fields])
+            w.writerow([R.csv_cell(r.get(k)) for k in fields])
 
 
 def run(root, out, split=(10, 40), lrs=LRS, suites=None):

@@ -137,20 +137,12 @@ def rows(res, lrs, split, notes=None):
 
 # ------------------------------------------------------------------------------ tables
 
-def _cell(v):
-    if v is None:
-        return ""
-    if isinstance(v, float):
-        return "" if math.isnan(v) else "%.10g" % v
-    return v
-
-
 def write_csv(path, pts):
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(CSV_FIELDS)
         for p in pts:
-            w.writerow([_cell(p.get(k)) for k in CSV_FIELDS])
+            w.writerow([R.csv_cell(p.get(k)) for k in CSV_FIELDS])
 
 
 def _num(v, digits):

@@ -24,7 +24,7 @@ Only numpy and the standard library are used.
 """
 
 from . import csvfile, manifest, schema
-from .csvfile import TEXT_COLUMNS, read_csv
+from .csvfile import TEXT_COLUMNS, csv_cell, read_csv
 from .errors import ResultsError, check_root, note
 from .measures import (eval_per_agent, eval_wins, read_roles, reward_shares,
                        timing_phases, timing_row)
@@ -38,6 +38,7 @@ from .stats import (BOOT_SEED, CI, LEVEL, N_BOOT, bootstrap, bootstrap_curves,
 from .traces import config_size, has_trace, read_resources, read_trace
 
 __all__ = [
+    "csv_cell",
     "schema", "manifest", "csvfile",
     "TEXT_COLUMNS", "read_csv", "ResultsError", "check_root", "note",
     "eval_per_agent", "eval_wins", "read_roles", "reward_shares", "timing_phases", "timing_row",

@@ -119,3 +119,12 @@ def rows_of(cols):
     n = len(cols[names[0]])
     return [{k: (cols[k][i] if cols[k].dtype == object else float(cols[k][i])) for k in names}
             for i in range(n)]
+
+
+def csv_cell(v):
+    """A value as the reports' CSVs write it: "" for None and NaN, floats in %.10g."""
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return "" if math.isnan(v) else "%.10g" % v
+    return v
