@@ -54,7 +54,8 @@ class ListCommand : public Command {
                "that plots/compute_floor.py compares measured CPU time against");
     c.add_option("--seeds", seeds_, "count only the runs of these seeds, as forage run --seeds")
         ->delimiter(',');
-    c.add_option("-j,--jobs", jobs_, "runs at once, as forage run --jobs: the wall time divides by it")
+    c.add_option("-j,--jobs", jobs_,
+                 "runs at once, as forage run --jobs: the wall time divides by it")
         ->check(CLI::Range(1, 256));
     baseline_opt_ = c.add_option("--baseline", baseline_,
                                  "the rates from this `make bench` JSON; without it, "
@@ -85,8 +86,8 @@ class ListCommand : public Command {
         total += est * runs;
         if (csv_) {
           std::printf("%s,%s,%s,%zu,%.3f,%lld\n", results::CsvField(s.name).c_str(),
-                      results::CsvField(c.name).c_str(), c.config.run.approach.c_str(),
-                      runs, est, peak);
+                      results::CsvField(c.name).c_str(), c.config.run.approach.c_str(), runs, est,
+                      peak);
         } else {
           std::printf("  %-48s %-12s %zu run(s)  ~%.0f s, ~%s each\n", c.name.c_str(),
                       c.config.run.approach.c_str(), runs, est, FormatBytes(peak).c_str());
@@ -94,9 +95,10 @@ class ListCommand : public Command {
       }
     }
     if (csv_) return kExitOk;
-    std::printf("estimated compute: %.0f s (%.1f min with --jobs %d, before sharing identical "
-                "runs; rates: %s)\n",
-                total, total / 60 / jobs_, jobs_, rates.source.c_str());
+    std::printf(
+        "estimated compute: %.0f s (%.1f min with --jobs %d, before sharing identical "
+        "runs; rates: %s)\n",
+        total, total / 60 / jobs_, jobs_, rates.source.c_str());
     return kExitOk;
   }
 

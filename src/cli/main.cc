@@ -13,8 +13,8 @@
 #include "core/files.h"
 #include "learn/team.h"
 #include "results/manifest.h"
-#include "train/version.h"
 #include "suite/loader.h"
+#include "train/version.h"
 
 namespace forage::cli {
 
@@ -72,9 +72,10 @@ int main(int argc, char** argv) {
   // Past a file-size limit, write() then fails with EFBIG and the run ends with a clear
   // error, instead of the process being killed mid-write by SIGXFSZ.
   std::signal(SIGXFSZ, SIG_IGN);
-  CLI::App app{"forage: a reproducible benchmark of model sharing in robotic foraging teams.\n"
-               "Exit codes: 0 ok, 1 a run or check failed, 2 bad input or usage, 128+N "
-               "stopped by signal N."};
+  CLI::App app{
+      "forage: a reproducible benchmark of model sharing in robotic foraging teams.\n"
+      "Exit codes: 0 ok, 1 a run or check failed, 2 bad input or usage, 128+N "
+      "stopped by signal N."};
   app.option_defaults()->always_capture_default();
   app.require_subcommand(0, 1);
   app.fallthrough();  // --numerics after the subcommand too

@@ -3,8 +3,8 @@
 #include <iostream>
 
 #include "cli/command.h"
-#include "results/schema.h"
 #include "config/config.h"
+#include "results/schema.h"
 
 namespace forage::cli {
 namespace {
@@ -30,10 +30,11 @@ class SchemaCommand : public Command {
   }
   void AddOptions(CLI::App& c) override {
     auto* json = c.add_flag("--json", json_, "as JSON (what plots/schema.json holds)");
-    c.add_flag("--markdown", markdown_, "as a Markdown page (docs/results-format.md)")->excludes(json);
+    c.add_flag("--markdown", markdown_, "as a Markdown page (docs/results-format.md)")
+        ->excludes(json);
   }
   int Run(const Context&) override {
-    std::cout << (json_ ? results::SchemaJson()
+    std::cout << (json_       ? results::SchemaJson()
                   : markdown_ ? results::SchemaMarkdown()
                               : results::SchemaText());
     return kExitOk;

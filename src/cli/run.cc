@@ -9,8 +9,8 @@
 #include <set>
 
 #include "cli/command.h"
-#include "train/runner.h"
 #include "suite/loader.h"
+#include "train/runner.h"
 
 namespace forage::cli {
 namespace {
@@ -30,7 +30,8 @@ class RunCommand : public Command {
  public:
   const char* Name() const override { return "run"; }
   const char* Help() const override {
-    return "train and evaluate every run of one or more suites (resumes: complete runs are skipped)";
+    return "train and evaluate every run of one or more suites (resumes: complete runs are "
+           "skipped)";
   }
   bool Computes() const override { return true; }
 
@@ -45,7 +46,8 @@ class RunCommand : public Command {
         throw CLI::ValidationError("--out", "several suites need --root (results per suite)");
       }
     });
-    c.add_option("-j,--jobs", options_.jobs, "runs at once, one thread each")->check(CLI::Range(1, 256));
+    c.add_option("-j,--jobs", options_.jobs, "runs at once, one thread each")
+        ->check(CLI::Range(1, 256));
     // One id per --only, never split: cell names hold commas.
     c.add_option("--only", options_.only,
                  "a run id (CELL/seed-K, or SUITE/CELL/seed-K with --root) to run; repeat for "
@@ -70,7 +72,8 @@ class RunCommand : public Command {
       suites.push_back(LoadSuite(f));
       for (size_t i = 0; i + 1 < suites.size(); ++i) {
         if (suites[i].name == suites.back().name) {
-          std::fprintf(stderr, "forage: %s and %s both name their suite '%s': one invocation "
+          std::fprintf(stderr,
+                       "forage: %s and %s both name their suite '%s': one invocation "
                        "writes each suite to its own directory, so rename one ([suite] name)\n",
                        files[i].c_str(), f.c_str(), suites.back().name.c_str());
           return kExitBadInput;
@@ -92,7 +95,8 @@ class RunCommand : public Command {
     }
     // An id that names no run is a mistake (a typo, or a suite other than the one meant).
     for (const std::string& id : options_.only) {
-      if (std::none_of(expanded.begin(), expanded.end(), [&](const RunRequest& r) { return r.id == id; })) {
+      if (std::none_of(expanded.begin(), expanded.end(),
+                       [&](const RunRequest& r) { return r.id == id; })) {
         std::fprintf(stderr, "forage: --only %s: no such run in %s (ids are %s, e.g. %s)\n",
                      id.c_str(), which, options_.per_suite ? "SUITE/CELL/seed-K" : "CELL/seed-K",
                      expanded.empty() ? "-" : expanded.front().id.c_str());

@@ -1,10 +1,11 @@
 // `forage simulate`: episodes of a suite's world with scripted teams, no learning.
+#include "sim/simulate.h"
+
 #include <cstdint>
 #include <cstdio>
 
 #include "cli/command.h"
 #include "config/config.h"
-#include "sim/simulate.h"
 #include "suite/loader.h"
 
 namespace forage::cli {
@@ -14,7 +15,8 @@ namespace {
 std::string WorldToml(const Config& config) {
   std::string out;
   for (const ParamSpec& p : AllParams()) {
-    if (p.table == "env" || p.table == "reward") out += p.path() + "=" + FormatValue(p.get(config)) + ";";
+    if (p.table == "env" || p.table == "reward")
+      out += p.path() + "=" + FormatValue(p.get(config)) + ";";
   }
   return out;
 }
@@ -27,7 +29,8 @@ class SimulateCommand : public Command {
 
   void AddOptions(CLI::App& c) override {
     c.add_option("suite", suite_, "suite file (TOML)")->required();
-    c.add_option("--cell", cell_, "the cell to play, by name (needed when the cells' worlds differ)");
+    c.add_option("--cell", cell_,
+                 "the cell to play, by name (needed when the cells' worlds differ)");
     c.add_option("--episodes", episodes_, "episodes to play")->check(CLI::PositiveNumber);
     c.add_option("--seed", seed_, "seed of the run's random streams")
         ->check(CLI::Range(std::uint64_t{0}, static_cast<std::uint64_t>(INT64_MAX)));
@@ -55,15 +58,18 @@ class SimulateCommand : public Command {
       cell = &suite.cells.front();
       for (const Cell& c : suite.cells) {
         if (WorldToml(c.config) != WorldToml(cell->config)) {
-          std::fprintf(stderr, "forage: simulate: %s: its cells play different worlds (%s and %s "
+          std::fprintf(stderr,
+                       "forage: simulate: %s: its cells play different worlds (%s and %s "
                        "differ in [env] or [reward]): name one with --cell; its cells are: %s\n",
                        suite_.c_str(), cell->name.c_str(), c.name.c_str(), names.c_str());
           return kExitBadInput;
         }
       }
       if (suite.cells.size() > 1) {
-        std::fprintf(stderr, "forage: simulate: the %zu cells of %s play one world; config.toml "
-                     "is cell %s's\n", suite.cells.size(), suite_.c_str(), cell->name.c_str());
+        std::fprintf(stderr,
+                     "forage: simulate: the %zu cells of %s play one world; config.toml "
+                     "is cell %s's\n",
+                     suite.cells.size(), suite_.c_str(), cell->name.c_str());
       }
     }
     SimulateOptions o;

@@ -1,17 +1,18 @@
 // `forage submit` and `forage status`: a suite on Slurm, and the state of every run of a
 // results directory (src/cluster/).
+#include "cluster/submit.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 #include "cli/command.h"
-#include "learn/cost_model.h"
-#include "train/runner.h"
 #include "cluster/process.h"
 #include "cluster/status.h"
-#include "cluster/submit.h"
+#include "learn/cost_model.h"
 #include "suite/loader.h"
+#include "train/runner.h"
 
 namespace forage::cli {
 namespace {
@@ -24,11 +25,13 @@ class SubmitCommand : public Command {
   }
   void AddOptions(CLI::App& c) override {
     c.add_option("suite", suite_, "suite file (TOML)")->required();
-    c.add_option("-o,--out", options_.out_dir, "results as DIR/<cell>/seed-<k>/, as forage run --out")
+    c.add_option("-o,--out", options_.out_dir,
+                 "results as DIR/<cell>/seed-<k>/, as forage run --out")
         ->required();
     c.add_option("--partition", options_.partition, "Slurm partition (default: the cluster's)");
     c.add_option("--time", options_.time, "time limit of each array task, as sbatch --time");
-    c.add_option("--array-limit", options_.array_limit, "at most N tasks at once (--array=...%N); 0: no limit")
+    c.add_option("--array-limit", options_.array_limit,
+                 "at most N tasks at once (--array=...%N); 0: no limit")
         ->check(CLI::NonNegativeNumber);
     c.add_option("--runs-per-task", options_.runs_per_task,
                  "K runs per task (0: runs estimated under 60 s share tasks of about 60 s)")

@@ -1,6 +1,7 @@
 // `forage verify`: new results against a published record (src/verify/).
-#include "cli/command.h"
 #include "verify/verify.h"
+
+#include "cli/command.h"
 
 namespace forage::cli {
 namespace {

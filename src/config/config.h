@@ -8,8 +8,8 @@
 #include <variant>
 #include <vector>
 
-#include "env/world_config.h"
 #include "config/learn_settings.h"
+#include "env/world_config.h"
 
 namespace forage {
 

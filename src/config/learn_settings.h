@@ -16,16 +16,16 @@ namespace forage {
 // approaches tests fail until it is in all four.
 inline constexpr std::string_view kApproaches = "sharing|marl|centralised|shared-dqn";
 
-#define FORAGE_RUN_PARAMS(X)                                                                 \
-  X(std::string, approach, "sharing", OneOf(kApproaches), "",                \
+#define FORAGE_RUN_PARAMS(X)                                                                \
+  X(std::string, approach, "sharing", OneOf(kApproaches), "",                               \
     "sharing: one DQN leader, allies on mutated copies; marl: every team agent learns; "    \
-    "centralised: one DQN acts for the whole team; shared-dqn (beyond the paper): one DQN "  \
-    "every team agent acts on and trains on all their transitions (parameter sharing)")                                         \
+    "centralised: one DQN acts for the whole team; shared-dqn (beyond the paper): one DQN " \
+    "every team agent acts on and trains on all their transitions (parameter sharing)")     \
   X(int, lifetimes, 10, Range(1, 1000000), "lifetimes",                                     \
     "training lifetimes; the leader's model is shared at the end of each")                  \
   X(int, episodes_per_lifetime, 40, Range(1, 100000000), "episodes",                        \
-    "training episodes per lifetime")                                                        \
-  X(int, total_episodes, 0, Range(0, 100000000), "episodes",                               \
+    "training episodes per lifetime")                                                       \
+  X(int, total_episodes, 0, Range(0, 100000000), "episodes",                                \
     "declared training total: when > 0, lifetimes x episodes_per_lifetime must equal it")   \
   X(int, eval_episodes, 50, Range(0, 100000000), "episodes",                                \
     "evaluation episodes after training: epsilon 0, no learning, no sharing")               \
@@ -34,37 +34,41 @@ inline constexpr std::string_view kApproaches = "sharing|marl|centralised|shared
     "write trace.csv and resources.csv of this many evaluation episodes of each run "       \
     "(output only: not part of config_sha256)")
 
-#define FORAGE_NETWORK_PARAMS(X)                                                             \
-  X(int, conv1_channels, 16, Range(1, 4096), "channels", "output channels of the 3x3 conv (padding 1)") \
-  X(int, conv2_channels, 32, Range(1, 4096), "channels",                                    \
-    "output channels of the 3x3 stride-2 conv")                                             \
+#define FORAGE_NETWORK_PARAMS(X)                         \
+  X(int, conv1_channels, 16, Range(1, 4096), "channels", \
+    "output channels of the 3x3 conv (padding 1)")       \
+  X(int, conv2_channels, 32, Range(1, 4096), "channels", \
+    "output channels of the 3x3 stride-2 conv")          \
   X(int, hidden, 128, Range(1, 65536), "units", "units of the fully connected hidden layer")
 
-#define FORAGE_DQN_PARAMS(X)                                                                 \
-  X(double, learning_rate, 0.001, Range(0, 10), "", "Adam step size (the paper's Table II gives 0.01)") \
+#define FORAGE_DQN_PARAMS(X)                                                                \
+  X(double, learning_rate, 0.001, Range(0, 10), "",                                         \
+    "Adam step size (the paper's Table II gives 0.01)")                                     \
   X(double, discount, 0.8, Range(0, 1), "", "gamma, the discount factor")                   \
   X(int, batch_size, 32, Range(1, 65536), "transitions", "minibatch size of one update")    \
   X(int, replay_capacity, 10000, Range(1, 100000000), "transitions",                        \
     "replay memory size per learner (oldest overwritten)")                                  \
   X(int, warmup, 1000, Range(0, 100000000), "transitions",                                  \
-    "transitions stored before the first update")                                          \
+    "transitions stored before the first update")                                           \
   X(int, update_every, 4, Range(1, 1000000), "steps", "one optimiser update every K steps") \
   X(int, target_update, 250, Range(1, 100000000), "updates",                                \
-    "hard copy of the online network into the target network every N updates")             \
+    "hard copy of the online network into the target network every N updates")              \
   X(double, grad_clip, 10.0, Range(0, 1e12), "", "gradient-norm clip; 0 disables it")       \
   X(double, huber_delta, 1.0, Range(1e-12, 1e12), "", "Huber loss threshold")
 
 #define FORAGE_EPSILON_PARAMS(X)                                                             \
-  X(std::string, schedule, "multiplicative", OneOf("multiplicative|exponential"), "",       \
+  X(std::string, schedule, "multiplicative", OneOf("multiplicative|exponential"), "",        \
     "multiplicative: eps <- max(min, eps * decay) once per episode; exponential: "           \
-    "eps = max(min, start * exp(-decay * episode)), the paper's formula read literally")    \
+    "eps = max(min, start * exp(-decay * episode)), the paper's formula read literally")     \
   X(double, start, 1.0, Range(0, 1), "probability", "epsilon at the first training episode") \
-  X(double, decay, 0.995, Range(0, 1e6), "", "decay factor (multiplicative) or rate (exponential)") \
+  X(double, decay, 0.995, Range(0, 1e6), "",                                                 \
+    "decay factor (multiplicative) or rate (exponential)")                                   \
   X(double, min, 0.1, Range(0, 1), "probability", "floor of epsilon")
 
-#define FORAGE_MUTATION_PARAMS(X)                                                            \
-  X(double, sigma, 0.01, Range(0, 1e6), "", "std dev of the noise added to each parameter at a sharing") \
-  X(std::string, mode, "absolute", OneOf("absolute|relative"), "",                          \
+#define FORAGE_MUTATION_PARAMS(X)                                  \
+  X(double, sigma, 0.01, Range(0, 1e6), "",                        \
+    "std dev of the noise added to each parameter at a sharing")   \
+  X(std::string, mode, "absolute", OneOf("absolute|relative"), "", \
     "absolute: p + sigma N(0,1); relative: p + sigma mean|p| N(0,1), per tensor")
 
 struct RunParams {

@@ -48,21 +48,21 @@ void FromValue(const ParamValue& v, double& field) {
 void FromValue(const ParamValue& v, std::string& field) { field = std::get<std::string>(v); }
 void FromValue(const ParamValue& v, IntList& field) { field = std::get<IntList>(v); }
 
-#define FORAGE_REGISTER(type, name, default_value, check, unit, doc)                 \
-  specs.push_back(ParamSpec{                                                          \
-      table, #name, KindOf<type>::kind, check, unit, doc,                             \
-      [group](const Config& c) { return ToValue(group(c).name); },                   \
-      [group](Config& c, const ParamValue& v) { FromValue(v, group(c).name); }});
+#define FORAGE_REGISTER(type, name, default_value, check, unit, doc)         \
+  specs.push_back(                                                           \
+      ParamSpec{table, #name, KindOf<type>::kind, check, unit, doc,          \
+                [group](const Config& c) { return ToValue(group(c).name); }, \
+                [group](Config& c, const ParamValue& v) { FromValue(v, group(c).name); }});
 
 std::vector<ParamSpec> BuildRegistry() {
   std::vector<ParamSpec> specs;
   // One block per table: `table` and `group` (the settings struct) are what
   // FORAGE_REGISTER's rows refer to.
-#define FORAGE_TABLE(name, member, PARAMS)                         \
-  {                                                                \
-    constexpr std::string_view table = name;                       \
-    auto group = [](auto& c) -> auto& { return c.member; };        \
-    PARAMS(FORAGE_REGISTER)                                        \
+#define FORAGE_TABLE(name, member, PARAMS)                  \
+  {                                                         \
+    constexpr std::string_view table = name;                \
+    auto group = [](auto& c) -> auto& { return c.member; }; \
+    PARAMS(FORAGE_REGISTER)                                 \
   }
   FORAGE_TABLE("env", world.env, FORAGE_ENV_PARAMS)
   FORAGE_TABLE("reward", world.reward, FORAGE_REWARD_PARAMS)
@@ -138,11 +138,16 @@ const ParamSpec* FindParam(std::string_view table, std::string_view key) {
 
 std::string_view KindName(ParamKind kind) {
   switch (kind) {
-    case ParamKind::kInt: return "integer";
-    case ParamKind::kFloat: return "number";
-    case ParamKind::kBool: return "boolean";
-    case ParamKind::kString: return "string";
-    case ParamKind::kIntList: return "list of integers";
+    case ParamKind::kInt:
+      return "integer";
+    case ParamKind::kFloat:
+      return "number";
+    case ParamKind::kBool:
+      return "boolean";
+    case ParamKind::kString:
+      return "string";
+    case ParamKind::kIntList:
+      return "list of integers";
   }
   return "?";
 }
@@ -164,9 +169,7 @@ std::string FormatValue(const ParamValue& value) {
 
 std::string CheckValue(const ParamSpec& spec, const ParamValue& value) {
   const ParamCheck& c = spec.check;
-  auto out_of_range = [&](double v) {
-    return v < c.min || v > c.max || std::isnan(v);
-  };
+  auto out_of_range = [&](double v) { return v < c.min || v > c.max || std::isnan(v); };
   if (const auto* s = std::get_if<std::string>(&value)) {
     if (c.choices.empty()) return "";
     std::string_view rest = c.choices;

@@ -34,8 +34,7 @@ inline float Reward(const StepOutcome& o) { return static_cast<float>(o.reward()
 // with its own window and its own reward: how agents that learn alone store a step.
 template <class Add>
 void ForEachAgentTransition(const World& world, const float* obs, std::span<const Action> actions,
-                            std::span<const StepOutcome> outcomes, const float* next_obs,
-                            Add add) {
+                            std::span<const StepOutcome> outcomes, const float* next_obs, Add add) {
   const auto& team = world.team();
   for (size_t i = 0; i < team.size(); ++i) {
     const std::int64_t a = static_cast<std::int64_t>(actions[team[i]]);

@@ -33,7 +33,8 @@ class CentralisedTeam final : public TeamLearner {
     // The team's windows, back to back, are exactly the stacked 3n-channel input.
     learner_.QValues(obs, q_.data());
     for (int i = 0; i < n_; ++i) {
-      out[i] = EpsilonGreedy(&q_[static_cast<size_t>(i) * kNumActions], epsilon, learner_.explore_stream());
+      out[i] = EpsilonGreedy(&q_[static_cast<size_t>(i) * kNumActions], epsilon,
+                             learner_.explore_stream());
     }
     cost_.act_forwards += 1;
     // Every agent sends its window to the central learner each step (float32).

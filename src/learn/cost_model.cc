@@ -19,8 +19,9 @@ double ForwardMacs(const Config& c, int in_channels, int heads) {
   const double w = c.world.env.window();
   const double s = (c.world.env.window() - 3) / 2 + 1;
   const NetworkParams& n = c.network;
-  return w * w * n.conv1_channels * in_channels * 9 + s * s * n.conv2_channels * n.conv1_channels * 9 +
-         s * s * n.conv2_channels * n.hidden + n.hidden * heads * 4.0;
+  return w * w * n.conv1_channels * in_channels * 9 +
+         s * s * n.conv2_channels * n.conv1_channels * 9 + s * s * n.conv2_channels * n.hidden +
+         n.hidden * heads * 4.0;
 }
 
 EstimateRates RatesFromBench(const Config& paper, double update_s, double forward_s,
@@ -70,7 +71,8 @@ double EstimateRunSeconds(const Config& c, const EstimateRates& rates) {
 }
 
 std::int64_t ReplaySlots(const Config& c, int transitions_per_step) {
-  const std::int64_t steps = static_cast<std::int64_t>(c.run.training_episodes()) * c.world.env.steps;
+  const std::int64_t steps =
+      static_cast<std::int64_t>(c.run.training_episodes()) * c.world.env.steps;
   return std::max<std::int64_t>(
       1, std::min<std::int64_t>(c.dqn.replay_capacity, steps * transitions_per_step));
 }
@@ -106,7 +108,8 @@ MemoryEstimate EstimatePeakMemory(const Config& c) {
   } else if (a == "sharing") {
     m.replay = slots * slot(kObsChannels, 1);
     // The leader, and each ally's mutated copy, stacked once more for batched inference.
-    m.networks = per_learner * params(kObsChannels, 1) + 2 * c.world.env.allies * 4 * params(kObsChannels, 1);
+    m.networks = per_learner * params(kObsChannels, 1) +
+                 2 * c.world.env.allies * 4 * params(kObsChannels, 1);
   } else {
     throw std::invalid_argument(NoModel(a));
   }

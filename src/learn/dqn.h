@@ -27,8 +27,8 @@ class DqnLearner {
     Stream init(seed, "init", index);
     InitParameters(online_, init);
     CopyInto(online_, target_);
-    optimizer_ = std::make_unique<torch::optim::Adam>(
-        online_->parameters(), torch::optim::AdamOptions(p.learning_rate));
+    optimizer_ = std::make_unique<torch::optim::Adam>(online_->parameters(),
+                                                      torch::optim::AdamOptions(p.learning_rate));
   }
 
   QNet& online() { return online_; }
@@ -57,7 +57,8 @@ class DqnLearner {
     torch::Tensor y;
     {
       torch::NoGradGuard no_grad;
-      auto next_q = target_->forward(batch.next_states.view(view)).view({B, shape_.heads, kNumActions});
+      auto next_q =
+          target_->forward(batch.next_states.view(view)).view({B, shape_.heads, kNumActions});
       // Episodes end by time limit only: bootstrap from the next state (not terminal).
       y = batch.rewards + params_.discount * std::get<0>(next_q.max(2));
     }
@@ -69,7 +70,8 @@ class DqnLearner {
         q, y, torch::nn::functional::HuberLossFuncOptions().delta(params_.huber_delta));
     optimizer_->zero_grad();
     loss.backward();
-    if (params_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(online_->parameters(), params_.grad_clip);
+    if (params_.grad_clip > 0)
+      torch::nn::utils::clip_grad_norm_(online_->parameters(), params_.grad_clip);
     optimizer_->step();
     ++updates_;
     if (updates_ % params_.target_update == 0) CopyInto(online_, target_);

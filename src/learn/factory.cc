@@ -34,17 +34,22 @@ struct Approach {
 
 // Every approach, one line each.
 const Approach kApproachFactory[] = {
-    {"sharing", [](const Config& c, std::uint64_t s) -> std::unique_ptr<TeamLearner> {
+    {"sharing",
+     [](const Config& c, std::uint64_t s) -> std::unique_ptr<TeamLearner> {
        return std::make_unique<SharingTeam>(TeamSettingsFor(c, s), c.mutation);
      }},
-    {"marl", [](const Config& c, std::uint64_t s) -> std::unique_ptr<TeamLearner> {
+    {"marl",
+     [](const Config& c, std::uint64_t s) -> std::unique_ptr<TeamLearner> {
        return std::make_unique<MarlTeam>(TeamSettingsFor(c, s));
      }},
-    {"centralised", [](const Config& c, std::uint64_t s) -> std::unique_ptr<TeamLearner> {
+    {"centralised",
+     [](const Config& c, std::uint64_t s) -> std::unique_ptr<TeamLearner> {
        return std::make_unique<CentralisedTeam>(TeamSettingsFor(c, s));
      }},
-    {"shared-dqn", [](const Config& c, std::uint64_t s) -> std::unique_ptr<TeamLearner> {
-       return std::make_unique<SharedDqnTeam>(TeamSettingsFor(c, s), Capped(c, 1 + c.world.env.allies));
+    {"shared-dqn",
+     [](const Config& c, std::uint64_t s) -> std::unique_ptr<TeamLearner> {
+       return std::make_unique<SharedDqnTeam>(TeamSettingsFor(c, s),
+                                              Capped(c, 1 + c.world.env.allies));
      }},
 };
 

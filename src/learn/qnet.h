@@ -34,12 +34,13 @@ struct QNetImpl : torch::nn::Module {
   explicit QNetImpl(const QNetShape& s)
       : shape(s),
         conv1(register_module(
-            "conv1", torch::nn::Conv2d(torch::nn::Conv2dOptions(s.in_channels, s.net.conv1_channels, 3)
-                                           .padding(1)))),
+            "conv1",
+            torch::nn::Conv2d(
+                torch::nn::Conv2dOptions(s.in_channels, s.net.conv1_channels, 3).padding(1)))),
         conv2(register_module(
-            "conv2", torch::nn::Conv2d(torch::nn::Conv2dOptions(s.net.conv1_channels,
-                                                                s.net.conv2_channels, 3)
-                                           .stride(2)))),
+            "conv2", torch::nn::Conv2d(
+                         torch::nn::Conv2dOptions(s.net.conv1_channels, s.net.conv2_channels, 3)
+                             .stride(2)))),
         fc1(register_module("fc1", torch::nn::Linear(s.flat(), s.net.hidden))),
         fc2(register_module("fc2", torch::nn::Linear(s.net.hidden, s.outputs()))) {}
 
@@ -81,7 +82,8 @@ inline void InitParameters(QNet& net, Stream& stream) {
   for (auto& p : net->parameters()) {
     if (p.dim() > 1) bound = 1.0 / std::sqrt(static_cast<double>(p.numel() / p.size(0)));
     float* d = FloatData(p);
-    for (int64_t i = 0; i < p.numel(); ++i) d[i] = static_cast<float>((2 * stream.Uniform() - 1) * bound);
+    for (int64_t i = 0; i < p.numel(); ++i)
+      d[i] = static_cast<float>((2 * stream.Uniform() - 1) * bound);
   }
 }
 

@@ -23,9 +23,7 @@ class SharingTeam final : public TeamLearner {
     cost_.parameters_trained = cost_.params_per_copy;
   }
 
-  int ActiveAllies(int lifetime) const override {
-    return lifetime == 0 ? 0 : team_.allies;
-  }
+  int ActiveAllies(int lifetime) const override { return lifetime == 0 ? 0 : team_.allies; }
 
   void Act(const World& world, const float* obs, double epsilon, std::span<Action> out) override {
     float q[kNumActions];
@@ -38,7 +36,8 @@ class SharingTeam final : public TeamLearner {
     ally_q_.resize(static_cast<size_t>(allies) * kNumActions);
     stacked_.QValues(obs + world.observation_size(), ally_q_.data());
     // Allies never explore: epsilon 0.
-    for (int i = 0; i < allies; ++i) out[1 + i] = static_cast<Action>(Argmax(&ally_q_[i * kNumActions]));
+    for (int i = 0; i < allies; ++i)
+      out[1 + i] = static_cast<Action>(Argmax(&ally_q_[i * kNumActions]));
   }
 
   void Record(const World& world, const float* obs, std::span<const Action> actions,

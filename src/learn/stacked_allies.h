@@ -48,8 +48,10 @@ class StackedAllies {
     const int w = shape_.window;
     auto x = torch::from_blob(const_cast<float*>(obs), {1, n_ * shape_.in_channels, w, w});
     const std::vector<int64_t> zero{0, 0}, one{1, 1}, two{2, 2};
-    x = torch::relu(torch::conv2d(x, w1_, b1_, /*stride=*/one, /*padding=*/one, /*dilation=*/one, n_));
-    x = torch::relu(torch::conv2d(x, w2_, b2_, /*stride=*/two, /*padding=*/zero, /*dilation=*/one, n_));
+    x = torch::relu(
+        torch::conv2d(x, w1_, b1_, /*stride=*/one, /*padding=*/one, /*dilation=*/one, n_));
+    x = torch::relu(
+        torch::conv2d(x, w2_, b2_, /*stride=*/two, /*padding=*/zero, /*dilation=*/one, n_));
     x = x.view({n_, shape_.flat()});
     // Per-network matrix-vector products: batched GEMM over [n,1,flat] rows is slower
     // than n GEMVs here (measured 585 vs 179 us for 5 networks).

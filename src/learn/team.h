@@ -15,24 +15,24 @@
 #include <string>
 #include <string_view>
 
+#include "config/config.h"
 #include "core/types.h"
 #include "env/world.h"
 #include "numerics/numerics.h"
-#include "config/config.h"
 
 namespace forage {
 
 // What an approach spends and sends, for cost.csv.
 struct LearnCost {
-  std::int64_t updates = 0;              // optimiser steps
-  std::int64_t update_samples = 0;       // transitions through those updates
-  std::int64_t act_forwards = 0;         // network evaluations to choose actions, per agent
-  std::int64_t sharings = 0;             // model-sharing events
-  std::int64_t params_per_copy = 0;      // parameters in one shared network
-  std::int64_t bytes_shared = 0;         // parameter bytes sent to allies, all sharings
-  std::int64_t central_obs_bytes = 0;    // observation bytes sent to a central learner
-  std::int64_t learners = 0;             // networks that are trained
-  std::int64_t parameters_trained = 0;   // parameters over all trained networks
+  std::int64_t updates = 0;             // optimiser steps
+  std::int64_t update_samples = 0;      // transitions through those updates
+  std::int64_t act_forwards = 0;        // network evaluations to choose actions, per agent
+  std::int64_t sharings = 0;            // model-sharing events
+  std::int64_t params_per_copy = 0;     // parameters in one shared network
+  std::int64_t bytes_shared = 0;        // parameter bytes sent to allies, all sharings
+  std::int64_t central_obs_bytes = 0;   // observation bytes sent to a central learner
+  std::int64_t learners = 0;            // networks that are trained
+  std::int64_t parameters_trained = 0;  // parameters over all trained networks
 };
 
 class TeamLearner {
@@ -45,8 +45,7 @@ class TeamLearner {
   // Chooses an action for every active team agent. obs holds their observations in
   // World::team() order, each world.observation_size() floats; out[i] is the action of
   // team()[i]. epsilon is the exploration rate of the learners (0 in evaluation).
-  virtual void Act(const World& world, const float* obs, double epsilon,
-                   std::span<Action> out) = 0;
+  virtual void Act(const World& world, const float* obs, double epsilon, std::span<Action> out) = 0;
 
   // Stores the step's transitions (training only): obs and next_obs as for Act,
   // outcomes indexed by agent id.

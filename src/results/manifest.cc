@@ -106,7 +106,8 @@ std::string Layout(const ordered_json& j) {
   std::string out = "{\n";
   size_t i = 0;
   for (const auto& [key, value] : j.items()) {
-    out += "  " + ordered_json(key).dump() + ": " + OneLine(value) + (++i < j.size() ? ",\n" : "\n");
+    out +=
+        "  " + ordered_json(key).dump() + ": " + OneLine(value) + (++i < j.size() ? ",\n" : "\n");
   }
   return out + "}\n";
 }
@@ -145,14 +146,16 @@ Manifest ParseManifest(const std::string& text, const std::string& path) {
   m.eval_episodes = static_cast<int>(IntKey(j, "eval_episodes", path));
   m.eval_successes = static_cast<int>(IntKey(j, "eval_successes", path));
   m.same_as = OptionalString(j, "same_as", path);
-  std::string* facts[] = {&m.numerics, &m.torch_version, &m.blas, &m.openblas, &m.blas_variant,
-                          &m.blas_core, &m.openblas_core, &m.onednn_version, &m.onednn_isa,
-                          &m.aten_capability, &m.openblas_coretype, &m.cpu_model,
-                          &m.forage_version, &m.git_commit, &m.started_utc, &m.finished_utc};
-  const char* names[] = {"numerics", "torch_version", "blas", "openblas", "blas_variant",
-                         "blas_core", "openblas_core", "onednn_version", "onednn_isa",
-                         "aten_capability", "openblas_coretype", "cpu_model", "forage_version",
-                         "git_commit", "started_utc", "finished_utc"};
+  std::string* facts[] = {
+      &m.numerics,          &m.torch_version, &m.blas,           &m.openblas,   &m.blas_variant,
+      &m.blas_core,         &m.openblas_core, &m.onednn_version, &m.onednn_isa, &m.aten_capability,
+      &m.openblas_coretype, &m.cpu_model,     &m.forage_version, &m.git_commit, &m.started_utc,
+      &m.finished_utc};
+  const char* names[] = {
+      "numerics",          "torch_version", "blas",           "openblas",   "blas_variant",
+      "blas_core",         "openblas_core", "onednn_version", "onednn_isa", "aten_capability",
+      "openblas_coretype", "cpu_model",     "forage_version", "git_commit", "started_utc",
+      "finished_utc"};
   for (size_t i = 0; i < std::size(names); ++i) *facts[i] = OptionalString(j, names[i], path);
   m.threads = j.contains("threads") ? static_cast<int>(IntKey(j, "threads", path)) : 1;
   m.wall_s = OptionalNumber(j, "wall_s", path);
@@ -167,7 +170,8 @@ Manifest ParseManifest(const std::string& text, const std::string& path) {
           !entry["bytes"].is_number_integer() || !entry["sha256"].is_string()) {
         throw ResultsError(path + ": files." + name + " needs bytes and sha256");
       }
-      m.files.push_back({name, entry["bytes"].get<std::int64_t>(), entry["sha256"].get<std::string>()});
+      m.files.push_back(
+          {name, entry["bytes"].get<std::int64_t>(), entry["sha256"].get<std::string>()});
     }
   }
   return m;

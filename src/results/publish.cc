@@ -21,8 +21,8 @@ std::string ThisHost() {
 
 std::string TempDirFor(const std::string& final_dir) {
   const fs::path p(final_dir);
-  return (p.parent_path() / ("." + p.filename().string() + ".tmp-" + std::to_string(::getpid()) +
-                             "@" + ThisHost()))
+  return (p.parent_path() /
+          ("." + p.filename().string() + ".tmp-" + std::to_string(::getpid()) + "@" + ThisHost()))
       .string();
 }
 
@@ -63,8 +63,8 @@ void ClearStaleTemps(const std::string& final_dir) {
     const auto temp = ParseTempDir(entry.path().filename().string());
     if (!temp || temp->run_name != run_name) continue;
     if (!temp->host.empty() && temp->host != host) continue;  // its pid means nothing here
-    const bool alive = temp->pid > 0 && temp->pid != ::getpid() &&
-                       ::kill(static_cast<pid_t>(temp->pid), 0) == 0;
+    const bool alive =
+        temp->pid > 0 && temp->pid != ::getpid() && ::kill(static_cast<pid_t>(temp->pid), 0) == 0;
     if (!alive) fs::remove_all(entry.path(), ec);
   }
 }

@@ -19,7 +19,7 @@ enum class RunState { kMissing, kDamaged, kComplete };
 
 struct RunCheck {
   RunState state = RunState::kMissing;
-  std::string problem;              // for kDamaged: the file and what is wrong with it
+  std::string problem;               // for kDamaged: the file and what is wrong with it
   std::optional<Manifest> manifest;  // when it parses
 };
 

@@ -14,8 +14,8 @@ void TraceWriter::BeginEpisode(const World& world, int episode) {
   for (AgentId id = 0; id < world.num_agents(); ++id) {
     if (!world.active(id)) continue;
     const Pos p = world.position(id);
-    trace_ += ep + ",0," + std::to_string(id) + "," + std::string(RoleName(world.role(id))) +
-              "," + std::to_string(p.x) + "," + std::to_string(p.y) + ",none,0,0,0,0,0\n";
+    trace_ += ep + ",0," + std::to_string(id) + "," + std::string(RoleName(world.role(id))) + "," +
+              std::to_string(p.x) + "," + std::to_string(p.y) + ",none,0,0,0,0,0\n";
   }
   for (int y = 0; y < world.size(); ++y) {
     for (int x = 0; x < world.size(); ++x) {

@@ -3,8 +3,8 @@
 #include <vector>
 
 #include "agents/scripted.h"
-#include "env/world.h"
 #include "core/files.h"
+#include "env/world.h"
 #include "results/trace.h"
 
 namespace forage {

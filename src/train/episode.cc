@@ -3,7 +3,7 @@
 namespace forage {
 
 EpisodeResult EpisodePlayer::Play(WorldStreams& streams, double epsilon, bool training,
-                            StepTimer* timer, TraceWriter* trace, int episode) {
+                                  StepTimer* timer, TraceWriter* trace, int episode) {
   const auto& team = world_.team();
   const size_t n = team.size();
   const size_t os = world_.observation_size();

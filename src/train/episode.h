@@ -7,11 +7,11 @@
 #include <vector>
 
 #include "agents/scripted.h"
+#include "config/config.h"
 #include "env/world.h"
 #include "learn/team.h"
-#include "train/step_timer.h"
 #include "results/trace.h"
-#include "config/config.h"
+#include "train/step_timer.h"
 
 namespace forage {
 

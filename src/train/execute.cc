@@ -46,9 +46,12 @@ std::string UtcTime(std::chrono::system_clock::time_point t) {
 // Column names of an agent: leader, ally1.., adv1..
 std::string AgentName(const World& w, AgentId id) {
   switch (w.role(id)) {
-    case Role::kLeader: return "leader";
-    case Role::kAlly: return "ally" + std::to_string(id);
-    case Role::kAdversary: return "adv" + std::to_string(id - w.first_adversary() + 1);
+    case Role::kLeader:
+      return "leader";
+    case Role::kAlly:
+      return "ally" + std::to_string(id);
+    case Role::kAdversary:
+      return "adv" + std::to_string(id - w.first_adversary() + 1);
   }
   return "?";
 }
@@ -58,8 +61,9 @@ static_assert(std::atomic<int>::is_always_lock_free, "set from a signal handler"
 
 void CheckStop() {
   if (const int sig = g_stop_signal.load()) {
-    throw RunInterrupted(std::string("interrupted by ") +
-                         (sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal"));
+    throw RunInterrupted(std::string("interrupted by ") + (sig == SIGINT    ? "SIGINT"
+                                                           : sig == SIGTERM ? "SIGTERM"
+                                                                            : "a signal"));
   }
 }
 
@@ -168,9 +172,8 @@ Table<AgentRow> RolesTable(const World& w) {
   t.Column("mean_d_teammate", [=](const AgentRow& r) {
     return ratio(r.totals->d_teammate_sum, r.totals->d_teammate_count);
   });
-  t.Column("cells_per_episode", [=](const AgentRow& r) {
-    return ratio(r.totals->cells_visited, r.totals->episodes);
-  });
+  t.Column("cells_per_episode",
+           [=](const AgentRow& r) { return ratio(r.totals->cells_visited, r.totals->episodes); });
   return t;
 }
 
@@ -254,7 +257,8 @@ int ExecuteRunInTemp(const RunRequest& run, const std::function<void()>& on_epis
   TraceWriter trace;
   for (int e = 0; e < config.run.eval_episodes; ++e) {
     CheckStop();
-    world.Reset(eval_allies, /*leader_at_centre=*/false, eval_streams.spawn, eval_streams.resources);
+    world.Reset(eval_allies, /*leader_at_centre=*/false, eval_streams.spawn,
+                eval_streams.resources);
     const EpisodeResult r = episode_player.Play(eval_streams, 0.0, /*training=*/false, nullptr,
                                                 e < config.run.trace_eval ? &trace : nullptr, e);
     for (AgentId id = 0; id < world.num_agents(); ++id) eval_totals[id].Merge(r.agents[id]);
@@ -271,7 +275,8 @@ int ExecuteRunInTemp(const RunRequest& run, const std::function<void()>& on_epis
   for (AgentId id = 0; id < world.first_adversary(); ++id) {
     rewards_csv += rewards_table.Line({"train", id, &train_totals[id]});
   }
-  for (const auto& [phase, totals] : {std::pair{"train", &train_totals}, std::pair{"eval", &eval_totals}}) {
+  for (const auto& [phase, totals] :
+       {std::pair{"train", &train_totals}, std::pair{"eval", &eval_totals}}) {
     for (AgentId id = 0; id < world.first_adversary(); ++id) {
       roles_csv += roles_table.Line({phase, id, &(*totals)[id]});
     }
@@ -282,30 +287,32 @@ int ExecuteRunInTemp(const RunRequest& run, const std::function<void()>& on_epis
       static_cast<std::int64_t>(config.run.training_episodes()) * config.world.env.steps;
   const Table<CostRow> cost_table = CostTable();
   std::string cost_csv = cost_table.Header();
-  for (const CostRow& row : std::vector<CostRow>{
-           {"training_steps", I(train_steps), "steps"},
-           {"learners", I(c.learners), "networks"},
-           {"parameters_trained", I(c.parameters_trained), "parameters"},
-           {"updates", I(c.updates), "optimiser steps"},
-           {"update_samples", I(c.update_samples), "transitions"},
-           {"act_forwards", I(c.act_forwards), "network evaluations"},
-           {"sharings", I(c.sharings), "events"},
-           {"params_per_copy", I(c.params_per_copy), "parameters"},
-           {"bytes_shared", I(c.bytes_shared), "bytes"},
-           {"central_obs_bytes", I(c.central_obs_bytes), "bytes"},
-           {"central_obs_bytes_per_step", I(train_steps > 0 ? c.central_obs_bytes / train_steps : 0), "bytes"},
-           {"train_cpu_s", Num(train_cpu), "seconds"},
-           {"total_cpu_s", Num(cpu_total), "seconds"}}) {
+  for (const CostRow& row :
+       std::vector<CostRow>{{"training_steps", I(train_steps), "steps"},
+                            {"learners", I(c.learners), "networks"},
+                            {"parameters_trained", I(c.parameters_trained), "parameters"},
+                            {"updates", I(c.updates), "optimiser steps"},
+                            {"update_samples", I(c.update_samples), "transitions"},
+                            {"act_forwards", I(c.act_forwards), "network evaluations"},
+                            {"sharings", I(c.sharings), "events"},
+                            {"params_per_copy", I(c.params_per_copy), "parameters"},
+                            {"bytes_shared", I(c.bytes_shared), "bytes"},
+                            {"central_obs_bytes", I(c.central_obs_bytes), "bytes"},
+                            {"central_obs_bytes_per_step",
+                             I(train_steps > 0 ? c.central_obs_bytes / train_steps : 0), "bytes"},
+                            {"train_cpu_s", Num(train_cpu), "seconds"},
+                            {"total_cpu_s", Num(cpu_total), "seconds"}}) {
     cost_csv += cost_table.Line(row);
   }
 
-  std::vector<std::pair<std::string, std::string>> files = {{"train.csv", train_csv},
-                                                            {"eval.csv", eval_csv},
-                                                            {"rewards.csv", rewards_csv},
-                                                            {"roles.csv", roles_csv},
-                                                            {"timing.csv", timer.Csv()},
-                                                            {"cost.csv", cost_csv},
-                                                            {"config.toml", ResolvedToml(config, run.seed)}};
+  std::vector<std::pair<std::string, std::string>> files = {
+      {"train.csv", train_csv},
+      {"eval.csv", eval_csv},
+      {"rewards.csv", rewards_csv},
+      {"roles.csv", roles_csv},
+      {"timing.csv", timer.Csv()},
+      {"cost.csv", cost_csv},
+      {"config.toml", ResolvedToml(config, run.seed)}};
   if (config.run.trace_eval > 0) {
     files.emplace_back("trace.csv", trace.TraceCsv());
     files.emplace_back("resources.csv", trace.ResourcesCsv());

@@ -1,8 +1,8 @@
 #include "train/plan.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 
 #include "core/files.h"
@@ -40,12 +40,12 @@ void CopyRun(const RunRequest& from, const RunRequest& to) {
   results::PublishRun(to.dir, files);
 }
 
-
 std::vector<RunRequest> ExpandRuns(const std::vector<const Suite*>& suites,
                                    const RunnerOptions& options) {
   std::vector<RunRequest> runs;
   for (const Suite* suite : suites) {
-    const std::string base = options.per_suite ? options.out_dir + "/" + suite->name : options.out_dir;
+    const std::string base =
+        options.per_suite ? options.out_dir + "/" + suite->name : options.out_dir;
     for (const Cell& cell : suite->cells) {
       for (std::int64_t seed : cell.config.run.seeds) {
         if (!options.seeds.empty() &&
@@ -53,7 +53,8 @@ std::vector<RunRequest> ExpandRuns(const std::vector<const Suite*>& suites,
           continue;
         }
         RunRequest r{suite, &cell, seed, "", ""};
-        r.id = (options.per_suite ? suite->name + "/" : "") + cell.name + "/seed-" + std::to_string(seed);
+        r.id = (options.per_suite ? suite->name + "/" : "") + cell.name + "/seed-" +
+               std::to_string(seed);
         r.dir = base + "/" + cell.name + "/seed-" + std::to_string(seed);
         runs.push_back(r);
       }
@@ -70,7 +71,8 @@ bool RunComplete(const RunRequest& run) {
   const results::RunCheck check = results::InspectRun(run.dir);
   return check.state == results::RunState::kComplete &&
          check.manifest->config_sha256 == ConfigSha256(run.cell->config, run.seed) &&
-         results::KeyText(*check.manifest, "numerics") == numerics::ModeName(numerics::CurrentMode());
+         results::KeyText(*check.manifest, "numerics") ==
+             numerics::ModeName(numerics::CurrentMode());
 }
 
 namespace {
@@ -98,8 +100,10 @@ std::string RefuseToReplace(const RunRequest& run, const RunnerOptions& options)
   const std::string numerics_now(numerics::ModeName(numerics::CurrentMode()));
   if (check.manifest->config_sha256 == sha && numerics_there != numerics_now && !options.force) {
     return run.dir + " holds this config's results made under " +
-           (numerics_there.empty() ? std::string("the numerics before forage 0.2") : "--numerics " + numerics_there) +
-           ", not --numerics " + numerics_now + " (one record, one numerics setting): --force replaces them";
+           (numerics_there.empty() ? std::string("the numerics before forage 0.2")
+                                   : "--numerics " + numerics_there) +
+           ", not --numerics " + numerics_now +
+           " (one record, one numerics setting): --force replaces them";
   }
   if (check.manifest->config_sha256 != sha && !options.force) {
     return run.dir + " holds the results of another config (suite " + check.manifest->suite +
@@ -124,7 +128,7 @@ std::int64_t AvailableMemory() {
 }
 
 Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& options) {
-  std::vector<RunRequest> runs;      // to execute
+  std::vector<RunRequest> runs;                       // to execute
   std::vector<std::pair<size_t, RunRequest>> copies;  // (index in runs or SIZE_MAX, copy)
   std::vector<std::pair<std::string, RunRequest>> done_by_sha;
   std::vector<std::string> run_sha;
@@ -167,7 +171,8 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
     }
     try {
       CopyRun(it->second, runs[i]);
-      std::fprintf(stderr, "copy %s: same config as %s\n", runs[i].id.c_str(), it->second.id.c_str());
+      std::fprintf(stderr, "copy %s: same config as %s\n", runs[i].id.c_str(),
+                   it->second.id.c_str());
     } catch (const std::exception& e) {
       ++refused;  // a failed copy is a failed run
       std::fprintf(stderr, "forage: run %s failed: %s\n", runs[i].id.c_str(), e.what());
@@ -252,9 +257,9 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
         std::fprintf(stderr,
                      "forage: run %s refused: it needs about %s (replay %s, networks %s, grid %s), "
                      "more than the %s %s\n",
-                     runs[i].id.c_str(), FormatBytes(m.total()).c_str(), FormatBytes(m.replay).c_str(),
-                     FormatBytes(m.networks).c_str(), FormatBytes(m.grid).c_str(),
-                     FormatBytes(limit).c_str(),
+                     runs[i].id.c_str(), FormatBytes(m.total()).c_str(),
+                     FormatBytes(m.replay).c_str(), FormatBytes(m.networks).c_str(),
+                     FormatBytes(m.grid).c_str(), FormatBytes(limit).c_str(),
                      options.max_memory > 0 ? "of --max-memory" : "this machine has available");
         refuse(i);
         continue;
@@ -266,12 +271,14 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
     std::sort(sizes.rbegin(), sizes.rend());
     std::int64_t sum = base;
     int k = 0;
-    while (k < options.jobs && k < static_cast<int>(sizes.size()) && sum + sizes[k] <= limit) sum += sizes[k++];
+    while (k < options.jobs && k < static_cast<int>(sizes.size()) && sum + sizes[k] <= limit)
+      sum += sizes[k++];
     if (k < std::min<int>(options.jobs, static_cast<int>(sizes.size()))) {
       jobs_that_fit = std::max(1, k);
-      std::fprintf(stderr, "forage: running %d run(s) at once instead of %d: the largest %d together "
-                   "would need more than %s\n", jobs_that_fit, options.jobs, options.jobs,
-                   FormatBytes(limit).c_str());
+      std::fprintf(stderr,
+                   "forage: running %d run(s) at once instead of %d: the largest %d together "
+                   "would need more than %s\n",
+                   jobs_that_fit, options.jobs, options.jobs, FormatBytes(limit).c_str());
     }
   }
   // Longest first, so that the last runs to finish are short ones.

@@ -29,11 +29,11 @@ struct RunnerOptions {
   // Results under out_dir/<suite>/<cell>/seed-<k> instead of out_dir/<cell>/seed-<k>.
   bool per_suite = false;
   int jobs = 2;
-  std::vector<std::string> only;  // run ids; empty means all
+  std::vector<std::string> only;    // run ids; empty means all
   std::vector<std::int64_t> seeds;  // only the runs of these seeds; empty means all
   Progress progress = Progress::kLines;
-  bool force = false;             // replace run directories that hold another config's results
-  std::int64_t max_memory = 0;    // bytes the runs at once may take; 0: the machine's available
+  bool force = false;           // replace run directories that hold another config's results
+  std::int64_t max_memory = 0;  // bytes the runs at once may take; 0: the machine's available
 };
 
 // The memory this machine has available now (MemAvailable of /proc/meminfo), in bytes.

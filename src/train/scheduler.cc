@@ -53,10 +53,12 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
       (ok[i] ? n_complete : n_interrupted)++;
       list += (list.empty() ? "" : " ") + plan.runs[i].id;
     }
-    std::fprintf(stderr, "forage: stopped by %s: %d run(s) complete%s%s, %d not complete%s%s "
-                 "(run again to resume)\n", sig == SIGINT ? "SIGINT" : "SIGTERM", n_complete,
-                 complete.empty() ? "" : ": ", complete.c_str(), n_interrupted,
-                 interrupted.empty() ? "" : ": ", interrupted.c_str());
+    std::fprintf(stderr,
+                 "forage: stopped by %s: %d run(s) complete%s%s, %d not complete%s%s "
+                 "(run again to resume)\n",
+                 sig == SIGINT ? "SIGINT" : "SIGTERM", n_complete, complete.empty() ? "" : ": ",
+                 complete.c_str(), n_interrupted, interrupted.empty() ? "" : ": ",
+                 interrupted.c_str());
     return failures;
   }
   for (const auto& [index, copy] : plan.copies) {
@@ -66,7 +68,8 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
     }
     try {
       CopyRun(plan.runs[index], copy);
-      std::fprintf(stderr, "copy %s: same config as %s\n", copy.id.c_str(), plan.runs[index].id.c_str());
+      std::fprintf(stderr, "copy %s: same config as %s\n", copy.id.c_str(),
+                   plan.runs[index].id.c_str());
     } catch (const std::exception& e) {
       failures++;
       std::fprintf(stderr, "forage: run %s failed: %s\n", copy.id.c_str(), e.what());

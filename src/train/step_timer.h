@@ -26,7 +26,9 @@ class StepTimer {
     return s;
   }
   void Add(Phase phase, double seconds) { samples_[static_cast<int>(phase)].push_back(seconds); }
-  const std::vector<double>& samples(Phase phase) const { return samples_[static_cast<int>(phase)]; }
+  const std::vector<double>& samples(Phase phase) const {
+    return samples_[static_cast<int>(phase)];
+  }
 
   // phase,count,mean_s,var_s,p50_s,p99_s, one row per phase that has samples.
   std::string Csv() const;

@@ -1,8 +1,8 @@
 // The deterministic content of result files (results/run_dir.h), which copies, status
 // and verify compare.
-#include <catch2/catch.hpp>
-
 #include "results/run_dir.h"
+
+#include <catch2/catch.hpp>
 
 using forage::results::DeterministicLines;
 
@@ -19,8 +19,10 @@ TEST_CASE("deterministic lines leave timing columns out and keep fields apart") 
 }
 
 TEST_CASE("deterministic lines of cost.csv leave its CPU-time metrics out") {
-  const auto a = DeterministicLines("cost.csv", "metric,value,unit\nupdates,5,steps\ntrain_cpu_s,1.5,seconds\n");
-  const auto b = DeterministicLines("cost.csv", "metric,value,unit\nupdates,5,steps\ntrain_cpu_s,9.0,seconds\n");
+  const auto a = DeterministicLines(
+      "cost.csv", "metric,value,unit\nupdates,5,steps\ntrain_cpu_s,1.5,seconds\n");
+  const auto b = DeterministicLines(
+      "cost.csv", "metric,value,unit\nupdates,5,steps\ntrain_cpu_s,9.0,seconds\n");
   CHECK(a == b);
   CHECK(a.size() == 2);
 }
