@@ -67,25 +67,30 @@ std::string ConfigSha256(const Config& config, std::int64_t seed) {
   return Sha256Hex(ResolvedToml(config, seed, /*results_only=*/true));
 }
 
-bool RunComplete(const RunRequest& run) {
-  const results::RunCheck check = results::InspectRun(run.dir);
+namespace {
+// Whether CHECK (of run.dir) is complete results of this run's config and numerics.
+bool CompleteFor(const results::RunCheck& check, const RunRequest& run) {
   return check.state == results::RunState::kComplete &&
          check.manifest->config_sha256 == ConfigSha256(run.cell->config, run.seed) &&
          results::KeyText(*check.manifest, "numerics") ==
              numerics::ModeName(numerics::CurrentMode());
 }
+}  // namespace
+
+bool RunComplete(const RunRequest& run) { return CompleteFor(results::InspectRun(run.dir), run); }
 
 namespace {
 // Whether forage may write run.dir: absent, a damaged run of forage's (rerun, said so), or
 // forage's results of another config only with --force. A user's file or folder there is
 // never replaced. Returns the reason it may not, or "".
-std::string RefuseToReplace(const RunRequest& run, const RunnerOptions& options) {
+// CHECK is InspectRun(run.dir), made once by the caller.
+std::string RefuseToReplace(const RunRequest& run, const results::RunCheck& check,
+                            const RunnerOptions& options) {
   std::error_code ec;
   if (!fs::exists(fs::symlink_status(run.dir, ec))) return "";
   if (!fs::is_directory(fs::symlink_status(run.dir, ec))) {
     return run.dir + " exists and is not a directory forage wrote: move it away";
   }
-  const results::RunCheck check = results::InspectRun(run.dir);
   if (check.state == results::RunState::kMissing) {
     return run.dir + " exists and holds no forage manifest" +
            (check.problem.empty() ? "" : " (" + check.problem + ")") +
@@ -139,12 +144,14 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
       continue;
     }
     const std::string sha = ConfigSha256(r.cell->config, r.seed);
-    if (RunComplete(r)) {
+    // Each run directory is read and its files hashed once for both questions.
+    const results::RunCheck check = results::InspectRun(r.dir);
+    if (CompleteFor(check, r)) {
       std::fprintf(stderr, "skip %s: complete results exist\n", r.id.c_str());
       done_by_sha.emplace_back(sha, r);
       continue;
     }
-    if (const std::string refusal = RefuseToReplace(r, options); !refusal.empty()) {
+    if (const std::string refusal = RefuseToReplace(r, check, options); !refusal.empty()) {
       std::fprintf(stderr, "forage: run %s refused: %s\n", r.id.c_str(), refusal.c_str());
       ++refused;
       continue;
