@@ -53,7 +53,8 @@ target_link_libraries(forage_agents PUBLIC forage_env)
 add_library(forage_config STATIC src/config/params.cc)
 target_link_libraries(forage_config PUBLIC forage_env)
 
-add_library(forage_suite STATIC src/suite/loader.cc src/suite/sweep.cc src/suite/names.cc)
+add_library(forage_suite STATIC src/suite/loader.cc src/suite/sweep.cc src/suite/names.cc
+  src/suite/select.cc)
 target_link_libraries(forage_suite PUBLIC forage_config tomlplusplus::tomlplusplus)
 
 # The run directory's format: schema, manifest, tables, traces, publishing.
@@ -74,6 +75,21 @@ target_link_libraries(forage_sim PUBLIC forage_agents forage_config forage_resul
 # that list, submit and the torch-free tests use it without LibTorch.
 add_library(forage_cost_model STATIC src/learn/cost_model.cc)
 target_link_libraries(forage_cost_model PUBLIC forage_config)
+
+# The world for Python (src/python): the package forage_env in build/python, made of the
+# torch-free libraries (position-independent for the extension) and the .py files beside.
+set(FORAGE_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy (the first python3 on PATH may lack it)")
+set(PYBIND11_FINDPYTHON ON)
+set(Python_EXECUTABLE ${FORAGE_PYTHON})
+find_package(pybind11 CONFIG REQUIRED)
+set_target_properties(forage_core forage_env forage_agents forage_config forage_suite
+                      PROPERTIES POSITION_INDEPENDENT_CODE ON)
+pybind11_add_module(_forage_env src/python/module.cc)
+target_link_libraries(_forage_env PRIVATE forage_agents forage_suite)
+set_target_properties(_forage_env PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/forage_env)
+foreach(py __init__.py spaces.py)
+  configure_file(src/python/forage_env/${py} ${CMAKE_BINARY_DIR}/python/forage_env/${py} COPYONLY)
+endforeach()
 
 # Slurm submit and status, which read run directories through forage_results.
 add_library(forage_cluster STATIC
@@ -174,6 +190,10 @@ add_test(NAME numerics COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/numerics_test.
 add_test(NAME verify COMMAND bash ${CMAKE_SOURCE_DIR}/tests/verify/verify_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 add_test(NAME trust COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/trust_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 add_test(NAME signal COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/signal_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
+# forage_env from Python (pytest): the simulate trace step for step, PettingZoo's API rules.
+add_test(NAME python COMMAND ${FORAGE_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
+set_tests_properties(python PROPERTIES ENVIRONMENT
+  "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FORAGE=$<TARGET_FILE:forage>")
 # docs/params.md is `forage params`: regenerate it with `make params-doc` when a key changes.
 add_test(NAME params_doc COMMAND bash -c "$<TARGET_FILE:forage> params | diff -u ${CMAKE_SOURCE_DIR}/docs/params.md - && echo '1 passed, 0 failed'")
 # The Python side reads the schema from plots/schema.json: it must be what forage prints.

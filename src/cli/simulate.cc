@@ -7,19 +7,10 @@
 #include "cli/command.h"
 #include "config/config.h"
 #include "suite/loader.h"
+#include "suite/select.h"
 
 namespace forage::cli {
 namespace {
-
-// The world's parameters ([env] and [reward]) as text: equal text, equal world.
-std::string WorldToml(const Config& config) {
-  std::string out;
-  for (const ParamSpec& p : AllParams()) {
-    if (p.table == "env" || p.table == "reward")
-      out += p.path() + "=" + FormatValue(p.get(config)) + ";";
-  }
-  return out;
-}
 
 class SimulateCommand : public Command {
  public:
@@ -42,42 +33,19 @@ class SimulateCommand : public Command {
 
   int Run(const Context&) override {
     const Suite suite = LoadSuite(suite_);
-    const Cell* cell = nullptr;
-    std::string names;
-    for (const Cell& c : suite.cells) {
-      names += (names.empty() ? "" : ", ") + c.name;
-      if (c.name == cell_) cell = &c;
-    }
-    if (!cell_.empty() && !cell) {
-      std::fprintf(stderr, "forage: simulate: %s: no cell named '%s'; its cells are: %s\n",
-                   suite_.c_str(), cell_.c_str(), names.c_str());
-      return kExitBadInput;
-    }
-    if (!cell) {
-      // Simulation plays the world alone: cells that differ only in learning are one world.
-      cell = &suite.cells.front();
-      for (const Cell& c : suite.cells) {
-        if (WorldToml(c.config) != WorldToml(cell->config)) {
-          std::fprintf(stderr,
-                       "forage: simulate: %s: its cells play different worlds (%s and %s "
-                       "differ in [env] or [reward]): name one with --cell; its cells are: %s\n",
-                       suite_.c_str(), cell->name.c_str(), c.name.c_str(), names.c_str());
-          return kExitBadInput;
-        }
-      }
-      if (suite.cells.size() > 1) {
-        std::fprintf(stderr,
-                     "forage: simulate: the %zu cells of %s play one world; config.toml "
-                     "is cell %s's\n",
-                     suite.cells.size(), suite_.c_str(), cell->name.c_str());
-      }
+    const Cell& cell = WorldCell(suite, cell_);
+    if (cell_.empty() && suite.cells.size() > 1) {
+      std::fprintf(
+          stderr,
+          "forage: simulate: the %zu cells of %s play one world; config.toml is cell %s's\n",
+          suite.cells.size(), suite_.c_str(), cell.name.c_str());
     }
     SimulateOptions o;
     o.episodes = episodes_;
     o.seed = seed_;
     o.team_policy = policy_ == "random" ? TeamPolicy::kRandom : TeamPolicy::kGreedy;
     o.trace_dir = trace_;
-    Simulate(cell->config, o);
+    Simulate(cell.config, o);
     return kExitOk;
   }
 

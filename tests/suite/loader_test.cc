@@ -1,15 +1,18 @@
 // The suite loader: every kind of mistake gives a message with file:line:col, the key and
 // a specific hint; defaults, the resolved spawn_sigma, and the ResolvedToml round trip.
-#include <catch2/catch.hpp>
+#include "suite/loader.h"
+
+#include <toml++/toml.h>
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <filesystem>
 #include <string>
-#include <toml++/toml.h>
+#include <tuple>
 #include <vector>
 
 #include "config/config.h"
-#include "suite/loader.h"
+#include "suite/select.h"
 #include "support/test_files.h"
 
 using namespace forage;
@@ -53,7 +56,8 @@ Config Parse(const std::string& text) {
 }  // namespace
 
 TEST_CASE("Unknown key: did you mean", "[loader]") {
-  ExpectError("[env]\nsise = 5\n", 2, 1, "env.sise", {"unknown key in [env]", "did you mean 'size'"});
+  ExpectError("[env]\nsise = 5\n", 2, 1, "env.sise",
+              {"unknown key in [env]", "did you mean 'size'"});
   ExpectError("[env]\nsize = 5\n  densty = 0.2\n", 3, 3, "env.densty", {"did you mean 'density'"});
   ExpectError("[dqn]\nlerning_rate = 0.1\n", 2, 1, "dqn.lerning_rate",
               {"did you mean 'learning_rate'"});
@@ -65,7 +69,8 @@ TEST_CASE("Unknown key with nothing close lists the valid keys", "[loader]") {
 }
 
 TEST_CASE("Misspelt table: did you mean", "[loader]") {
-  ExpectError("# a comment\n\n[evn]\nsize = 5\n", 3, 2, "evn", {"unknown table [evn]", "did you mean [env]"});
+  ExpectError("# a comment\n\n[evn]\nsize = 5\n", 3, 2, "evn",
+              {"unknown table [evn]", "did you mean [env]"});
   ExpectError("[enviroment]\nsize = 5\n", 1, 2, "enviroment",
               {"unknown table [enviroment]", "did you mean [env]"});
   ExpectError("[environment]\nsize = 5\n", 1, 2, "environment", {"did you mean [env]"});
@@ -96,7 +101,8 @@ TEST_CASE("Wrong type", "[loader]") {
   ExpectError("[dqn]\nlearning_rate = \"fast\"\n", 2, 17, "dqn.learning_rate",
               {"expected number, got a string"});
   ExpectError("[run]\napproach = 3\n", 2, 12, "run.approach", {"expected string, got an integer"});
-  ExpectError("[run]\nseeds = 3\n", 2, 9, "run.seeds", {"expected list of integers, got an integer"});
+  ExpectError("[run]\nseeds = 3\n", 2, 9, "run.seeds",
+              {"expected list of integers, got an integer"});
   ExpectError("[run]\nseeds = [1, \"a\"]\n", 2, 13, "run.seeds",
               {"expected a list of integers", "an element of type a string"});
 }
@@ -111,8 +117,7 @@ TEST_CASE("Out of range", "[loader]") {
   ExpectError("[env]\ndensity = 1.5\n", 2, 11, "env.density",
               {"value 1.5 is out of range", "0.0 to 1.0"});
   ExpectError("[env]\ndensity = -0.1\n", 2, 11, "env.density", {"out of range"});
-  ExpectError("[env]\nradius = 0\n", 2, 10, "env.radius",
-              {"value 0 is out of range", "1 to 4096"});
+  ExpectError("[env]\nradius = 0\n", 2, 10, "env.radius", {"value 0 is out of range", "1 to 4096"});
   ExpectError("[env]\nsize = 1\n", 2, 8, "env.size", {"value 1 is out of range", "2 to 4096"});
   ExpectError("[env]\nsteps = 0\n", 2, 9, "env.steps", {"out of range"});
   ExpectError("[env]\nsize = 5000000000\n", 2, 8, "env.size", {"out of range"});
@@ -137,12 +142,14 @@ TEST_CASE("Suite and cell names must be usable as results directories", "[loader
               "sweep.name", {"must not start with '.'"});
   ExpectError("[[sweep]]\n\"env.size\" = [30]\nname = [\"\"]\n", 3, 9, "sweep.name",
               {"must not be empty"});
-  ExpectError("[suite]\nname = \"..\"\n", 2, 8, "suite.name", {"suite name '..' cannot name a results directory"});
+  ExpectError("[suite]\nname = \"..\"\n", 2, 8, "suite.name",
+              {"suite name '..' cannot name a results directory"});
   ExpectError("[suite]\nname = \"a\\tb\"\n", 2, 8, "suite.name", {"control characters"});
   ExpectError("[suite]\nname = \"\"\n", 2, 8, "suite.name", {"must not be empty"});
   // Commas, '=' and spaces are fine (generated names hold the first two).
-  CHECK(ParseSuite("[[sweep]]\n\"env.size\" = [30]\nname = [\"w=1, big\"]\n", "x.toml").cells[0].name ==
-        "w=1, big");
+  CHECK(ParseSuite("[[sweep]]\n\"env.size\" = [30]\nname = [\"w=1, big\"]\n", "x.toml")
+            .cells[0]
+            .name == "w=1, big");
 }
 
 TEST_CASE("Bad choice of a string key", "[loader]") {
@@ -184,7 +191,8 @@ TEST_CASE("The [suite] table", "[loader]") {
   CHECK(s.name == "mine");
   CHECK(s.description == "a test");
   CHECK(s.path == "dir/x.toml");
-  ExpectError("[suite]\nnmae = \"a\"\n", 2, 1, "suite.nmae", {"unknown key in [suite]", "did you mean 'name'"});
+  ExpectError("[suite]\nnmae = \"a\"\n", 2, 1, "suite.nmae",
+              {"unknown key in [suite]", "did you mean 'name'"});
   ExpectError("[suite]\nname = 3\n", 2, 8, "suite.name", {"expected a string"});
   ExpectError("suite = 3\n", 1, 1, "suite", {"[suite] must be a table"});
 }
@@ -342,7 +350,7 @@ TEST_CASE("ResolvedToml includes every key, and only known keys", "[loader]") {
   }
   // Registry sanity: the tables a suite file has.
   CHECK(AllTables() == std::vector<std::string_view>{"env", "reward", "run", "network", "dqn",
-                                                      "epsilon", "mutation"});
+                                                     "epsilon", "mutation"});
 }
 
 TEST_CASE("ClosestMatch", "[loader]") {
@@ -468,8 +476,8 @@ TEST_CASE("a split that does not multiply to the declared total names its line",
 }
 
 TEST_CASE("sweep errors", "[sweep]") {
-  ExpectError("[[sweep]]\n\"run.lifetimes\" = [2, 4]\n\"run.episodes_per_lifetime\" = [1]\n", 3,
-              31, "sweep.run.episodes_per_lifetime", {"lists 1 values", "vary together"});
+  ExpectError("[[sweep]]\n\"run.lifetimes\" = [2, 4]\n\"run.episodes_per_lifetime\" = [1]\n", 3, 31,
+              "sweep.run.episodes_per_lifetime", {"lists 1 values", "vary together"});
   ExpectError("[[sweep]]\n\"run.lifetime\" = [2, 4]\n", 2, 1, "sweep.run.lifetime",
               {"unknown parameter", "did you mean 'run.lifetimes'?"});
   ExpectError("[[sweep]]\n\"run.seeds\" = [[1], [2]]\n", 2, 1, "sweep.run.seeds",
@@ -527,13 +535,23 @@ TEST_CASE("a split of more training episodes than a run may have is an error and
 // twice as many cells four times as long, and a few more axes hung and took all the memory.
 // Names are now checked in a set, and more than 100000 cells is an error before any is made.
 TEST_CASE("sweeps that expand to more than 100000 cells are an error", "[sweep]") {
-  const std::vector<std::string> keys = {
-      "env.size",       "env.steps",          "env.radius",
-      "env.allies",     "env.adversaries",    "run.eval_episodes",
-      "run.trace_eval", "network.conv1_channels", "network.conv2_channels",
-      "network.hidden", "dqn.batch_size",     "dqn.replay_capacity",
-      "dqn.warmup",     "dqn.update_every",   "dqn.target_update",
-      "reward.collect", "reward.w_ally"};
+  const std::vector<std::string> keys = {"env.size",
+                                         "env.steps",
+                                         "env.radius",
+                                         "env.allies",
+                                         "env.adversaries",
+                                         "run.eval_episodes",
+                                         "run.trace_eval",
+                                         "network.conv1_channels",
+                                         "network.conv2_channels",
+                                         "network.hidden",
+                                         "dqn.batch_size",
+                                         "dqn.replay_capacity",
+                                         "dqn.warmup",
+                                         "dqn.update_every",
+                                         "dqn.target_update",
+                                         "reward.collect",
+                                         "reward.w_ally"};
   auto sweeps = [&](size_t n) {
     std::string text;
     for (size_t i = 0; i < n; ++i) text += "[[sweep]]\n\"" + keys[i] + "\" = [2, 3]\n";
@@ -545,8 +563,9 @@ TEST_CASE("sweeps that expand to more than 100000 cells are an error", "[sweep]"
   // 2^10 = 1024 cells load, each with its own name.
   const Suite s = ParseSuite(sweeps(10), "x.toml");
   REQUIRE(s.cells.size() == 1024);
-  CHECK(s.cells.back().name == "size=3,steps=3,radius=3,allies=3,adversaries=3,eval_episodes=3,"
-                               "trace_eval=3,conv1_channels=3,conv2_channels=3,hidden=3");
+  CHECK(s.cells.back().name ==
+        "size=3,steps=3,radius=3,allies=3,adversaries=3,eval_episodes=3,"
+        "trace_eval=3,conv1_channels=3,conv2_channels=3,hidden=3");
 }
 
 // ---------------------------------------------------------------------------------------
@@ -555,19 +574,21 @@ TEST_CASE("sweeps that expand to more than 100000 cells are an error", "[sweep]"
 
 TEST_CASE("a key swept in two [[sweep]] tables is an error naming both places", "[sweep]") {
   // The later table used to win: the cell 'size=12,size=16' ran size 16.
-  ExpectError("[[sweep]]\n\"env.size\" = [12]\n[[sweep]]\n\"env.size\" = [16]\n", 4, 1,
-              "sweep.env.size",
-              {"in two [[sweep]] tables", "x.toml:2:1", "x.toml:4:1", "vary in one [[sweep]] table"});
+  ExpectError(
+      "[[sweep]]\n\"env.size\" = [12]\n[[sweep]]\n\"env.size\" = [16]\n", 4, 1, "sweep.env.size",
+      {"in two [[sweep]] tables", "x.toml:2:1", "x.toml:4:1", "vary in one [[sweep]] table"});
   // Tables in between, and the quoted and the dotted spelling of one key.
-  ExpectError("[[sweep]]\n\"reward.w_ally\" = [0.5, 1.0]\n[[sweep]]\n\"env.steps\" = [10]\n"
-              "[[sweep]]\nreward.w_ally = [0.25]\n",
-              6, 8, "sweep.reward.w_ally", {"x.toml:2:1", "x.toml:6:8"});
+  ExpectError(
+      "[[sweep]]\n\"reward.w_ally\" = [0.5, 1.0]\n[[sweep]]\n\"env.steps\" = [10]\n"
+      "[[sweep]]\nreward.w_ally = [0.25]\n",
+      6, 8, "sweep.reward.w_ally", {"x.toml:2:1", "x.toml:6:8"});
   // Twice in one table, once quoted and once dotted (TOML allows both).
   ExpectError("[[sweep]]\n\"env.size\" = [12, 14]\nenv.size = [16, 18]\n", 3, 5, "sweep.env.size",
               {"twice in one [[sweep]] table", "x.toml:2:1", "x.toml:3:5"});
   // Different keys in two tables are fine.
-  CHECK(ParseSuite("[[sweep]]\n\"env.size\" = [12, 16]\n[[sweep]]\n\"env.steps\" = [10]\n", "x.toml")
-            .cells.size() == 2);
+  CHECK(
+      ParseSuite("[[sweep]]\n\"env.size\" = [12, 16]\n[[sweep]]\n\"env.steps\" = [10]\n", "x.toml")
+          .cells.size() == 2);
 }
 
 TEST_CASE("every path component a suite makes fits a file name (255 bytes)", "[loader]") {
@@ -584,24 +605,39 @@ TEST_CASE("every path component a suite makes fits a file name (255 bytes)", "[l
   ExpectError("[suite]\nname = \"" + wide + "\"\n", 2, 8, "suite.name", {"is 256 bytes"});
   // A name made from the values: 17 axes of long values.
   std::string text;
-  const std::vector<std::string> keys = {
-      "env.size", "env.steps", "env.radius", "env.allies", "env.adversaries",
-      "run.eval_episodes", "run.trace_eval", "network.conv1_channels",
-      "network.conv2_channels", "network.hidden", "dqn.batch_size", "dqn.replay_capacity",
-      "dqn.warmup", "dqn.update_every", "dqn.target_update", "reward.collect", "reward.w_ally"};
+  const std::vector<std::string> keys = {"env.size",
+                                         "env.steps",
+                                         "env.radius",
+                                         "env.allies",
+                                         "env.adversaries",
+                                         "run.eval_episodes",
+                                         "run.trace_eval",
+                                         "network.conv1_channels",
+                                         "network.conv2_channels",
+                                         "network.hidden",
+                                         "dqn.batch_size",
+                                         "dqn.replay_capacity",
+                                         "dqn.warmup",
+                                         "dqn.update_every",
+                                         "dqn.target_update",
+                                         "reward.collect",
+                                         "reward.w_ally"};
   for (const std::string& k : keys) {
-    text += "[[sweep]]\n\"" + k + "\" = [" + (k.rfind("reward.", 0) == 0 ? "1.125" : "1000") + "]\n";
+    text +=
+        "[[sweep]]\n\"" + k + "\" = [" + (k.rfind("reward.", 0) == 0 ? "1.125" : "1000") + "]\n";
   }
   const SuiteError e = ErrorOf(text);
   INFO(e.what());
   CHECK(e.key() == "sweep");
   CHECK(e.line() == 2 * static_cast<int>(keys.size()) - 1);
   CHECK_THAT(std::string(e.what()), Contains("cell name 'size=1000,steps=1000"));
-  CHECK_THAT(std::string(e.what()), Contains("bytes; a results directory name is at most 255 bytes"));
+  CHECK_THAT(std::string(e.what()),
+             Contains("bytes; a results directory name is at most 255 bytes"));
   CHECK_THAT(std::string(e.what()), Contains("name = ["));
   // 255 bytes is fine, for a cell and for a suite.
   CHECK(ParseSuite("[[sweep]]\n\"env.size\" = [30]\nname = [\"" + n255 + "\"]\n", "x.toml")
-            .cells[0].name == n255);
+            .cells[0]
+            .name == n255);
   CHECK(ParseSuite("[suite]\nname = \"" + n255 + "\"\n", "x.toml").name == n255);
   // The suite name taken from the file's name, when [suite] does not give one.
   try {
@@ -665,12 +701,18 @@ TEST_CASE("the bad-suite corpus fails with the expected messages", "[loader]") {
       {"bad_choice.toml", "2:12", "run.approach", "must be one of sharing|marl|centralised"},
       {"syntax_error.toml", "3:", "", "TOML syntax error"},
       {"top_level_key.toml", "1:1", "size", "belongs in [env]"},
-      {"cell_name_path.toml", "4:18", "sweep.name", "cell name '..' cannot name a results directory"},
-      {"cell_name_seed.toml", "4:18", "sweep.name", "cell name 'seed-0' must not have the form seed-<k>"},
-      {"sweep_key_twice.toml", "5:1", "sweep.env.size", "in two [[sweep]] tables (tests/data/bad/sweep_key_twice.toml:3:1"},
-      {"cell_name_too_long.toml", "4:9", "sweep.name", "is 300 bytes; a results directory name is at most 255 bytes"},
-      {"too_many_runs.toml", "3:9", "run.seeds", "100000 cells x 2 seeds = 200000 runs; a suite expands to at most 100000 runs"},
-      {"int_beyond_range.toml", "3:9", "env.steps", "value 9223372036854775807 is out of range: must be 1 to 100000000"},
+      {"cell_name_path.toml", "4:18", "sweep.name",
+       "cell name '..' cannot name a results directory"},
+      {"cell_name_seed.toml", "4:18", "sweep.name",
+       "cell name 'seed-0' must not have the form seed-<k>"},
+      {"sweep_key_twice.toml", "5:1", "sweep.env.size",
+       "in two [[sweep]] tables (tests/data/bad/sweep_key_twice.toml:3:1"},
+      {"cell_name_too_long.toml", "4:9", "sweep.name",
+       "is 300 bytes; a results directory name is at most 255 bytes"},
+      {"too_many_runs.toml", "3:9", "run.seeds",
+       "100000 cells x 2 seeds = 200000 runs; a suite expands to at most 100000 runs"},
+      {"int_beyond_range.toml", "3:9", "env.steps",
+       "value 9223372036854775807 is out of range: must be 1 to 100000000"},
   };
   std::vector<std::string> listed;
   for (const Entry& entry : corpus) {
@@ -693,8 +735,46 @@ TEST_CASE("the bad-suite corpus fails with the expected messages", "[loader]") {
     if (!entry.key.empty()) CHECK_THAT(what, Contains(" " + entry.key + ": "));
     CHECK_THAT(what, Contains(entry.hint));
   }
-  for (const auto& f : std::filesystem::directory_iterator(std::string(FORAGE_SOURCE_DIR) + "/tests/data/bad")) {
+  for (const auto& f :
+       std::filesystem::directory_iterator(std::string(FORAGE_SOURCE_DIR) + "/tests/data/bad")) {
     INFO(f.path());
     CHECK(std::find(listed.begin(), listed.end(), f.path().filename().string()) != listed.end());
   }
+}
+
+TEST_CASE("Overrides are set and checked by the loader", "[loader][select]") {
+  const Config base = Parse("[env]\nsize = 30\nradius = 5\n[run]\nseeds = [4]\n");
+  const Config c = WithOverrides(base, {{"env.size", "16"}, {"reward.w_ally", "0.25"}}, "o.toml");
+  CHECK(c.world.env.size == 16);
+  CHECK(c.world.reward.w_ally == 0.25);
+  CHECK(c.world.env.radius == 5);  // the base's, not the default
+  CHECK(c.run.seeds == IntList{4});
+  for (const auto& [key, value, hint] :
+       std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"env.sise", "3", "did you mean 'size'"},
+           {"env.size", "-3", "out of range"},
+           {"env.size", "\"big\"", "env.size"},
+           {"size", "3", "table.key"}}) {
+    try {
+      WithOverrides(base, {{key, value}}, "o.toml");
+      FAIL("no error for " << key << " = " << value);
+    } catch (const SuiteError& e) {
+      INFO(e.what());
+      CHECK(e.file() == "o.toml");
+      CHECK(e.line() == 0);  // the text is forage's, not the user's
+      CHECK(e.key() == key);
+      CHECK_THAT(e.what(), Contains(hint));
+    }
+  }
+}
+
+TEST_CASE("The world cell: named, or the first when every cell plays one world", "[select]") {
+  const Suite one =
+      ParseSuite("[env]\nsize = 20\n[[sweep]]\n\"dqn.learning_rate\" = [0.1, 0.2]\n", "one.toml");
+  CHECK(&WorldCell(one, "") == &one.cells.front());
+  CHECK(&WorldCell(one, one.cells.back().name) == &one.cells.back());
+  const Suite two = ParseSuite("[[sweep]]\n\"env.size\" = [20, 30]\n", "two.toml");
+  CHECK_THROWS_WITH(WorldCell(two, ""), Contains("play different worlds") && Contains("size=30"));
+  CHECK_THROWS_WITH(WorldCell(two, "nope"),
+                    Contains("no cell named 'nope'") && Contains("two.toml"));
 }

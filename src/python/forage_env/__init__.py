@@ -1,0 +1,156 @@
+"""The foraging world of forage as a PettingZoo-style parallel environment.
+
+    import forage_env
+    env = forage_env.parallel_env(suite="suites/quick.toml", **{"env.size": 20})
+    observations, infos = env.reset(seed=0)
+    while env.agents:
+        actions = {a: env.action_space(a).sample() for a in env.agents}
+        observations, rewards, terminations, truncations, infos = env.step(actions)
+
+The team agents (the leader and its allies) are the agents; the greedy adversaries are
+part of the environment. It is the runner's own C++ world (no second implementation):
+the same seed and team actions give the episode of `forage simulate --seed`.
+"""
+
+import json
+
+import numpy as np
+
+from . import spaces
+from ._forage_env import EnvCore
+
+__all__ = ["parallel_env", "ParallelEnv", "ACTIONS"]
+
+ACTIONS = ("up", "down", "left", "right")
+
+
+def _toml_value(key, value):
+    """A Python value as a TOML literal, for the loader to check like a suite file's."""
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        text = repr(float(value))
+        return text if any(c in text for c in ".einf") else text + ".0"
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(key, v) for v in value) + "]"
+    raise ValueError(f"override {key}: a {type(value).__name__} is not a suite value "
+                     "(int, float, bool, str or a list of them)")
+
+
+class ParallelEnv:
+    """PettingZoo's ParallelEnv API, without importing PettingZoo (not in Debian)."""
+
+    metadata = {"render_modes": ["rgb_array"], "name": "forage_v0", "is_parallelizable": True}
+
+    def __init__(self, suite, cell=None, render_mode=None, **overrides):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode {render_mode!r}: the one mode is 'rgb_array'")
+        # Keys as in a suite file: "env.size" (pass with **{...}) or env__size.
+        pairs = [(k.replace("__", "."), _toml_value(k, v)) for k, v in overrides.items()]
+        self._core = EnvCore(str(suite), cell or "", pairs)
+        self.render_mode = render_mode
+        n = self._core.team_size
+        self.possible_agents = ["leader"] + [f"ally_{i}" for i in range(1, n)]
+        self.agent_ids = {a: i for i, a in enumerate(self.possible_agents)}
+        self.agents = []
+        w = self._core.window
+        self.observation_spaces = {
+            a: spaces.Box(0.0, 1.0, (3, w, w), np.float32) for a in self.possible_agents}
+        self.action_spaces = {a: spaces.Discrete(4) for a in self.possible_agents}
+        self.max_cycles = self._core.steps
+        self._outcomes = []
+
+    # PettingZoo's accessors.
+    def observation_space(self, agent):
+        return self.observation_spaces[agent]
+
+    def action_space(self, agent):
+        return self.action_spaces[agent]
+
+    @property
+    def unwrapped(self):
+        return self
+
+    @property
+    def num_agents(self):
+        return len(self.agents)
+
+    @property
+    def max_num_agents(self):
+        return len(self.possible_agents)
+
+    def reset(self, seed=None, options=None):
+        """A seed starts the world's streams anew (the leader spawns at the centre); no
+        seed plays the next episode of the same streams (seed 0 if none was given)."""
+        obs = self._core.reset(None if seed is None else int(seed))
+        self.agents = list(self.possible_agents)
+        return dict(zip(self.agents, obs)), {a: {} for a in self.agents}
+
+    def step(self, actions):
+        if not self.agents:
+            raise RuntimeError("step() after the episode ended: call reset()")
+        missing = [a for a in self.agents if a not in actions]
+        if missing:
+            raise ValueError(f"step(): no action for {', '.join(missing)}")
+        obs, outcomes = self._core.step([int(actions[a]) for a in self.possible_agents])
+        self._outcomes = outcomes
+        done = self._core.step_count >= self._core.steps
+        observations, rewards, infos = {}, {}, {}
+        for i, a in enumerate(self.possible_agents):
+            collected, r_c, r_e, r_a = outcomes[i]
+            observations[a] = obs[i]
+            rewards[a] = r_c + r_e + r_a
+            infos[a] = {"r_c": r_c, "r_e": r_e, "r_a": r_a, "collected": bool(collected)}
+        # The episode has no terminal state, only its length: every agent is truncated
+        # at the last step and leaves together.
+        terminations = {a: False for a in self.agents}
+        truncations = {a: done for a in self.agents}
+        if done:
+            self.agents = []
+        return observations, rewards, terminations, truncations, infos
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        return self._core.render(4)
+
+    def close(self):
+        pass
+
+    def state(self):
+        """The whole grid as the three observation channels see it: resources, team,
+        adversaries ([channel, y, x])."""
+        n = self._core.size
+        s = np.zeros((3, n, n), dtype=np.float32)
+        s[0] = self._core.resources()
+        for i, (x, y) in enumerate(self._core.positions()):
+            s[1 if i < self._core.team_size else 2, y, x] = 1.0
+        return s
+
+    # Beyond PettingZoo: what tests and replays need.
+    def positions(self):
+        """(x, y) of every agent by id: the team first (leader 0), then the adversaries."""
+        return self._core.positions()
+
+    def resources(self):
+        """The grid, 1 where a resource lies, indexed [y, x]."""
+        return self._core.resources()
+
+    def outcomes(self):
+        """The last step's (collected, r_c, r_e, r_a) of every agent by id, adversaries
+        included."""
+        return list(self._outcomes)
+
+    def config_toml(self):
+        """The resolved configuration, every key, as `forage simulate` writes it."""
+        return self._core.config_toml()
+
+
+def parallel_env(suite="suites/quick.toml", cell=None, render_mode=None, **overrides):
+    """The environment of `suite`'s cell `cell` (needed only when the suite's cells play
+    different worlds), with suite keys overridden: parallel_env(**{"env.size": 20})."""
+    return ParallelEnv(suite, cell=cell, render_mode=render_mode, **overrides)

@@ -1,0 +1,191 @@
+// The foraging world for Python (`import forage_env`): the runner's own World, greedy
+// adversaries, observations and streams behind a small core that forage_env/__init__.py
+// dresses as a PettingZoo-style parallel environment. Torch-free.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "agents/scripted.h"
+#include "config/config.h"
+#include "env/world.h"
+#include "suite/loader.h"
+#include "suite/select.h"
+
+namespace py = pybind11;
+
+namespace forage {
+namespace {
+
+Config LoadCell(const std::string& suite_path, const std::string& cell,
+                const std::vector<std::pair<std::string, std::string>>& overrides) {
+  const Suite suite = LoadSuite(suite_path);
+  const Config& base = WorldCell(suite, cell).config;
+  if (overrides.empty()) return base;
+  return WithOverrides(base, overrides, suite_path + " (overrides)");
+}
+
+// One environment: the world, the adversaries' policy and the streams of `forage
+// simulate`, so that the same seed and team actions give the same episode as its trace.
+class EnvCore {
+ public:
+  EnvCore(const std::string& suite_path, const std::string& cell,
+          const std::vector<std::pair<std::string, std::string>>& overrides)
+      : config_(LoadCell(suite_path, cell, overrides)),
+        world_(config_.world),
+        greedy_(config_.world.env.radius),
+        actions_(world_.num_agents()),
+        outcomes_(world_.num_agents()) {}
+
+  int team_size() const { return 1 + world_.num_allies(); }
+  int num_agents() const { return world_.num_agents(); }
+  int window() const { return config_.world.env.window(); }
+  int size() const { return world_.size(); }
+  int steps() const { return config_.world.env.steps; }
+  int step_count() const { return t_; }
+  int episode() const { return episode_; }
+  std::string config_toml() const { return ResolvedToml(config_); }
+
+  // A seed starts the streams anew at its first episode (the leader at the centre, as in
+  // `forage simulate`); without one the next episode of the same streams is played.
+  py::list Reset(std::optional<std::uint64_t> seed) {
+    if (seed || !streams_) {
+      streams_.emplace(seed.value_or(0), "simulate");
+      episode_ = 0;
+    } else {
+      ++episode_;
+    }
+    world_.Reset(world_.num_allies(), /*leader_at_centre=*/episode_ == 0, streams_->spawn,
+                 streams_->resources);
+    t_ = 0;
+    return Observations();
+  }
+
+  // The team's actions (index = agent id) and the adversaries' greedy ones, all from the
+  // same pre-step state, then one joint step. Returns (observations, outcomes).
+  py::tuple Step(const std::vector<int>& team_actions) {
+    if (!streams_) throw std::logic_error("step() before reset()");
+    if (t_ >= steps()) throw std::logic_error("step() after the episode ended: call reset()");
+    if (static_cast<int>(team_actions.size()) != team_size()) {
+      throw py::value_error("step() needs one action per team agent");
+    }
+    for (int id = 0; id < team_size(); ++id) {
+      if (team_actions[id] < 0 || team_actions[id] >= kNumActions) {
+        throw py::value_error("action " + std::to_string(team_actions[id]) +
+                              " is not one of 0..3 (up, down, left, right)");
+      }
+      actions_[id] = static_cast<Action>(team_actions[id]);
+    }
+    for (AgentId id = world_.first_adversary(); id < world_.num_agents(); ++id) {
+      actions_[id] = greedy_.Choose(world_, id, streams_->adversaries);
+    }
+    world_.Step(actions_, streams_->contest, outcomes_);
+    ++t_;
+    py::list outcomes;
+    for (AgentId id = 0; id < world_.num_agents(); ++id) {
+      const StepOutcome& o = outcomes_[id];
+      outcomes.append(py::make_tuple(o.collected, o.r_c, o.r_e, o.r_a));
+    }
+    return py::make_tuple(Observations(), outcomes);
+  }
+
+  // Every agent's (x, y), adversaries included.
+  std::vector<std::pair<int, int>> Positions() const {
+    std::vector<std::pair<int, int>> out;
+    for (AgentId id = 0; id < world_.num_agents(); ++id)
+      out.emplace_back(world_.position(id).x, world_.position(id).y);
+    return out;
+  }
+
+  // The grid: 1 where a resource lies, indexed [y, x].
+  py::array_t<std::uint8_t> Resources() const {
+    py::array_t<std::uint8_t> grid({size(), size()});
+    auto g = grid.mutable_unchecked<2>();
+    for (int y = 0; y < size(); ++y)
+      for (int x = 0; x < size(); ++x) g(y, x) = world_.resource({x, y});
+    return grid;
+  }
+
+  // An RGB picture, `scale` pixels per cell: resources green, the leader blue, allies
+  // light blue, adversaries red.
+  py::array_t<std::uint8_t> Render(int scale) const {
+    const int n = size() * scale;
+    py::array_t<std::uint8_t> img({n, n, 3});
+    auto px = img.mutable_unchecked<3>();
+    auto fill = [&](Pos p, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
+      for (int dy = 0; dy < scale; ++dy)
+        for (int dx = 0; dx < scale; ++dx) {
+          px(p.y * scale + dy, p.x * scale + dx, 0) = r;
+          px(p.y * scale + dy, p.x * scale + dx, 1) = g;
+          px(p.y * scale + dy, p.x * scale + dx, 2) = b;
+        }
+    };
+    for (int y = 0; y < size(); ++y)
+      for (int x = 0; x < size(); ++x)
+        world_.resource({x, y}) ? fill({x, y}, 60, 170, 60) : fill({x, y}, 255, 255, 255);
+    for (AgentId id = 0; id < world_.num_agents(); ++id) {
+      const Role role = world_.role(id);
+      if (role == Role::kAdversary) fill(world_.position(id), 210, 40, 40);
+      if (role == Role::kAlly) fill(world_.position(id), 110, 170, 230);
+    }
+    fill(world_.position(0), 20, 60, 200);
+    return img;
+  }
+
+ private:
+  // One new array per team agent, written in place by World::Observe: the only copy.
+  py::list Observations() const {
+    py::list out;
+    const int w = window();
+    for (int id = 0; id < team_size(); ++id) {
+      py::array_t<float> obs({kObsChannels, w, w});
+      world_.Observe(id, obs.mutable_data());
+      out.append(std::move(obs));
+    }
+    return out;
+  }
+
+  Config config_;
+  World world_;
+  GreedyPolicy greedy_;
+  std::optional<WorldStreams> streams_;
+  std::vector<Action> actions_;
+  std::vector<StepOutcome> outcomes_;
+  int episode_ = 0, t_ = 0;
+};
+
+}  // namespace
+}  // namespace forage
+
+PYBIND11_MODULE(_forage_env, m) {
+  m.doc() = "forage's foraging world (the C++ core of forage_env)";
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const forage::SuiteError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+  py::class_<forage::EnvCore>(m, "EnvCore")
+      .def(py::init<const std::string&, const std::string&,
+                    const std::vector<std::pair<std::string, std::string>>&>(),
+           py::arg("suite"), py::arg("cell"), py::arg("overrides"))
+      .def_property_readonly("team_size", &forage::EnvCore::team_size)
+      .def_property_readonly("num_agents", &forage::EnvCore::num_agents)
+      .def_property_readonly("window", &forage::EnvCore::window)
+      .def_property_readonly("size", &forage::EnvCore::size)
+      .def_property_readonly("steps", &forage::EnvCore::steps)
+      .def_property_readonly("step_count", &forage::EnvCore::step_count)
+      .def_property_readonly("episode", &forage::EnvCore::episode)
+      .def("config_toml", &forage::EnvCore::config_toml)
+      .def("reset", &forage::EnvCore::Reset, py::arg("seed") = py::none())
+      .def("step", &forage::EnvCore::Step, py::arg("team_actions"))
+      .def("positions", &forage::EnvCore::Positions)
+      .def("resources", &forage::EnvCore::Resources)
+      .def("render", &forage::EnvCore::Render, py::arg("scale") = 4);
+}
