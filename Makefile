@@ -67,7 +67,17 @@ bench: build
 	done; done
 	$(PYTHON) ci/bench_modes.py results/bench/modes.md results/bench/modes.tmp/*.json
 	@rm -rf results/bench/modes.tmp
+	PYTHONPATH=$(BUILD)/python $(PYTHON) bench/python_env.py $(BUILD)/forage_bench results/bench/python_env.md
 BENCH_MODES_FILTER = BM_Forward1$$|BM_ForwardTeamBatched|BM_Update|BM_Share|BM_TrainingStep
+
+# The Python example (docs/python.md): independent DQN from Python on the quick world, its
+# learning curve committed in results/examples/ and plots/out/python_iql.png.
+.PHONY: example-iql
+example-iql: build
+	@mkdir -p results/examples
+	PYTHONPATH=$(BUILD)/python $(PYTHON) examples/python_iql.py --episodes 60 --out results/examples/python_iql.csv.tmp
+	mv results/examples/python_iql.csv.tmp results/examples/python_iql.csv
+	$(PYTHON) plots/python_iql.py results/examples/python_iql.csv plots/out/python_iql.png
 
 # Make the last `make bench` the committed baseline (say in the commit on what machine).
 bench-baseline:
