@@ -7,12 +7,17 @@ Writes OUT.md (the report), OUT.csv (one row per claim and learning rate) and co
 beside them (the cost of training per approach). Every claim is evaluated at SPEC's default
 learning rate (0.001) and at the paper's 0.01, side by side, from the seeds of each cell:
 the unit of replication is the seed, and every interval is a percentile bootstrap 95% CI
-over seeds (forage_results.N_BOOT resamples, fixed numpy seed, so the report is deterministic).
+over seeds (scipy.stats.bootstrap, forage_results.N_BOOT resamples, fixed numpy Generator
+seed, so the report is deterministic).
 
 Verdicts: `holds`, `does not hold`, `not significant` (the CI straddles the threshold, or
 there is a single seed and so no CI), and `no data`. Each claim's rule is printed in the
-report. Nothing here is tuned toward the paper: a claim that does not reproduce is
-reported as not holding.
+report. Beside the verdict, every claim about a difference or a trend (b1-b3, d1-d3, x1)
+has an equivalence verdict against a margin delta fixed by rule (EQUIV_RULES, stated in the
+report before any number): `equivalent` (no effect of delta or more), `not equivalent`,
+`undecided`; and, while it is undecided, the seeds per cell that would decide it at the
+present estimate and spread (SEEDS_RULE). Nothing here is tuned toward the paper: a claim
+that does not reproduce is reported as not holding.
 """
 
 import argparse
@@ -23,6 +28,7 @@ import os
 import sys
 
 import numpy as np
+from scipy import stats as sps
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import forage_results as R  # noqa: E402
@@ -30,6 +36,7 @@ import pareto  # noqa: E402
 import roles  # noqa: E402
 
 HOLDS, FAILS, NS, NODATA = "holds", "does not hold", "not significant", "no data"
+EQUIV, NOT_EQUIV, UNDECIDED = "equivalent", "not equivalent", "undecided"
 LRS = (0.001, 0.01)
 EXPLORER_GAP_PP = 10.0
 RATIO_BAND = (0.15, 0.25)
@@ -80,6 +87,60 @@ RULES = {
           "and MARL - centralised have lower bound > 0; does not hold if either upper bound "
           "<= 0; else not significant.",
 }
+
+# Equivalence margins: fixed by these rules, from the design of the runs (E, the world), never
+# from a measured difference. Appended to RULES (and so printed with each claim's rule).
+WINS_MARGIN = "delta = E/10 wins (a tenth of the evaluation episodes)"
+EQUIV_RULES = {
+    "b1": "delta = (E/10) / (max - min of log2(lifetimes) over the splits in the fit): the slope "
+          "that changes W by E/10 across the whole range fitted. Equivalent if the slope's CI "
+          "lies inside (-delta, delta).",
+    "b2": WINS_MARGIN + "; equivalent if the CI of D lies inside (-delta, delta).",
+    "b3": WINS_MARGIN + "; per part, equivalent if its CI lies inside (-delta, delta); the "
+          "claim (both parts needed) is equivalent if either part is, not equivalent if both "
+          "are, else undecided.",
+    "d1": WINS_MARGIN + "; per difference, equivalent if its CI lies inside (-delta, delta); "
+          "the claim (both needed) is equivalent if either difference is, not equivalent if "
+          "both are, else undecided.",
+    "d2": "delta = a tenth of an equal share of an episode's resources, density x size^2 / "
+          "(1 + allies + adversaries) / 10 resources per agent per episode; per difference, "
+          "equivalent if its CI lies inside (-delta, delta); the claim (both needed) is "
+          "equivalent if either difference is, not equivalent if both are, else undecided.",
+    "d3": WINS_MARGIN + "; equivalent if the CI of D lies inside (-delta, delta): the test of "
+          "equality that the verdict's 'CI includes 0' is not.",
+    "x1": WINS_MARGIN + "; equivalent if the CI of D lies inside (-delta, delta).",
+}
+for _k, _v in EQUIV_RULES.items():
+    RULES[_k] += " Equivalence: " + _v
+
+EQUIV_RULE = (
+    "a difference (or b1's slope) is `equivalent` - no effect of delta or more - when its "
+    "95% CI lies inside (-delta, delta), `not equivalent` when the CI lies wholly outside it "
+    "(an effect of delta or more, of either sign), else `undecided` (also with one seed: no "
+    "CI). delta is fixed by rule before any number, from the design, never from the measured "
+    "difference: " + WINS_MARGIN + " for the claims on wins (b2, b3, d1, d3, x1); for b1's "
+    "slope, (E/10) / (the range of log2(lifetimes) over the splits fitted), the slope that "
+    "changes wins by E/10 across that range; for the collection claim d2, a tenth of an equal "
+    "share of an episode's resources, density x size^2 / (1 + allies + adversaries) / 10 per "
+    "agent per episode. Conjunctions (b3, d1, d2 need both their differences above 0): "
+    "equivalent when either part is equivalent (the claimed effect is absent, at size delta, "
+    "from a part the claim needs), not equivalent when both are, else undecided. Claims a, c "
+    "(thresholds, not differences) and e1, e2 (measured time) have no margin.")
+SEEDS_RULE = (
+    "for a claim with a margin that is still undecided - its verdict neither holds nor does "
+    "not hold and it is not equivalent (for d3, whose verdict only asks whether the CI "
+    "includes 0: neither does not hold nor equivalent) - the seeds per cell that would decide "
+    "it if the estimate stayed where it is and the seed-to-seed spread stayed as measured. "
+    "Approximation: the CI's half-width at m seeds per cell is z SE sqrt(n/m), SE the "
+    "bootstrap standard error at the present n seeds, z = scipy.stats.norm.ppf(0.975) = 1.96; "
+    "m is the smallest count above n at which it falls below |estimate| (deciding the "
+    "direction) or below delta - |estimate| (deciding equivalence), whichever is smaller. A "
+    "conjunction is decided at the first count at which one part alone decides it (a part "
+    "whose estimate is <= 0 gets its direction, so it does not hold; or a part becomes "
+    "equivalent), or else when every undecided part is decided (the largest of their "
+    "counts). A projection, not a promise: the estimate moves as seeds are added, "
+    "and the percentile CI is a little narrow at few seeds, so the counts are optimistic.")
+Z_CI = float(sps.norm.ppf(0.5 + 0.95 / 2.0))
 
 PAPER = {
     "a": "All cases of model sharing outperform the adversarial agents, all winning more than "
@@ -142,6 +203,110 @@ def verdict_overlap(ci, band):
     if not ci.defined():
         return NS
     return HOLDS if ci.lo <= band[1] and ci.hi >= band[0] else FAILS
+
+
+def verdict_equivalent(ci, delta):
+    """No effect of delta or more: equivalent if the CI lies inside (-delta, delta), not
+    equivalent if it lies wholly outside, else undecided (also without a CI)."""
+    if ci is None or ci.n == 0 or math.isnan(ci.est) or delta is None or math.isnan(delta):
+        return NODATA
+    if not ci.defined():
+        return UNDECIDED
+    if -delta < ci.lo and ci.hi < delta:
+        return EQUIV
+    if ci.lo >= delta or ci.hi <= -delta:
+        return NOT_EQUIV
+    return UNDECIDED
+
+
+def equivalence_all(verdicts):
+    """A conjunction's equivalence: equivalent if any part is (the claim needs every part),
+    not equivalent if every part is, else undecided."""
+    verdicts = list(verdicts)
+    if not verdicts or any(v == NODATA for v in verdicts):
+        return NODATA
+    if any(v == EQUIV for v in verdicts):
+        return EQUIV
+    if all(v == NOT_EQUIV for v in verdicts):
+        return NOT_EQUIV
+    return UNDECIDED
+
+
+def seeds_routes(ci, delta):
+    """(m_direction, m_equivalence): the smallest m > n seeds per cell at which Z_CI SE
+    sqrt(n/m) < |est| (the CI then excludes 0) and < delta - |est| (the CI then lies inside
+    (-delta, delta)), at the present estimate and spread (SEEDS_RULE); None for a route that
+    no count reaches, both None without a measured spread (one seed, SE 0 or NaN)."""
+    if ci is None or ci.n < 2 or math.isnan(ci.est) or not (ci.se > 0) or math.isinf(ci.se):
+        return None, None
+    e = abs(ci.est)
+
+    def m(target):
+        if not target > 0:
+            return None
+        return max(math.floor(ci.n * (Z_CI * ci.se / target) ** 2) + 1, ci.n + 1)
+
+    return m(e), (m(delta - e) if delta is not None and not math.isnan(delta) else None)
+
+
+def seeds_for(ci, delta):
+    """Seeds per cell that would decide one difference (either route, the smaller count);
+    None when neither route can be projected."""
+    ms = [x for x in seeds_routes(ci, delta) if x is not None]
+    return min(ms) if ms else None
+
+
+def decide(r, parts, delta, equality=False):
+    """Sets the row's delta, equivalence, equivalence_parts and seeds_to_decide. parts:
+    [(name, CI)] (one for a single difference); equality: the claim is d3's 'equal' (the
+    verdict asks whether the CI includes 0), else 'greater than 0'."""
+    r["delta"] = delta
+    eqs = [verdict_equivalent(ci, delta) for _, ci in parts]
+    r["equivalence"] = eqs[0] if len(parts) == 1 else equivalence_all(eqs)
+    if len(parts) > 1:
+        r["equivalence_parts"] = ", ".join("%s %s" % (name, e) for (name, _), e in zip(parts, eqs))
+    if r["verdict"] == NODATA or r["equivalence"] == NODATA:
+        return r
+
+    def decided(verdict, eq):
+        if equality:
+            return verdict == FAILS or eq == EQUIV
+        return verdict in (HOLDS, FAILS) or eq == EQUIV
+
+    if decided(r["verdict"], r["equivalence"]):
+        return r
+    r["undecided"] = True
+    # A single difference: the smaller of its two routes. A conjunction: the first count at
+    # which one part alone decides it (that part does not hold: its estimate is <= 0 and
+    # the direction is decided; or it is equivalent), or else every undecided part is
+    # decided (the largest of their counts).
+    every, alone = [], []
+    for (_, ci), eq in zip(parts, eqs):
+        v = verdict_equal(ci) if equality else verdict_greater(ci, 0.0)
+        if decided(v, eq):
+            continue
+        m_dir, m_eq = seeds_routes(ci, delta)
+        every.append(seeds_for(ci, delta))
+        alone += [m_eq] + ([m_dir] if ci.est <= 0 else [])
+    counts = [x for x in alone if x is not None]
+    if every and None not in every:
+        counts.append(max(every))
+    r["seeds_to_decide"] = min(counts) if counts else None
+    return r
+
+
+def wins_margin(E):
+    return E / 10.0
+
+
+def collection_margin(runs):
+    """d2's delta: a tenth of an equal share of an episode's resources per agent."""
+    env = runs[0].config.get("env", {})
+    try:
+        agents = 1 + int(env["allies"]) + int(env["adversaries"])
+        return float(env["density"]) * float(env["size"]) ** 2 / agents / 10.0
+    except (KeyError, TypeError, ValueError):
+        return math.nan
 
 
 # ------------------------------------------------------------------ per-seed quantities
@@ -235,7 +400,9 @@ def row(cid, lr, claim, measured, ci, n, verdict, detail=""):
             "rule": RULES[cid.split(".")[0]], "measured": measured,
             "estimate": None if ci is None else ci.est, "ci_lo": None if ci is None else ci.lo,
             "ci_hi": None if ci is None else ci.hi, "n_seeds": n, "verdict": verdict,
-            "detail": detail}
+            "detail": detail, "delta": None,
+            "equivalence": NODATA if verdict == NODATA and cid in EQUIV_RULES else "",
+            "seeds_to_decide": None}
 
 
 def nodata(cid, lr, claim, why):
@@ -282,25 +449,30 @@ def claims_b(res, lr):
     seq = ", ".join("%s %.1f" % (s, m) for s, m in zip(names, means))
     rows = []
     # b1: slope over every split but the most frequent.
+    E = max(n_eval(res.groups[k]) for k in splits)
     lts = [math.log2(k.lifetimes) for k in splits[:-1]]
     sl = slope_vs_log(lts, W[:-1])
-    rows.append(row("b1", lr, t1, "slope %s wins per doubling of lifetimes (mean wins: %s)"
-                    % (sl.fmt(2), seq), sl, n, verdict_greater(sl, 0.0)))
+    span = max(lts) - min(lts)
+    rows.append(decide(row("b1", lr, t1, "slope %s wins per doubling of lifetimes (mean wins: %s)"
+                           % (sl.fmt(2), seq), sl, n, verdict_greater(sl, 0.0)),
+                       [("slope", sl)], wins_margin(E) / span if span > 0 else math.nan))
     # b2: best of the others minus the most frequent.
     others = list(range(len(splits) - 1))
     b = max(others, key=lambda i: (means[i], -i))
     d = R.diff_ci(W[b], W[-1])
-    rows.append(row("b2", lr, t2, "W(%s) - W(%s) = %s" % (names[b], names[-1], d.fmt(1)), d, n,
-                    verdict_greater(d, 0.0)))
+    rows.append(decide(row("b2", lr, t2, "W(%s) - W(%s) = %s" % (names[b], names[-1], d.fmt(1)),
+                           d, n, verdict_greater(d, 0.0)), [("D", d)], wins_margin(E)))
     # b3: interior optimum.
     interior = list(range(1, len(splits) - 1))
     bi = max(interior, key=lambda i: (means[i], -i))
     d1, d2 = R.diff_ci(W[bi], W[0]), R.diff_ci(W[bi], W[-1])
     overall = int(np.argmax(means))
     v = verdict_all([verdict_greater(d1, 0.0), verdict_greater(d2, 0.0)])
-    rows.append(row("b3", lr, t3, "best by mean: %s; best interior %s: - %s = %s, - %s = %s"
-                    % (names[overall], names[bi], names[0], d1.fmt(1), names[-1], d2.fmt(1)),
-                    None, n, v))
+    rows.append(decide(row("b3", lr, t3, "best by mean: %s; best interior %s: - %s = %s, - %s = %s"
+                           % (names[overall], names[bi], names[0], d1.fmt(1), names[-1], d2.fmt(1)),
+                           None, n, v),
+                       [("D1 (- %s)" % names[0], d1), ("D2 (- %s)" % names[-1], d2)],
+                       wins_margin(E)))
     return rows
 
 
@@ -351,14 +523,19 @@ def claims_d(res, lr, split):
     d1a, d1b = R.diff_ci(W["marl"], W["sharing"]), R.diff_ci(W["marl"], W["centralised"])
     d2a, d2b = R.diff_ci(C["sharing"], C["marl"]), R.diff_ci(C["sharing"], C["centralised"])
     d3 = R.diff_ci(W["centralised"], W["sharing"])
+    E = max(n_eval(g[a]) for a in R.PAPER_APPROACHES)
+    dw, dc = wins_margin(E), collection_margin(g["sharing"])
     return [
-        row("d1", lr, t1, "wins: %s; MARL - sharing %s, MARL - centralised %s"
-            % (wm, d1a.fmt(1), d1b.fmt(1)), None, n,
-            verdict_all([verdict_greater(d1a, 0), verdict_greater(d1b, 0)])),
-        row("d2", lr, t2, "per agent per episode: %s; sharing - MARL %s, sharing - centralised %s"
-            % (cm, d2a.fmt(2), d2b.fmt(2)), None, n,
-            verdict_all([verdict_greater(d2a, 0), verdict_greater(d2b, 0)])),
-        row("d3", lr, t3, "centralised - sharing wins = %s" % d3.fmt(1), d3, n, verdict_equal(d3)),
+        decide(row("d1", lr, t1, "wins: %s; MARL - sharing %s, MARL - centralised %s"
+                   % (wm, d1a.fmt(1), d1b.fmt(1)), None, n,
+                   verdict_all([verdict_greater(d1a, 0), verdict_greater(d1b, 0)])),
+               [("MARL - sharing", d1a), ("MARL - centralised", d1b)], dw),
+        decide(row("d2", lr, t2, "per agent per episode: %s; sharing - MARL %s, sharing - "
+                   "centralised %s" % (cm, d2a.fmt(2), d2b.fmt(2)), None, n,
+                   verdict_all([verdict_greater(d2a, 0), verdict_greater(d2b, 0)])),
+               [("sharing - MARL", d2a), ("sharing - centralised", d2b)], dc),
+        decide(row("d3", lr, t3, "centralised - sharing wins = %s" % d3.fmt(1), d3, n,
+                   verdict_equal(d3)), [("D", d3)], dw, equality=True),
     ]
 
 
@@ -374,9 +551,11 @@ def claims_x(res, lr, split):
             a for a in ("sharing", "shared-dqn") if a not in g))]
     ws, wp = wins(g["sharing"]), wins(g["shared-dqn"])
     d = R.diff_ci(wp, ws)
-    return [row("x1", lr, t, "wins: shared-dqn %s, sharing %s; shared-dqn - sharing %s"
-                % (R.mean_ci(wp).fmt(1), R.mean_ci(ws).fmt(1), d.fmt(1)), d,
-                min(len(g["sharing"]), len(g["shared-dqn"])), verdict_greater(d, 0))]
+    E = max(n_eval(g["sharing"]), n_eval(g["shared-dqn"]))
+    return [decide(row("x1", lr, t, "wins: shared-dqn %s, sharing %s; shared-dqn - sharing %s"
+                       % (R.mean_ci(wp).fmt(1), R.mean_ci(ws).fmt(1), d.fmt(1)), d,
+                       min(len(g["sharing"]), len(g["shared-dqn"])), verdict_greater(d, 0)),
+                   [("D", d)], wins_margin(E))]
 
 
 def claims_e(res, lr, split, quiet_steps=None):
@@ -509,6 +688,56 @@ def md_escape(s):
     return str(s).replace("|", "\\|").replace("\n", " ")
 
 
+def fmt_delta(d):
+    return "" if d is None or math.isnan(d) else "%.3g" % d
+
+
+def equivalence_section(rows_by_lr, lrs, ids):
+    """The report's table of equivalence verdicts and seeds to decide, and the list of the
+    claims still undecided."""
+    L = ["## Equivalence and seeds to decide", "",
+         "Every claim about a difference or a trend, against its margin delta (the header's "
+         "rule). Seeds to decide: per cell, for a claim still undecided, at the present "
+         "estimate and spread (the header's approximation); empty for a decided claim.", "",
+         "| id | " + " | ".join("lr %g: delta | equivalence | seeds to decide" % lr
+                              for lr in lrs) + " |",
+         "|---|" + "---|---|---|" * len(lrs)]
+    undecided = []
+    for cid in ids:
+        if cid not in EQUIV_RULES:
+            continue
+        cells = []
+        for lr in lrs:
+            r = next((x for x in rows_by_lr[lr] if x["id"] == cid), None)
+            if r is None:
+                cells += ["-", NODATA, ""]
+                continue
+            eq = "**%s**" % r["equivalence"]
+            if r.get("equivalence_parts"):
+                eq += " (" + r["equivalence_parts"] + ")"
+            n = r.get("seeds_to_decide")
+            cells += [fmt_delta(r["delta"]), md_escape(eq), "" if n is None else str(n)]
+            if r.get("undecided"):
+                undecided.append((cid, lr, r))
+        L.append("| %s | %s |" % (cid, " | ".join(cells)))
+    L += ["", "### Undecided claims", ""]
+    if not undecided:
+        L.append("None: every claim with a margin is decided (holds, does not hold, or "
+                 "equivalent) or has no data.")
+        return L
+    for cid, lr, r in undecided:
+        n = r.get("seeds_to_decide")
+        L.append("- %s at lr %g (%d seeds now, verdict %s, equivalence %s): %s" % (
+            cid, lr, r["n_seeds"], r["verdict"], r["equivalence"],
+            "about %d seeds per cell" % n if n is not None
+            else "no count (no seed-to-seed spread measured)"))
+    few = ["%s (lr %g, %d)" % (c, lr, r["seeds_to_decide"]) for c, lr, r in undecided
+           if r.get("seeds_to_decide") is not None and r["seeds_to_decide"] <= 10]
+    L.append("")
+    L.append("Decided with 10 seeds per cell or fewer: %s." % (", ".join(few) if few else "none"))
+    return L
+
+
 def write_report(res, rows_by_lr, costs, split, out_md, root, lrs):
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     L = []
@@ -532,8 +761,11 @@ def write_report(res, rows_by_lr, costs, split, out_md, root, lrs):
                      min(load), max(load), float(np.median(load))))
     L.append("- Comparison split for claims c-e (sharing): %d x %d." % split)
     L.append("- Statistics: seeds are the unit; 95%% CIs are percentile bootstraps over seeds "
-             "(%d resamples, numpy seed %d); differences and ratios between cells resample each "
-             "cell's seeds independently." % (R.N_BOOT, R.BOOT_SEED))
+             "(scipy.stats.bootstrap, method percentile, %d resamples, numpy Generator seed %d); "
+             "differences and ratios between cells resample each cell's seeds independently."
+             % (R.N_BOOT, R.BOOT_SEED))
+    L.append("- Equivalence (the rule, fixed before any number of this report): " + EQUIV_RULE)
+    L.append("- Seeds to decide: " + SEEDS_RULE)
     if res.runs:
         env = res.runs[0].config.get("env", {})
         L.append("- World: %s x %s grid, %s steps per episode, %s allies, %s adversaries, "
@@ -581,6 +813,8 @@ def write_report(res, rows_by_lr, costs, split, out_md, root, lrs):
                 cells += [md_escape(m), "**%s**" % r["verdict"]]
         L.append("| %s | %s | %s |" % (cid, md_escape(claim), " | ".join(cells)))
     L.append("")
+    L += equivalence_section(rows_by_lr, lrs, ids)
+    L.append("")
     L.append("## What the paper says, and the rule for each verdict")
     L.append("")
     for cid in ("a", "b1", "b2", "b3", "c", "d1", "d2", "d3", "x1", "e1", "e2"):
@@ -589,7 +823,9 @@ def write_report(res, rows_by_lr, costs, split, out_md, root, lrs):
     L.append("")
     L.append("Verdicts: `holds` / `does not hold` as the rule says; `not significant` when the "
              "CI straddles the threshold or a cell has a single seed (no CI); `no data` when the "
-             "cells are missing from the root. W is in evaluation episodes won (of E).")
+             "cells are missing from the root. W is in evaluation episodes won (of E). "
+             "Equivalence: `equivalent` (no effect of delta or more), `not equivalent` (an "
+             "effect of delta or more), `undecided`, as the header's rule says.")
     L.append("")
     L.append("## Cost of training (mean over seeds)")
     L.append("")
@@ -621,7 +857,8 @@ def write_report(res, rows_by_lr, costs, split, out_md, root, lrs):
 
 
 CSV_FIELDS = ("id", "lr", "claim", "paper", "rule", "measured", "estimate", "ci_lo", "ci_hi",
-              "n_seeds", "verdict", "detail", "depends_on")
+              "n_seeds", "verdict", "detail", "depends_on", "delta", "equivalence",
+              "seeds_to_decide")
 COST_FIELDS = ("approach", "split", "lr", "n_seeds", "train_cpu_s", "train_cpu_s_lo",
                "train_cpu_s_hi", "updates", "act_forwards", "bytes_shared", "central_obs_bytes",
                "bytes_communicated", "training_steps", "parameters_trained")
@@ -668,7 +905,10 @@ def main(argv=None):
     for lr in lrs:
         for r in rows_by_lr[lr]:
             if "." not in r["id"]:
-                print("lr %-6g %-4s %-16s %s" % (lr, r["id"], r["verdict"], r["measured"]))
+                eq = (" [%s%s]" % (r["equivalence"], "" if r["seeds_to_decide"] is None else
+                                   ", %d seeds to decide" % r["seeds_to_decide"])
+                      if r["equivalence"] else "")
+                print("lr %-6g %-4s %-16s %s%s" % (lr, r["id"], r["verdict"], r["measured"], eq))
     print("wrote %s.md, %s.csv, %s" % (out, out, os.path.join(os.path.dirname(out), "cost.csv")))
     return 0
 

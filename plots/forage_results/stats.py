@@ -1,12 +1,21 @@
 """Statistics over seeds: a seeded percentile bootstrap (seeds are the unit of replication;
 episodes within a run are not independent replicates of the training), CIs of differences
 and ratios between cells, and the mean over seeds of the within-seed variance over the
-evaluation episodes. Only numpy and the standard library are used.
+evaluation episodes.
+
+bootstrap() (and mean_ci, diff_ci, ratio_ci on it) is scipy.stats.bootstrap: method
+'percentile', each group resampled independently (paired=False), a vectorised statistic of
+the groups' means, a fixed numpy Generator (BOOT_SEED). Its standard error (the SD of the
+bootstrap distribution) is kept in CI.se. bootstrap_curves (a pointwise band over a whole
+curve, the same seeds resampled for every point) and moving_average stay numpy: scipy has
+no pointwise band of a mean curve nor a trailing moving average.
 """
 
 import math
+import warnings
 
 import numpy as np
+from scipy import stats as _sps
 
 # The bootstrap's defaults: fixed so every report and figure is reproducible byte for byte.
 N_BOOT = 10000
@@ -15,12 +24,14 @@ LEVEL = 0.95
 
 
 class CI:
-    """A point estimate with its bootstrap interval (lo, hi NaN when undefined)."""
+    """A point estimate with its bootstrap interval (lo, hi NaN when undefined) and the
+    bootstrap standard error se (NaN when undefined or not given)."""
 
-    __slots__ = ("est", "lo", "hi", "n")
+    __slots__ = ("est", "lo", "hi", "n", "se")
 
-    def __init__(self, est, lo, hi, n):
+    def __init__(self, est, lo, hi, n, se=math.nan):
         self.est, self.lo, self.hi, self.n = float(est), float(lo), float(hi), n
+        self.se = float(se)
 
     def defined(self):
         return not (math.isnan(self.lo) or math.isnan(self.hi))
@@ -45,13 +56,16 @@ class CI:
 
 
 def bootstrap(groups, stat=None, n_boot=N_BOOT, level=LEVEL, seed=BOOT_SEED):
-    """Percentile bootstrap of stat(mean of group 1, mean of group 2, ...).
+    """Percentile bootstrap of stat(mean of group 1, mean of group 2, ...), through
+    scipy.stats.bootstrap.
 
     groups: sequence of 1-D arrays, each the per-seed values of one group; each group is
     resampled with replacement independently (seeds of different cells are independent
     runs). stat works elementwise on arrays (default: the single group's mean). The
     estimate is stat of the observed means; the interval is NaN when any group has fewer
-    than 2 values (no spread to resample) or a group is empty."""
+    than 2 values (no spread to resample) or a group is empty. Resamples where stat is NaN
+    (0/0 in a ratio) are left out of the percentiles, and an interval that floating-point
+    noise puts just beside the estimate (a degenerate distribution) is widened to it."""
     groups = [np.asarray(g, dtype=float).ravel() for g in groups]
     groups = [g[~np.isnan(g)] for g in groups]
     if stat is None:
@@ -65,24 +79,32 @@ def bootstrap(groups, stat=None, n_boot=N_BOOT, level=LEVEL, seed=BOOT_SEED):
         est = stat(*[g.mean() for g in groups])
     if n < 2:
         return CI(est, math.nan, math.nan, n)
-    rng = np.random.default_rng(seed)
-    means = []
-    for g in groups:
-        idx = rng.integers(0, len(g), size=(n_boot, len(g)))
-        means.append(g[idx].mean(axis=1))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        boot = np.asarray(stat(*means), dtype=float)
-    boot = boot[~np.isnan(boot)]
-    if boot.size == 0:
-        return CI(est, math.nan, math.nan, n)
-    a = (1.0 - level) / 2.0
-    lo, hi = np.percentile(boot, [100 * a, 100 * (1 - a)])
+
+    def statistic(*samples, axis=-1):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.asarray(stat(*[s.mean(axis=axis) for s in samples]), dtype=float)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        res = _sps.bootstrap(groups, statistic, n_resamples=n_boot, vectorized=True,
+                             paired=False, confidence_level=level, method="percentile",
+                             random_state=np.random.default_rng(seed))
+    boot = np.asarray(res.bootstrap_distribution, dtype=float)
+    lo, hi = float(res.confidence_interval.low), float(res.confidence_interval.high)
+    with np.errstate(invalid="ignore"):
+        if np.isnan(boot).any():
+            boot = boot[~np.isnan(boot)]
+            if boot.size == 0:
+                return CI(est, math.nan, math.nan, n)
+            a = (1.0 - level) / 2.0
+            lo, hi = np.percentile(boot, [100 * a, 100 * (1 - a)])
+        se = float(np.std(boot, ddof=1)) if boot.size > 1 else math.nan
     # Floating-point noise around a degenerate distribution must not exclude the estimate.
     if np.isclose(lo, est):
         lo = min(lo, est)
     if np.isclose(hi, est):
         hi = max(hi, est)
-    return CI(est, lo, hi, n)
+    return CI(est, lo, hi, n, se)
 
 
 def mean_ci(values, **kw):
