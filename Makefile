@@ -160,6 +160,17 @@ sensitivity: build
 	$(PYTHON) plots/sensitivity.py --root results --out plots/out/sensitivity --seeds 0,1,2 && \
 	echo "== make sensitivity took $$(( ($$(date +%s) - start) / 60 )) min"
 
+# The readings audit (issue 14, docs/readings.md): every reading of an open point of the
+# paper that could change a claim, run (resumable; the SPEC and Adam cells are copies of
+# the paper suites' runs) and reported per claim in results/readings.md and
+# plots/out/readings.png.
+READINGS_SUITES := suites/readings/sharing.toml suites/readings/optimizer.toml
+.PHONY: readings
+readings: build
+	@echo "== make readings: $$($(BUILD)/forage list $(READINGS_SUITES) --jobs $(JOBS) | tail -n 1)"
+	$(BUILD)/forage run $(READINGS_SUITES) --root results --jobs $(JOBS)
+	$(PYTHON) plots/readings.py --root results --out results/readings --figure plots/out
+
 # One episode of scripted (greedy) teams on the quick world, traced and replayed: a GIF
 # and a PNG of the trajectories under plots/out/replay-demo/. Seconds.
 replay-demo: build

@@ -358,14 +358,17 @@ def timing_suite_steps(root):
     return out
 
 
-def explorer_gaps(runs):
-    """Per seed: (G in percentage points, top ally Ra share %, name of the top ally)."""
+def explorer_gaps(runs, of="total"):
+    """Per seed: (G in percentage points, top ally Ra share %, name of the top ally). of:
+    "total", Ra's share of the agent's whole reward (claim c's rule); "shaping", Ra's
+    share of Re + Ra (the other reading of the paper's reward distribution)."""
     out = []
     for r in runs:
-        s = R.reward_shares(r)
+        s = R.reward_shares(r) if of == "total" else R.shaping_ra_shares(r)
         if not s:
             continue
-        a = {name: 100.0 * v[2] for name, v in s.items() if not math.isnan(v[2])}
+        share = (lambda v: v[2]) if of == "total" else (lambda v: v)
+        a = {name: 100.0 * share(v) for name, v in s.items() if not math.isnan(share(v))}
         allies = {k: v for k, v in a.items() if k != "leader"}
         if not allies or len(a) < 2:
             continue
@@ -490,6 +493,14 @@ def claims_c(res, lr, split):
     top = R.mean_ci(np.array([x[1] for x in g]))
     k = int(np.sum(gaps > EXPLORER_GAP_PP))
     detail = ["top ally per seed: " + ", ".join(x[2] for x in g)]
+    # The same test on Ra's share of Re + Ra alone (issue 14: both readings, everywhere).
+    gs = explorer_gaps(runs, of="shaping")
+    if gs:
+        detail.append("of Re + Ra alone: G = %s points, top ally's Ra / (Re + Ra) %s%%, G > 10 "
+                      "in %d of %d seeds" % (
+                          R.mean_ci(np.array([x[0] for x in gs])).fmt(1),
+                          R.mean_ci(np.array([x[1] for x in gs])).fmt(1),
+                          int(np.sum(np.array([x[0] for x in gs]) > EXPLORER_GAP_PP)), len(gs)))
     # The role indices of roles.csv (plots/roles.py): the same test over every team agent,
     # in training and in evaluation, and the disruptor index (Re) beside it.
     for phase in ("train", "eval"):

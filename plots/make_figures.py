@@ -191,6 +191,13 @@ def fig_rewards(runs, label, out, name, written):
             cum = [R.mean_ci(100 * shares[:, i, :c + 1].sum(axis=1)) for i in range(len(agents))]
             ax.errorbar(x, [q.est for q in cum], yerr=np.array([q.err() for q in cum]).T,
                         fmt="none", **ERR)
+    # The other reading of the paper's reward distribution: Ra's share of Re + Ra alone.
+    for i, a in enumerate(agents):
+        sh = [s for s in (R.shaping_ra_shares(r) for r in runs) if s and a in s]
+        ci = R.mean_ci(np.array([100 * s[a] for s in sh], dtype=float))
+        if ci.n:
+            ax.text(x[i], 101, "Ra/(Re+Ra)\n%.1f%%" % ci.est, ha="center", va="bottom",
+                    fontsize=6.5)
     ax.set_xticks(x)
     ax.set_xticklabels(agents)
     ax.set_xlim(-0.6, x[-1] + 1.0)
@@ -198,7 +205,8 @@ def fig_rewards(runs, label, out, name, written):
     ax.set_ylabel("share of the agent's total training reward (%)")
     ax.set_xlabel("team agent (the leader learns; allies hold mutated copies of its network)")
     ax.set_title("Fig. 3: reward breakdown over training, %s\n%s\nlabels: mean [CI] of each "
-                 "share; error bars: CI of each boundary" % (label, seeds_phrase([(label, per)])))
+                 "share; error bars: CI of each boundary" % (label, seeds_phrase([(label, per)])),
+                 pad=22)
     bottom_legend(fig, ax, ncol=3, space=0.07)
     save(fig, out, name, written)
 

@@ -26,7 +26,7 @@ Only numpy and the standard library are used.
 from . import csvfile, manifest, schema
 from .csvfile import TEXT_COLUMNS, csv_cell, read_csv
 from .errors import ResultsError, check_root, note
-from .measures import (eval_per_agent, eval_wins, read_roles, reward_shares,
+from .measures import (eval_per_agent, eval_wins, read_roles, reward_shares, shaping_ra_shares,
                        timing_phases, timing_row)
 from .runs import (APPROACH_LABEL, APPROACH_ORDER, APPROACH_SHORT, PAPER_APPROACHES, VARIED_KEYS,
                    Key, Results, Run, complete_runs, dedupe, eval_problem, find_run_dirs,
@@ -41,7 +41,7 @@ __all__ = [
     "csv_cell",
     "schema", "manifest", "csvfile",
     "TEXT_COLUMNS", "read_csv", "ResultsError", "check_root", "note",
-    "eval_per_agent", "eval_wins", "read_roles", "reward_shares", "timing_phases", "timing_row",
+    "eval_per_agent", "eval_wins", "read_roles", "reward_shares", "shaping_ra_shares", "timing_phases", "timing_row",
     "APPROACH_LABEL", "APPROACH_ORDER", "APPROACH_SHORT", "PAPER_APPROACHES", "VARIED_KEYS", "Key", "Results", "Run",
     "complete_runs", "dedupe", "eval_problem", "find_run_dirs", "largest_family", "load_root",
     "parse_split", "parse_suites", "run_period", "unique_runs",

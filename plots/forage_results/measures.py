@@ -49,6 +49,16 @@ def reward_shares(run):
     return out
 
 
+def shaping_ra_shares(run):
+    """{agent name: Ra / (Re + Ra)} from rewards.csv (training totals): the share of Ra in
+    the proximity reward alone (the paper's "balanced reward distribution from Ra and Re"
+    may mean this), NaN where Re + Ra is 0."""
+    s = reward_shares(run)
+    if s is None:
+        return None
+    return {a: (v[2] / (v[1] + v[2]) if v[1] + v[2] > 0 else math.nan) for a, v in s.items()}
+
+
 def timing_phases(run):
     """{phase: {'count', and every timing column (mean_s, var_s, p50_s, p99_s)}} from
     timing.csv, in its order; {} without the file. Timing columns are those schema.json

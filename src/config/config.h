@@ -59,6 +59,10 @@ std::string CheckValue(const ParamSpec& spec, const ParamValue& value);
 std::string ResolvedToml(const Config& config, std::int64_t seed = -1, bool results_only = false);
 // Keys that change what is written but no result.
 bool OutputOnly(const ParamSpec& spec);
+// Whether `spec` is part of a run's recorded config (config.toml, the manifest's config,
+// the text of config_sha256): every key, except one added after the first published
+// record while it holds its default, so that every committed run keeps its files and sha.
+bool Recorded(const ParamSpec& spec, const Config& config);
 
 // Markdown table of every parameter: default, unit, valid values, doc.
 std::string ParamsMarkdown();

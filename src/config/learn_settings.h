@@ -43,7 +43,11 @@ inline constexpr std::string_view kApproaches = "sharing|marl|centralised|shared
 
 #define FORAGE_DQN_PARAMS(X)                                                                \
   X(double, learning_rate, 0.001, Range(0, 10), "",                                         \
-    "Adam step size (the paper's Table II gives 0.01)")                                     \
+    "step size of dqn.optimizer (the paper's Table II gives 0.01)")                         \
+  X(std::string, optimizer, "adam", OneOf("adam|sgd|rmsprop"), "",                          \
+    "open (the paper gives only \"learning rate 0.01\" and the tabular update rule): adam "  \
+    "(SPEC, torch defaults); sgd: plain gradient steps, no momentum; rmsprop: torch "        \
+    "defaults (alpha 0.99, eps 1e-8)")                                                      \
   X(double, discount, 0.8, Range(0, 1), "", "gamma, the discount factor")                   \
   X(int, batch_size, 32, Range(1, 65536), "transitions", "minibatch size of one update")    \
   X(int, replay_capacity, 10000, Range(1, 100000000), "transitions",                        \
@@ -69,7 +73,14 @@ inline constexpr std::string_view kApproaches = "sharing|marl|centralised|shared
   X(double, sigma, 0.01, Range(0, 1e6), "",                        \
     "std dev of the noise added to each parameter at a sharing")   \
   X(std::string, mode, "absolute", OneOf("absolute|relative"), "", \
-    "absolute: p + sigma N(0,1); relative: p + sigma mean|p| N(0,1), per tensor")
+    "absolute: p + sigma N(0,1); relative: p + sigma mean|p| N(0,1), per tensor")            \
+  X(double, probability, 1.0, Range(0, 1), "probability",                                  \
+    "open (each parameter is \"evaluated for potential mutation\"): each scalar is "         \
+    "perturbed with this probability; 1 (SPEC): every scalar")                              \
+  X(std::string, lineage, "fresh", OneOf("fresh|persistent"), "",                          \
+    "open: fresh (SPEC): at every sharing each ally gets the leader plus new noise; "        \
+    "persistent: each ally's noise is drawn once and kept, so ally k stays one individual " \
+    "across lifetimes")
 
 struct RunParams {
   FORAGE_RUN_PARAMS(FORAGE_DECLARE_FIELD)

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <sstream>
@@ -200,11 +201,20 @@ std::string CheckValue(const ParamSpec& spec, const ParamValue& value) {
 
 bool OutputOnly(const ParamSpec& spec) { return spec.table == "run" && spec.key == "trace_eval"; }
 
+bool Recorded(const ParamSpec& spec, const Config& config) {
+  // The readings of issue 14, added after the record of December 2026.
+  static const std::vector<std::string> kLate = {"env.move_order", "reward.shaping",
+                                                 "dqn.optimizer", "mutation.probability",
+                                                 "mutation.lineage"};
+  if (std::find(kLate.begin(), kLate.end(), spec.path()) == kLate.end()) return true;
+  return spec.get(config) != spec.get(Config{});
+}
+
 std::string ResolvedToml(const Config& config, std::int64_t seed, bool results_only) {
   std::ostringstream os;
   std::string_view table;
   for (const ParamSpec& p : AllParams()) {
-    if (results_only && OutputOnly(p)) continue;
+    if ((results_only && OutputOnly(p)) || !Recorded(p, config)) continue;
     if (p.table != table) {
       os << (table.empty() ? "" : "\n") << "[" << p.table << "]\n";
       table = p.table;

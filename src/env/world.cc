@@ -12,7 +12,11 @@ World::World(const WorldConfig& config)
     : config_(config),
       grid_(static_cast<size_t>(config.env.size) * config.env.size, 0),
       pos_(1 + config.env.allies + config.env.adversaries),
-      active_(pos_.size(), 1) {
+      active_(pos_.size(), 1),
+      move_order_(config.env.move_order == "sequential" ? MoveOrder::kSequential
+                  : config.env.move_order == "shuffled" ? MoveOrder::kShuffled
+                                                        : MoveOrder::kSimultaneous),
+      shaping_every_step_(config.reward.shaping == "every_step") {
   SetActiveAllies(config.env.allies);
 }
 
@@ -84,10 +88,10 @@ int World::Nearest(AgentId id, bool adversaries) const {
   return best;
 }
 
-StepOutcome World::CollectReward(AgentId id) const {
-  const double rc = config_.reward.collect;
+void World::Proximity(AgentId id, double& re, double& ra) const {
   const double d_max = config_.env.max_distance();
-  double re = 0, ra = 0;
+  re = 0;
+  ra = 0;
   const Pos me = pos_[id];
   for (AgentId other = 0; other < num_agents(); ++other) {
     if (other == id || !active(other)) continue;
@@ -98,6 +102,12 @@ StepOutcome World::CollectReward(AgentId id) const {
       ra += d;
     }
   }
+}
+
+StepOutcome World::CollectReward(AgentId id) const {
+  const double rc = config_.reward.collect;
+  double re, ra;
+  Proximity(id, re, ra);
   StepOutcome o;
   o.collected = true;
   o.r_c = rc;
@@ -106,33 +116,65 @@ StepOutcome World::CollectReward(AgentId id) const {
   return o;
 }
 
+void World::Move(AgentId id, Action action) {
+  const Pos d = Offset(action);
+  const Pos next{pos_[id].x + d.x, pos_[id].y + d.y};
+  if (InBounds(next)) pos_[id] = next;  // hard borders: off the grid means stay
+}
+
+void World::Collect(AgentId winner, std::span<StepOutcome> out) {
+  SetResource(pos_[winner], false);
+  if (!IsTeam(role(winner))) {
+    out[winner].collected = true;
+  } else if (shaping_every_step_) {
+    out[winner].collected = true;
+    out[winner].r_c = config_.reward.collect;
+  } else {
+    out[winner] = CollectReward(winner);
+  }
+}
+
+void World::AddStepShaping(std::span<StepOutcome> out) const {
+  for (AgentId id : team_) {
+    double re, ra;
+    Proximity(id, re, ra);
+    out[id].r_e = config_.reward.w_adversary * re;
+    out[id].r_a = config_.reward.w_ally * ra;
+  }
+}
+
 void World::Step(std::span<const Action> actions, Stream& contest, std::span<StepOutcome> out) {
   FORAGE_CHECK_EQ(actions.size(), pos_.size());
   FORAGE_CHECK_EQ(out.size(), pos_.size());
-  for (AgentId id = 0; id < num_agents(); ++id) {
-    out[id] = StepOutcome{};
-    if (!active(id)) continue;
-    const Pos d = Offset(actions[id]);
-    const Pos next{pos_[id].x + d.x, pos_[id].y + d.y};
-    if (InBounds(next)) pos_[id] = next;  // hard borders: off the grid means stay
-  }
-  // Collection. An agent is a contender for its cell's resource; the first contender of
-  // a cell (in id order) resolves the whole cell, so each cell is decided once.
-  for (AgentId id = 0; id < num_agents(); ++id) {
-    if (!active(id) || !resource(pos_[id])) continue;
-    contenders_.clear();
-    for (AgentId other = id; other < num_agents(); ++other) {
-      if (active(other) && pos_[other] == pos_[id]) contenders_.push_back(other);
+  for (AgentId id = 0; id < num_agents(); ++id) out[id] = StepOutcome{};
+  if (move_order_ == MoveOrder::kSimultaneous) {
+    for (AgentId id = 0; id < num_agents(); ++id) {
+      if (active(id)) Move(id, actions[id]);
     }
-    const AgentId winner =
-        contenders_.size() == 1 ? id : contenders_[contest.Below(contenders_.size())];
-    SetResource(pos_[id], false);
-    if (IsTeam(role(winner))) {
-      out[winner] = CollectReward(winner);
-    } else {
-      out[winner].collected = true;
+    // Collection. An agent is a contender for its cell's resource; the first contender
+    // of a cell (in id order) resolves the whole cell, so each cell is decided once.
+    for (AgentId id = 0; id < num_agents(); ++id) {
+      if (!active(id) || !resource(pos_[id])) continue;
+      contenders_.clear();
+      for (AgentId other = id; other < num_agents(); ++other) {
+        if (active(other) && pos_[other] == pos_[id]) contenders_.push_back(other);
+      }
+      Collect(contenders_.size() == 1 ? id : contenders_[contest.Below(contenders_.size())], out);
+    }
+  } else {
+    order_.clear();
+    for (AgentId id = 0; id < num_agents(); ++id) {
+      if (active(id)) order_.push_back(id);
+    }
+    if (move_order_ == MoveOrder::kShuffled) {  // Fisher-Yates, from the contest stream
+      for (size_t i = order_.size(); i > 1; --i) std::swap(order_[i - 1], order_[contest.Below(i)]);
+    }
+    for (AgentId id : order_) {
+      Move(id, actions[id]);
+      if (resource(pos_[id])) Collect(id, out);
     }
   }
+  if (shaping_every_step_) AddStepShaping(out);
 }
 
 void World::Observe(AgentId id, float* out) const {

@@ -65,15 +65,18 @@ class World {
   // each cell no agent stands on holds a resource with probability density.
   void Reset(int active_allies, bool leader_at_centre, Stream& spawn, Stream& resources);
 
-  // One simultaneous step: actions[id] for every agent id (inactive ones ignored), all
-  // chosen from the same pre-step state. Moves are applied, then every cell holding a
-  // resource and at least one agent is collected by one of them, at random when several.
-  // out[id] receives each agent's outcome.
+  // One step: actions[id] for every agent id (inactive ones ignored), all chosen from the
+  // same pre-step state. env.move_order simultaneous: moves are applied, then every cell
+  // holding a resource and at least one agent is collected by one of them, at random
+  // when several; sequential / shuffled: each agent moves and collects in turn (id order
+  // / an order drawn from `contest`). out[id] receives each agent's outcome.
   void Step(std::span<const Action> actions, Stream& contest, std::span<StepOutcome> out);
 
   // Writes the observation of `id` (kObsChannels x window x window) into out.
   void Observe(AgentId id, float* out) const;
-  int observation_size() const { return kObsChannels * config_.env.window() * config_.env.window(); }
+  int observation_size() const {
+    return kObsChannels * config_.env.window() * config_.env.window();
+  }
 
   bool resource(Pos p) const { return grid_[Index(p)] != 0; }
   int resources_left() const { return resources_left_; }
@@ -95,7 +98,16 @@ class World {
   void ClearResources();
 
  private:
+  enum class MoveOrder { kSimultaneous, kSequential, kShuffled };
+
   int Index(Pos p) const { return p.y * size() + p.x; }
+  void Move(AgentId id, Action action);
+  void Collect(AgentId winner, std::span<StepOutcome> out);
+  // reward.shaping every_step: the team's we Re + wa Ra of this step's positions.
+  void AddStepShaping(std::span<StepOutcome> out) const;
+  // Re and Ra before their weights: sums over the other active agents of 1 - d/D
+  // (adversaries) and d/D (team agents), D the largest Manhattan distance.
+  void Proximity(AgentId id, double& re, double& ra) const;
   int Nearest(AgentId id, bool adversaries) const;
   Pos Clamp(Pos p) const;
 
@@ -106,6 +118,9 @@ class World {
   std::vector<std::uint8_t> active_;
   std::vector<AgentId> team_;
   std::vector<AgentId> contenders_;  // scratch for Step
+  std::vector<AgentId> order_;       // scratch for Step
+  MoveOrder move_order_;
+  bool shaping_every_step_;
 };
 
 }  // namespace forage

@@ -1,4 +1,4 @@
-// One DQN learner (online and target networks, Adam, replay, its streams) and
+// One DQN learner (online and target networks, its optimiser, replay, its streams) and
 // epsilon-greedy action choice. Torch.
 #pragma once
 
@@ -13,7 +13,20 @@
 
 namespace forage::learn {
 
-// One DQN learner: online and target networks, Adam, replay, its own streams.
+// dqn.optimizer at dqn.learning_rate, with torch's defaults otherwise.
+inline std::unique_ptr<torch::optim::Optimizer> MakeOptimizer(
+    const DqnParams& p, std::vector<torch::Tensor> parameters) {
+  if (p.optimizer == "sgd")
+    return std::make_unique<torch::optim::SGD>(parameters,
+                                               torch::optim::SGDOptions(p.learning_rate));
+  if (p.optimizer == "rmsprop")
+    return std::make_unique<torch::optim::RMSprop>(parameters,
+                                                   torch::optim::RMSpropOptions(p.learning_rate));
+  return std::make_unique<torch::optim::Adam>(parameters,
+                                              torch::optim::AdamOptions(p.learning_rate));
+}
+
+// One DQN learner: online and target networks, dqn.optimizer, replay, its own streams.
 class DqnLearner {
  public:
   DqnLearner(const QNetShape& shape, const DqnParams& p, std::uint64_t seed, int index)
@@ -27,8 +40,7 @@ class DqnLearner {
     Stream init(seed, "init", index);
     InitParameters(online_, init);
     CopyInto(online_, target_);
-    optimizer_ = std::make_unique<torch::optim::Adam>(online_->parameters(),
-                                                      torch::optim::AdamOptions(p.learning_rate));
+    optimizer_ = MakeOptimizer(p, online_->parameters());
   }
 
   QNet& online() { return online_; }
@@ -86,7 +98,7 @@ class DqnLearner {
   DqnParams params_;
   QNetShape shape_;
   QNet online_, target_;
-  std::unique_ptr<torch::optim::Adam> optimizer_;
+  std::unique_ptr<torch::optim::Optimizer> optimizer_;
   Replay replay_;
   Stream sample_stream_, explore_stream_;
   int64_t steps_ = 0, updates_ = 0;

@@ -129,7 +129,17 @@ inline void Mutate(QNet& net, const MutationParams& m, Stream& stream) {
       for (int64_t i = 0; i < p.numel(); ++i) mean_abs += std::fabs(d[i]);
       scale *= mean_abs / static_cast<double>(p.numel());
     }
-    for (int64_t i = 0; i < p.numel(); ++i) d[i] += static_cast<float>(scale * stream.Normal());
+    if (m.probability >= 1.0) {
+      for (int64_t i = 0; i < p.numel(); ++i) d[i] += static_cast<float>(scale * stream.Normal());
+      continue;
+    }
+    // Each scalar is chosen with the probability; both draws are made for every scalar so
+    // that the stream's use does not depend on which were chosen.
+    for (int64_t i = 0; i < p.numel(); ++i) {
+      const bool chosen = stream.Uniform() < m.probability;
+      const double z = stream.Normal();
+      if (chosen) d[i] += static_cast<float>(scale * z);
+    }
   }
 }
 

@@ -55,7 +55,13 @@ class SharingTeam final : public TeamLearner {
     allies_.clear();
     for (int i = 0; i < team_.allies; ++i) {
       QNet copy = DeepCopy(leader_.online());
-      Mutate(copy, mutation_, mutation_stream_);
+      if (mutation_.lineage == "persistent") {
+        // The same stream from its start at every sharing: ally i's noise is drawn once.
+        Stream lineage(team_.seed, "lineage", i);
+        Mutate(copy, mutation_, lineage);
+      } else {
+        Mutate(copy, mutation_, mutation_stream_);
+      }
       allies_.push_back(copy);
     }
     stacked_.Stack(allies_);

@@ -194,6 +194,7 @@ Table<CostRow> CostTable() {
 nlohmann::ordered_json ConfigJson(const Config& config, std::int64_t seed) {
   nlohmann::ordered_json out = nlohmann::ordered_json::object();
   for (const ParamSpec& p : AllParams()) {
+    if (!Recorded(p, config)) continue;
     const ParamValue v =
         p.table == "run" && p.key == "seeds" ? ParamValue(IntList{seed}) : p.get(config);
     nlohmann::ordered_json& slot = out[std::string(p.table)][std::string(p.key)];

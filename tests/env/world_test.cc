@@ -759,3 +759,101 @@ TEST_CASE("The World is a copyable value", "[world]") {
   copy.SetPosition(0, {0, 0});
   CHECK(w.position(0) != Pos{0, 0});
 }
+
+// --- Readings of the paper's open points (issue 14): env.move_order, reward.shaping ------
+
+TEST_CASE("move_order sequential: the first mover takes a contested cell", "[world][readings]") {
+  WorldConfig c = Cfg(5, 0, 1);  // leader 0, adversary 1
+  c.env.move_order = "sequential";
+  World w(c);
+  for (int seed = 0; seed < 50; ++seed) {
+    w.ClearResources();
+    w.SetResource({2, 2}, true);
+    w.SetPosition(0, {1, 2});
+    w.SetPosition(1, {3, 2});
+    Stream contest(seed, "contest");
+    const auto out = Step(w, {R, L}, contest);
+    REQUIRE(w.position(1) == Pos{2, 2});
+    CHECK(out[0].collected);  // always the leader, id 0, moving first
+    // Paid where the others stand when it collects: the adversary has not moved yet (d = 1
+    // of D = 8).
+    CHECK(out[0].r_e == Approx(0.5 * (1.0 - 1.0 / 8.0)));
+    CheckNothing(out[1]);
+  }
+}
+
+TEST_CASE("move_order sequential: a collection is paid before the later movers move",
+          "[world][readings]") {
+  WorldConfig c = Cfg(7, 1, 0);  // leader 0, ally 1
+  c.env.move_order = "sequential";
+  World w(c);
+  w.ClearResources();
+  w.SetResource({3, 3}, true);
+  w.SetPosition(0, {2, 3});
+  w.SetPosition(1, {4, 3});
+  const auto out = Step(w, {R, U});  // the leader collects; the ally then moves away
+  CHECK(out[0].collected);
+  // Ra from where the ally stands when the leader collects, (4, 3): d = 1 of 12 (after
+  // its move it is 2 away, which a simultaneous step would pay).
+  CHECK(out[0].r_a == Approx(0.5 * 1.0 / 12.0));
+  CHECK(w.position(1) == Pos{4, 2});
+}
+
+TEST_CASE("move_order shuffled: each wins sometimes, the same streams the same winner",
+          "[world][readings]") {
+  WorldConfig c = Cfg(5, 0, 1);
+  c.env.move_order = "shuffled";
+  World w(c);
+  int leader_wins = 0;
+  std::vector<int> first, second;
+  for (int round = 0; round < 2; ++round) {
+    for (int seed = 0; seed < 200; ++seed) {
+      w.ClearResources();
+      w.SetResource({2, 2}, true);
+      w.SetPosition(0, {1, 2});
+      w.SetPosition(1, {3, 2});
+      Stream contest(seed, "contest");
+      const auto out = Step(w, {R, L}, contest);
+      CHECK(out[0].collected != out[1].collected);
+      (round == 0 ? first : second).push_back(out[0].collected);
+      leader_wins += round == 0 && out[0].collected;
+    }
+  }
+  CHECK(first == second);
+  CHECK(leader_wins > 60);
+  CHECK(leader_wins < 140);
+}
+
+TEST_CASE("reward.shaping every_step: we Re + wa Ra every step, Rc on collection",
+          "[world][readings][reward]") {
+  WorldConfig c = Cfg(7, 1, 1);  // leader 0, ally 1, adversary 2; D = 12
+  c.reward.shaping = "every_step";
+  c.reward.collect = 2.0;
+  World w(c);
+  w.ClearResources();
+  w.SetResource({1, 0}, true);
+  w.SetPosition(0, {0, 0});
+  w.SetPosition(1, {6, 6});
+  w.SetPosition(2, {0, 6});
+  const auto out = Step(w, {R, U, U});  // leader collects at (1, 0); ally (6, 5); adversary (0, 5)
+  CHECK(out[0].collected);
+  CHECK(out[0].r_c == 2.0);  // Rc alone on collection, not Rc-weighted shaping
+  CHECK(out[0].r_e == Approx(0.5 * (1.0 - 6.0 / 12.0)));
+  CHECK(out[0].r_a == Approx(0.5 * 10.0 / 12.0));
+  // The ally collects nothing and is paid its shaping all the same.
+  CHECK_FALSE(out[1].collected);
+  CHECK(out[1].r_c == 0.0);
+  CHECK(out[1].r_e == Approx(0.5 * (1.0 - 6.0 / 12.0)));
+  CHECK(out[1].r_a == Approx(0.5 * 10.0 / 12.0));
+  CheckNothing(out[2]);  // adversaries are paid nothing
+  c.reward.shaping = "on_collect";
+  World on(c);
+  on.ClearResources();
+  on.SetResource({1, 0}, true);
+  on.SetPosition(0, {0, 0});
+  on.SetPosition(1, {6, 6});
+  on.SetPosition(2, {0, 6});
+  const auto spec = Step(on, {R, U, U});
+  CHECK(spec[0].r_e == Approx(2.0 * 0.5 * 0.5));
+  CheckNothing(spec[1]);
+}

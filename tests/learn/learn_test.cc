@@ -341,5 +341,70 @@ TEST_CASE("a trained leader collects more than a random mover") {
   REQUIRE(trained > 1.3 * random);
 }
 
+
+// --- Readings of the paper's open points (issue 14) --------------------------------------
+
+TEST_CASE("dqn.optimizer: adam, sgd (plain steps) and rmsprop") {
+  for (const std::string name : {"adam", "sgd", "rmsprop"}) {
+    DqnParams p;
+    p.optimizer = name;
+    p.learning_rate = 0.25;
+    auto w = torch::ones({3}, torch::requires_grad());
+    auto opt = learn::MakeOptimizer(p, {w});
+    CHECK((dynamic_cast<torch::optim::SGD*>(opt.get()) != nullptr) == (name == "sgd"));
+    CHECK((dynamic_cast<torch::optim::RMSprop*>(opt.get()) != nullptr) == (name == "rmsprop"));
+    CHECK((dynamic_cast<torch::optim::Adam*>(opt.get()) != nullptr) == (name == "adam"));
+    w.sum().backward();  // gradient 1 everywhere
+    opt->step();
+    // SGD without momentum moves by exactly lr * grad; Adam's first step by lr; RMSprop's
+    // by lr / sqrt(1 - alpha) = lr * 10.
+    const double want = name == "sgd" ? 0.75 : name == "adam" ? 0.75 : 1.0 - 0.25 * 10.0;
+    CHECK(w[0].item<double>() == Approx(want).epsilon(1e-5));
+  }
+}
+
+TEST_CASE("mutation.probability: each scalar is perturbed with that probability") {
+  const auto before = Flat(MakeNet(8));
+  for (const double prob : {0.0, 0.3, 1.0}) {
+    auto net = MakeNet(8);
+    MutationParams m;
+    m.sigma = 0.05;
+    m.probability = prob;
+    Stream s(0, "mutation");
+    learn::Mutate(net, m, s);
+    const auto after = Flat(net);
+    size_t changed = 0;
+    for (size_t i = 0; i < before.size(); ++i) changed += after[i] != before[i];
+    const double share = static_cast<double>(changed) / before.size();
+    INFO("probability " << prob << " share changed " << share);
+    CHECK(share == Approx(prob).margin(0.01));
+  }
+  // 1 (SPEC) draws exactly as before the key existed: one normal per scalar.
+  auto net = MakeNet(8);
+  MutationParams m;
+  Stream s(0, "mutation"), manual(0, "mutation");
+  learn::Mutate(net, m, s);
+  CHECK(Flat(net)[0] == static_cast<float>(before[0] + static_cast<float>(m.sigma * manual.Normal())));
+}
+
+TEST_CASE("mutation.lineage: persistent keeps each ally's noise across sharings") {
+  for (const std::string lineage : {"fresh", "persistent"}) {
+    Config c;
+    c.mutation.lineage = lineage;
+    learn::SharingTeam team(learn::TeamSettingsFor(c, 7), c.mutation);
+    const auto leader = Flat(team.leader());
+    team.EndLifetime(0);
+    std::vector<std::vector<float>> first;
+    for (const auto& a : team.allies()) first.push_back(Flat(a));
+    team.EndLifetime(1);  // the leader has not changed: only the noise can differ
+    REQUIRE(Flat(team.leader()) == leader);
+    for (size_t i = 0; i < first.size(); ++i) {
+      INFO(lineage << " ally " << i);
+      CHECK((Flat(team.allies()[i]) == first[i]) == (lineage == "persistent"));
+    }
+    CHECK(first[0] != first[1]);  // allies are different individuals either way
+  }
+}
+
 }  // namespace
 }  // namespace forage

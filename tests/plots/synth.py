@@ -57,12 +57,16 @@ def _csv(path, header, rows):
 
 def write_run(root, suite, cell, approach, seed, *, lifetimes=10, epl=40, lr=0.001,
               team_eval, adv_eval, rewards=None, step_mean_s=0.002, step_var_s=1e-6,
-              cost=None, status="complete", size=100, train_episodes=None, same_as=None):
+              cost=None, status="complete", size=100, train_episodes=None, same_as=None,
+              extra_config=None):
     """One run directory. team_eval / adv_eval: per evaluation episode team and adversary
-    totals. rewards: 5 tuples (r_c, r_e, r_a) for leader, ally1..4. Returns its path."""
+    totals. rewards: 5 tuples (r_c, r_e, r_a) for leader, ally1..4. extra_config:
+    {table: {key: value}} set in the manifest's config. Returns its path."""
     d = os.path.join(root, suite, cell, "seed-%d" % seed)
     os.makedirs(d, exist_ok=True)
     cfg = config(approach, lifetimes, epl, lr, seed, eval_episodes=len(team_eval), size=size)
+    for table, keys in (extra_config or {}).items():
+        cfg.setdefault(table, {}).update(keys)
     sha = hashlib.sha256(json.dumps(cfg, sort_keys=True).encode()).hexdigest()
     successes = sum(1 for t, a in zip(team_eval, adv_eval) if t > a)
     m = {"suite": suite, "cell": cell, "approach": approach, "seed": seed}

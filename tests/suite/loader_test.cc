@@ -330,23 +330,34 @@ mode = "relative"
   }
 }
 
-TEST_CASE("ResolvedToml includes every key, and only known keys", "[loader]") {
-  const Config defaults = Parse("");
-  const toml::table root = toml::parse(ResolvedToml(defaults));
-  size_t keys = 0;
-  for (auto&& [table, node] : root) {
-    REQUIRE(node.is_table());
-    keys += node.as_table()->size();
-    for (auto&& [key, value] : *node.as_table()) {
-      INFO(table.str() << "." << key.str());
-      CHECK(FindParam(table.str(), key.str()) != nullptr);
+TEST_CASE("ResolvedToml includes every recorded key, and only known keys", "[loader]") {
+  // Keys added after the record appear only when set away from their default.
+  const std::string late =
+      "[env]\nmove_order = \"shuffled\"\n[reward]\nshaping = \"every_step\"\n"
+      "[dqn]\noptimizer = \"sgd\"\n[mutation]\nprobability = 0.5\nlineage = \"persistent\"\n";
+  for (const std::string& text : {std::string(), late}) {
+    const Config config = Parse(text);
+    const toml::table root = toml::parse(ResolvedToml(config));
+    size_t keys = 0, recorded = 0;
+    for (auto&& [table, node] : root) {
+      REQUIRE(node.is_table());
+      keys += node.as_table()->size();
+      for (auto&& [key, value] : *node.as_table()) {
+        INFO(table.str() << "." << key.str());
+        CHECK(FindParam(table.str(), key.str()) != nullptr);
+      }
     }
-  }
-  CHECK(keys == AllParams().size());
-  CHECK(root.size() == AllTables().size());
-  for (const ParamSpec& p : AllParams()) {
-    INFO(p.path());
-    CHECK(root[p.table][p.key].node() != nullptr);
+    for (const ParamSpec& p : AllParams()) {
+      INFO(p.path());
+      recorded += Recorded(p, config);
+      CHECK((root[p.table][p.key].node() != nullptr) == Recorded(p, config));
+    }
+    CHECK(keys == recorded);
+    CHECK(root.size() == AllTables().size());
+    // Reading the text back gives the same config.
+    CHECK(ResolvedToml(Parse(ResolvedToml(config))) == ResolvedToml(config));
+    if (!text.empty()) CHECK(recorded == AllParams().size());
+    if (text.empty()) CHECK(recorded == AllParams().size() - 5);
   }
   // Registry sanity: the tables a suite file has.
   CHECK(AllTables() == std::vector<std::string_view>{"env", "reward", "run", "network", "dqn",
