@@ -102,6 +102,7 @@ add_library(forage_train STATIC
   src/train/scheduler.cc
   src/train/progress.cc
   src/train/episode.cc
+  src/train/evaluate.cc
   src/train/step_timer.cc
   src/train/version.cc
 )
@@ -117,6 +118,7 @@ add_executable(forage
   src/cli/validate.cc
   src/cli/verify.cc
   src/cli/simulate.cc
+  src/cli/eval.cc
   src/cli/params.cc
   src/cli/submit.cc
 )
@@ -178,3 +180,5 @@ add_test(NAME signal COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/signal_test.sh $
 add_test(NAME params_doc COMMAND bash -c "$<TARGET_FILE:forage> params | diff -u ${CMAKE_SOURCE_DIR}/docs/params.md - && echo '1 passed, 0 failed'")
 # The Python side reads the schema from plots/schema.json: it must be what forage prints.
 add_test(NAME schema_doc COMMAND bash -c "$<TARGET_FILE:forage> schema --json | diff -u ${CMAKE_SOURCE_DIR}/plots/schema.json - && $<TARGET_FILE:forage> schema --markdown | diff -u ${CMAKE_SOURCE_DIR}/docs/results-format.md - && echo '2 passed, 0 failed'")
+# forage eval: a run's saved networks give its eval.csv again (run.save_models).
+add_test(NAME eval COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/eval_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})

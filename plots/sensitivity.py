@@ -58,7 +58,7 @@ CMAP = "cividis"  # lightness rises monotonically: readable printed in grey
 # Keys that tell the sensitivity cells apart (or are output only); everything else must be
 # equal for runs to be compared.
 _FREE_KEYS = (("reward", "w_adversary"), ("reward", "w_ally"), ("mutation", "sigma"),
-              ("run", "seeds"), ("run", "trace_eval"))
+              ("run", "seeds"), ("run", "trace_eval"), ("run", "save_models"))
 
 QUANTITIES = (
     ("explorer_index", "explorer index (points)",

@@ -27,7 +27,8 @@ APPROACH_SHORT = {"sharing": "sharing", "marl": "MARL", "centralised": "centrali
 # Config keys that tell runs of one experiment apart; every other key must be equal for
 # runs to be pooled or compared (the "fingerprint").
 VARIED_KEYS = (("run", "approach"), ("run", "lifetimes"), ("run", "episodes_per_lifetime"),
-               ("run", "seeds"), ("run", "trace_eval"), ("dqn", "learning_rate"))
+               ("run", "seeds"), ("run", "trace_eval"), ("run", "save_models"),
+               ("dqn", "learning_rate"))
 
 
 def _isclose(a, b):

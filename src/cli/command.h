@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace forage::cli {
@@ -27,6 +28,9 @@ class Command {
   virtual const char* Help() const = 0;
   // Trains or plays episodes: the numerics mode is set up and checked before Run.
   virtual bool Computes() const { return false; }
+  // The numerics mode it computes under when --numerics is not given ("" for portable),
+  // asked after parsing and before the mode is set up.
+  virtual std::string DefaultNumerics() const { return ""; }
   virtual void AddOptions(CLI::App& command) = 0;
   virtual int Run(const Context& context) = 0;
 };

@@ -83,10 +83,11 @@ int main(int argc, char** argv) {
   app.add_flag("-V,--version", version,
                "print forage's version and every fact that decides the bits of a run");
   std::string numerics_mode = "portable";
-  app.add_option("--numerics", numerics_mode,
-                 "portable: the same kernels (AVX2) on every x86-64 machine, so the same bits; "
-                 "native: this CPU's fastest kernels, the same bits only on this kind of CPU")
-      ->check(CLI::IsMember({"portable", "native"}));
+  CLI::Option* numerics_option =
+      app.add_option("--numerics", numerics_mode,
+                     "portable: the same kernels (AVX2) on every x86-64 machine, so the same bits; "
+                     "native: this CPU's fastest kernels, the same bits only on this kind of CPU")
+          ->check(CLI::IsMember({"portable", "native"}));
   std::vector<std::pair<Command*, CLI::App*>> subcommands;
   for (const auto& command : Commands()) {
     CLI::App* sub = app.add_subcommand(command->Name(), command->Help());
@@ -107,6 +108,9 @@ int main(int argc, char** argv) {
   Command* chosen = nullptr;
   for (const auto& [command, sub] : subcommands) {
     if (sub->parsed()) chosen = command;
+  }
+  if (chosen && numerics_option->count() == 0) {
+    if (const std::string mode = chosen->DefaultNumerics(); !mode.empty()) numerics_mode = mode;
   }
   if (version || (chosen && chosen->Computes())) {
     // The other subcommands only read and write files, on any machine.

@@ -59,6 +59,11 @@ std::string CheckValue(const ParamSpec& spec, const ParamValue& value);
 std::string ResolvedToml(const Config& config, std::int64_t seed = -1, bool results_only = false);
 // Keys that change what is written but no result.
 bool OutputOnly(const ParamSpec& spec);
+// Output-only keys that came after results were published (run.save_models): config.toml
+// and the manifest's config name them only when they differ from their default, so that
+// every run made without them keeps its bytes.
+bool OmittedAtDefault(const ParamSpec& spec);
+bool OmittedHere(const ParamSpec& spec, const Config& config);  // omitted at its value
 
 // Markdown table of every parameter: default, unit, valid values, doc.
 std::string ParamsMarkdown();

@@ -16,23 +16,27 @@ namespace forage {
 // approaches tests fail until it is in all four.
 inline constexpr std::string_view kApproaches = "sharing|marl|centralised|shared-dqn";
 
-#define FORAGE_RUN_PARAMS(X)                                                                \
-  X(std::string, approach, "sharing", OneOf(kApproaches), "",                               \
-    "sharing: one DQN leader, allies on mutated copies; marl: every team agent learns; "    \
-    "centralised: one DQN acts for the whole team; shared-dqn (beyond the paper): one DQN " \
-    "every team agent acts on and trains on all their transitions (parameter sharing)")     \
-  X(int, lifetimes, 10, Range(1, 1000000), "lifetimes",                                     \
-    "training lifetimes; the leader's model is shared at the end of each")                  \
-  X(int, episodes_per_lifetime, 40, Range(1, 100000000), "episodes",                        \
-    "training episodes per lifetime")                                                       \
-  X(int, total_episodes, 0, Range(0, 100000000), "episodes",                                \
-    "declared training total: when > 0, lifetimes x episodes_per_lifetime must equal it")   \
-  X(int, eval_episodes, 50, Range(0, 100000000), "episodes",                                \
-    "evaluation episodes after training: epsilon 0, no learning, no sharing")               \
-  X(IntList, seeds, (IntList{0}), NonEmptyList(0), "", "seeds to run, one run per seed")    \
-  X(int, trace_eval, 0, Range(0, 100000000), "episodes",                                    \
-    "write trace.csv and resources.csv of this many evaluation episodes of each run "       \
-    "(output only: not part of config_sha256)")
+#define FORAGE_RUN_PARAMS(X)                                                                 \
+  X(std::string, approach, "sharing", OneOf(kApproaches), "",                                \
+    "sharing: one DQN leader, allies on mutated copies; marl: every team agent learns; "     \
+    "centralised: one DQN acts for the whole team; shared-dqn (beyond the paper): one DQN "  \
+    "every team agent acts on and trains on all their transitions (parameter sharing)")      \
+  X(int, lifetimes, 10, Range(1, 1000000), "lifetimes",                                      \
+    "training lifetimes; the leader's model is shared at the end of each")                   \
+  X(int, episodes_per_lifetime, 40, Range(1, 100000000), "episodes",                         \
+    "training episodes per lifetime")                                                        \
+  X(int, total_episodes, 0, Range(0, 100000000), "episodes",                                 \
+    "declared training total: when > 0, lifetimes x episodes_per_lifetime must equal it")    \
+  X(int, eval_episodes, 50, Range(0, 100000000), "episodes",                                 \
+    "evaluation episodes after training: epsilon 0, no learning, no sharing")                \
+  X(IntList, seeds, (IntList{0}), NonEmptyList(0), "", "seeds to run, one run per seed")     \
+  X(int, trace_eval, 0, Range(0, 100000000), "episodes",                                     \
+    "write trace.csv and resources.csv of this many evaluation episodes of each run "        \
+    "(output only: not part of config_sha256)")                                              \
+  X(bool, save_models, false, ParamCheck{}, "",                                              \
+    "write the team's final networks beside the results (leader.pt and ally-K.pt, "          \
+    "agent-K.pt, central.pt or shared.pt; LibTorch's format) for forage eval (output only: " \
+    "not part of config_sha256; named in config.toml and the manifest only when true)")
 
 #define FORAGE_NETWORK_PARAMS(X)                         \
   X(int, conv1_channels, 16, Range(1, 4096), "channels", \

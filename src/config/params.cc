@@ -96,6 +96,7 @@ std::string Quote(std::string_view s) {
 
 std::string FormatCheck(const ParamSpec& spec) {
   const ParamCheck& c = spec.check;
+  if (spec.kind == ParamKind::kBool) return "true or false";
   if (!c.choices.empty()) return std::string(c.choices);
   const bool integral = spec.kind == ParamKind::kInt || spec.kind == ParamKind::kIntList;
   auto bound = [&](double v) {
@@ -198,13 +199,24 @@ std::string CheckValue(const ParamSpec& spec, const ParamValue& value) {
   return "";
 }
 
-bool OutputOnly(const ParamSpec& spec) { return spec.table == "run" && spec.key == "trace_eval"; }
+bool OutputOnly(const ParamSpec& spec) {
+  return spec.table == "run" && (spec.key == "trace_eval" || spec.key == "save_models");
+}
+
+bool OmittedAtDefault(const ParamSpec& spec) {
+  return spec.table == "run" && spec.key == "save_models";
+}
+
+bool OmittedHere(const ParamSpec& spec, const Config& config) {
+  static const Config defaults;
+  return OmittedAtDefault(spec) && spec.get(config) == spec.get(defaults);
+}
 
 std::string ResolvedToml(const Config& config, std::int64_t seed, bool results_only) {
   std::ostringstream os;
   std::string_view table;
   for (const ParamSpec& p : AllParams()) {
-    if (results_only && OutputOnly(p)) continue;
+    if ((results_only && OutputOnly(p)) || OmittedHere(p, config)) continue;
     if (p.table != table) {
       os << (table.empty() ? "" : "\n") << "[" << p.table << "]\n";
       table = p.table;

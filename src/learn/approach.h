@@ -6,7 +6,10 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "config/config.h"
 #include "core/check.h"
@@ -53,6 +56,56 @@ inline std::string LearnerBytes(const DqnLearner& learner) {
   std::string out;
   AppendLearnerBytes(learner, out);
   return out;
+}
+
+// A network as a model file: torch::save of the module (its parameters by name).
+inline std::string SaveNet(const QNet& net) {
+  std::ostringstream out;
+  torch::save(net, out);
+  return out.str();
+}
+
+inline std::string ShapeText(c10::IntArrayRef sizes) {
+  std::string out = "[";
+  for (size_t i = 0; i < sizes.size(); ++i) out += (i ? ", " : "") + std::to_string(sizes[i]);
+  return out + "]";
+}
+
+// Loads model file NAME (read through READ_FILE) into NET, whose shape it must have:
+// every parameter by name, of the same sizes, float32. NET is unchanged on error.
+inline void LoadNet(QNet& net, const ReadModelFile& read_file, const std::string& name) {
+  const std::string bytes = read_file(name);
+  QNet loaded(net->shape);
+  try {
+    std::istringstream in(bytes);
+    torch::load(loaded, in);
+  } catch (const c10::Error& e) {
+    const std::string why = e.what_without_backtrace();
+    throw ModelError(name + ": not a network of this run's shape that forage saved (" +
+                     why.substr(0, why.find('\n')) + ")");
+  }
+  const auto want = net->named_parameters();
+  const auto got = loaded->named_parameters();
+  for (const auto& p : want) {
+    const torch::Tensor* t = got.find(p.key());
+    if (!t || !t->defined()) throw ModelError(name + ": has no parameter " + p.key());
+    if (t->sizes() != p.value().sizes()) {
+      throw ModelError(name + ": parameter " + p.key() + " is " + ShapeText(t->sizes()) +
+                       ", the network of this run's config needs " + ShapeText(p.value().sizes()) +
+                       " ([network] and env.window decide it)");
+    }
+    if (t->scalar_type() != torch::kFloat32) {
+      throw ModelError(name + ": parameter " + p.key() + " is not float32");
+    }
+  }
+  torch::NoGradGuard no_grad;
+  for (const auto& p : want) p.value().copy_(*got.find(p.key()));
+}
+
+// The model file of a learner's online network (the one that acts).
+inline std::pair<std::string, std::string> LearnerModel(const std::string& name,
+                                                        const DqnLearner& learner) {
+  return {name, SaveNet(learner.online())};
 }
 
 }  // namespace forage::learn

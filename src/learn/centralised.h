@@ -60,6 +60,18 @@ class CentralisedTeam final : public TeamLearner {
 
   std::string ParameterBytes() const override { return LearnerBytes(learner_); }
 
+  std::vector<std::pair<std::string, std::string>> ModelFiles() const override {
+    return {LearnerModel(model_files::Central(), learner_)};
+  }
+  void LoadModels(const ReadModelFile& read_file) override {
+    LoadNet(learner_.online(), read_file, model_files::Central());
+  }
+  std::string ActingParameterBytes() const override {
+    std::string out;
+    AppendBytes(learner_.online(), out);
+    return out;
+  }
+
  private:
   TeamSettings team_;
   int n_;

@@ -53,6 +53,30 @@ class MarlTeam final : public TeamLearner {
     return out;
   }
 
+  std::vector<std::pair<std::string, std::string>> ModelFiles() const override {
+    std::vector<std::pair<std::string, std::string>> files;
+    for (size_t i = 0; i < learners_.size(); ++i) {
+      files.push_back(LearnerModel(model_files::Agent(static_cast<int>(i)), *learners_[i]));
+    }
+    return files;
+  }
+
+  void LoadModels(const ReadModelFile& read_file) override {
+    // Every file is read and checked before any network changes.
+    std::vector<QNet> nets;
+    for (size_t i = 0; i < learners_.size(); ++i) {
+      nets.emplace_back(team_.agent_shape);
+      LoadNet(nets.back(), read_file, model_files::Agent(static_cast<int>(i)));
+    }
+    for (size_t i = 0; i < learners_.size(); ++i) CopyInto(nets[i], learners_[i]->online());
+  }
+
+  std::string ActingParameterBytes() const override {
+    std::string out;
+    for (const auto& l : learners_) AppendBytes(l->online(), out);
+    return out;
+  }
+
   DqnLearner& learner(int i) { return *learners_[i]; }
 
  private:

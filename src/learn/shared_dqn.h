@@ -59,6 +59,18 @@ class SharedDqnTeam final : public TeamLearner {
 
   std::string ParameterBytes() const override { return LearnerBytes(learner_); }
 
+  std::vector<std::pair<std::string, std::string>> ModelFiles() const override {
+    return {LearnerModel(model_files::Shared(), learner_)};
+  }
+  void LoadModels(const ReadModelFile& read_file) override {
+    LoadNet(learner_.online(), read_file, model_files::Shared());
+  }
+  std::string ActingParameterBytes() const override {
+    std::string out;
+    AppendBytes(learner_.online(), out);
+    return out;
+  }
+
   // For tests: the one learner every agent's transitions go to.
   const DqnLearner& learner() const { return learner_; }
 

@@ -72,6 +72,34 @@ class SharingTeam final : public TeamLearner {
     return out;
   }
 
+  std::vector<std::pair<std::string, std::string>> ModelFiles() const override {
+    std::vector<std::pair<std::string, std::string>> files = {
+        LearnerModel(model_files::Leader(), leader_)};
+    for (size_t i = 0; i < allies_.size(); ++i) {
+      files.emplace_back(model_files::Ally(static_cast<int>(i) + 1), SaveNet(allies_[i]));
+    }
+    return files;
+  }
+
+  void LoadModels(const ReadModelFile& read_file) override {
+    std::vector<QNet> allies;
+    for (int i = 0; i < team_.allies; ++i) {
+      QNet ally(team_.agent_shape);
+      LoadNet(ally, read_file, model_files::Ally(i + 1));
+      allies.push_back(ally);
+    }
+    LoadNet(leader_.online(), read_file, model_files::Leader());
+    allies_ = std::move(allies);
+    stacked_.Stack(allies_);
+  }
+
+  std::string ActingParameterBytes() const override {
+    std::string out;
+    AppendBytes(leader_.online(), out);
+    for (const auto& a : allies_) AppendBytes(a, out);
+    return out;
+  }
+
   // For tests: the allies' networks.
   const std::vector<QNet>& allies() const { return allies_; }
   const QNet& leader() const { return leader_.online(); }

@@ -10,10 +10,14 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "config/config.h"
 #include "core/types.h"
@@ -34,6 +38,27 @@ struct LearnCost {
   std::int64_t learners = 0;            // networks that are trained
   std::int64_t parameters_trained = 0;  // parameters over all trained networks
 };
+
+// The model files of run.save_models, one per network that acts in evaluation; their
+// names are made here only. LibTorch's serialisation (torch::save of the module).
+namespace model_files {
+inline constexpr std::string_view kSuffix = ".pt";
+inline std::string Leader() { return "leader.pt"; }                               // sharing
+inline std::string Ally(int k) { return "ally-" + std::to_string(k) + ".pt"; }    // 1..allies
+inline std::string Agent(int i) { return "agent-" + std::to_string(i) + ".pt"; }  // marl, 0..
+inline std::string Central() { return "central.pt"; }                             // centralised
+inline std::string Shared() { return "shared.pt"; }                               // shared-dqn
+}  // namespace model_files
+
+// A model file that is missing, is not a network forage wrote, or does not fit the
+// network of the run's config (its shape names both).
+class ModelError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Returns the bytes of the model file NAME; throws ModelError when there is none.
+using ReadModelFile = std::function<std::string(const std::string& name)>;
 
 class TeamLearner {
  public:
@@ -62,6 +87,20 @@ class TeamLearner {
 
   // The raw bytes of every parameter of every network, online and target, for tests.
   virtual std::string ParameterBytes() const = 0;
+
+  // The networks that act in evaluation as they are now, as (file name, torch::save
+  // bytes), in a fixed order (model_files names them). Sharing: the leader and the
+  // allies' mutated networks (none before the first sharing).
+  virtual std::vector<std::pair<std::string, std::string>> ModelFiles() const = 0;
+
+  // Replaces the acting networks by those of ModelFiles(), read through READ_FILE, so
+  // that Act at epsilon 0 acts as the saved team did (a loaded team evaluates; targets,
+  // optimisers and replay are not restored). Throws ModelError naming the file when one
+  // is missing, unreadable, or of another shape than this config's network.
+  virtual void LoadModels(const ReadModelFile& read_file) = 0;
+
+  // The raw bytes of the parameters of the networks ModelFiles() saves, for tests.
+  virtual std::string ActingParameterBytes() const = 0;
 };
 
 // The learners of config.run.approach (learn/factory.cc).

@@ -73,6 +73,10 @@ RunCheck InspectRun(const std::string& dir) {
     }
   }
   for (const FileEntry& entry : m.files) {
+    if (!IsKnownFile(entry.name)) {  // also keeps every read inside DIR
+      check.problem = path + ": lists " + entry.name + ", which is no file of a run";
+      return check;
+    }
     const std::string file = dir + "/" + entry.name;
     const auto text = ReadText(file);
     if (!text) {

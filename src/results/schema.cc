@@ -1,5 +1,6 @@
 #include "results/schema.h"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 namespace forage::results {
@@ -13,6 +14,22 @@ const std::vector<std::string>& RunFiles() {
 const std::vector<std::string>& TraceFiles() {
   static const std::vector<std::string> v = {"trace.csv", "resources.csv"};
   return v;
+}
+
+bool IsModelFile(std::string_view name) {
+  const std::string_view suffix = kModelSuffix;
+  if (name.size() <= suffix.size() || !name.ends_with(suffix)) return false;
+  for (char c : name.substr(0, name.size() - suffix.size())) {
+    if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-')) return false;
+  }
+  return true;
+}
+
+bool IsKnownFile(std::string_view name) {
+  auto in = [&](const std::vector<std::string>& v) {
+    return std::find(v.begin(), v.end(), name) != v.end();
+  };
+  return in(RunFiles()) || in(TraceFiles()) || IsModelFile(name);
 }
 
 const std::vector<std::string>& BitDecidingKeys() {
@@ -55,10 +72,10 @@ std::string SchemaText() {
     return out;
   };
   return "run_files " + list(RunFiles()) + "\n" + "trace_files " + list(TraceFiles()) + "\n" +
-         "manifest " + kManifest + "\n" + "bit_deciding_keys " + list(BitDecidingKeys()) + "\n" +
-         "machine_keys " + list(MachineKeys()) + "\n" + "provenance_keys " +
-         list(ProvenanceKeys()) + "\n" + "timing_keys " + list(TimingKeys()) + "\n" +
-         "integrity_key " + kFilesKey + "\n" +
+         "model_file_suffix " + kModelSuffix + "\n" + "manifest " + kManifest + "\n" +
+         "bit_deciding_keys " + list(BitDecidingKeys()) + "\n" + "machine_keys " +
+         list(MachineKeys()) + "\n" + "provenance_keys " + list(ProvenanceKeys()) + "\n" +
+         "timing_keys " + list(TimingKeys()) + "\n" + "integrity_key " + kFilesKey + "\n" +
          "timing_columns names ending in _s (every CSV)\n"
          "timing_metrics cost.csv metrics ending in _cpu_s\n";
 }
@@ -96,6 +113,13 @@ constexpr FileDoc kFileDocs[] = {
      "with run.trace_eval: a row per agent per step of the first evaluation episodes (position, "
      "action, collection, reward parts)"},
     {"resources.csv", "with run.trace_eval: the resources of those episodes at reset"},
+    {"leader.pt, ally-K.pt",
+     "with run.save_models, sharing: the leader's online network and each ally's mutated copy "
+     "(K = 1..env.allies) at the end of training, LibTorch's serialisation (torch::save); "
+     "forage eval plays them again"},
+    {"agent-K.pt", "with run.save_models, marl: agent K's online network (K = 0..env.allies)"},
+    {"central.pt", "with run.save_models, centralised: the central online network"},
+    {"shared.pt", "with run.save_models, shared-dqn: the one network every team agent acts on"},
 };
 }  // namespace
 
@@ -143,6 +167,7 @@ std::string SchemaJson() {
   nlohmann::ordered_json j;
   j["run_files"] = RunFiles();
   j["trace_files"] = TraceFiles();
+  j["model_file_suffix"] = kModelSuffix;
   j["manifest"] = kManifest;
   j["bit_deciding_keys"] = BitDecidingKeys();
   j["machine_keys"] = MachineKeys();

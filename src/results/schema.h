@@ -14,6 +14,14 @@ inline constexpr const char* kManifest = "manifest.json";
 // The files of a complete run besides the manifest (traces only with run.trace_eval).
 const std::vector<std::string>& RunFiles();
 const std::vector<std::string>& TraceFiles();
+// Model files (run.save_models): one per network that acts in evaluation, named by the
+// learners (learn/team.h model_files), every one ending in kModelSuffix; LibTorch's format.
+inline constexpr const char* kModelSuffix = ".pt";
+// True for a model file's name: lower-case letters, digits and '-', then kModelSuffix.
+bool IsModelFile(std::string_view name);
+// True for a file a run directory may hold besides the manifest: a run, trace or model
+// file. A manifest that lists any other name is damaged.
+bool IsKnownFile(std::string_view name);
 
 // Manifest keys that decide the bits of a run: two runs of one config agree byte for
 // byte when these agree (numerics/numerics.h).

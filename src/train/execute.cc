@@ -17,6 +17,7 @@
 #include "results/table.h"
 #include "results/trace.h"
 #include "train/episode.h"
+#include "train/evaluate.h"
 #include "train/runner.h"
 #include "train/step_timer.h"
 #include "train/version.h"
@@ -43,19 +44,6 @@ std::string UtcTime(std::chrono::system_clock::time_point t) {
   return buf;
 }
 
-// Column names of an agent: leader, ally1.., adv1..
-std::string AgentName(const World& w, AgentId id) {
-  switch (w.role(id)) {
-    case Role::kLeader:
-      return "leader";
-    case Role::kAlly:
-      return "ally" + std::to_string(id);
-    case Role::kAdversary:
-      return "adv" + std::to_string(id - w.first_adversary() + 1);
-  }
-  return "?";
-}
-
 std::atomic<int> g_stop_signal{0};
 static_assert(std::atomic<int>::is_always_lock_free, "set from a signal handler");
 
@@ -68,17 +56,6 @@ void CheckStop() {
 }
 
 std::string I(std::int64_t v) { return std::to_string(v); }
-
-// The reward parts of every team agent (a_r_c, a_r_e, a_r_a) from an episode's totals.
-template <class Row>
-void AddRewardParts(Table<Row>& t, const World& w, const AgentTotals& (*of)(const Row&, AgentId)) {
-  for (AgentId id = 0; id < w.first_adversary(); ++id) {
-    const std::string a = AgentName(w, id);
-    t.Column(a + "_r_c", [=](const Row& r) { return Num(of(r, id).r_c); });
-    t.Column(a + "_r_e", [=](const Row& r) { return Num(of(r, id).r_e); });
-    t.Column(a + "_r_a", [=](const Row& r) { return Num(of(r, id).r_a); });
-  }
-}
 
 struct TrainRow {
   int episode, lifetime, active_allies;
@@ -103,29 +80,6 @@ Table<TrainRow> TrainTable(const World& w) {
     t.Column(a + "_r_a", [=](const TrainRow& r) { return Num(agent(r).r_a); });
   }
   t.Column("mean_step_s", [](const TrainRow& r) { return Num(r.result->step_seconds); });
-  return t;
-}
-
-struct EvalRow {
-  int episode;
-  const EpisodeResult* result;
-};
-
-Table<EvalRow> EvalTable(const World& w) {
-  Table<EvalRow> t;
-  t.Column("episode", [](const EvalRow& r) { return I(r.episode); });
-  t.Column("team_resources", [](const EvalRow& r) { return I(r.result->team); });
-  t.Column("adversary_resources", [](const EvalRow& r) { return I(r.result->adversaries); });
-  t.Column("success", [](const EvalRow& r) {
-    return std::string(r.result->team > r.result->adversaries ? "1" : "0");
-  });
-  for (AgentId id = 0; id < w.num_agents(); ++id) {
-    t.Column(AgentName(w, id) + "_resources",
-             [id](const EvalRow& r) { return I(r.result->agents[id].resources); });
-  }
-  AddRewardParts<EvalRow>(t, w, [](const EvalRow& r, AgentId id) -> const AgentTotals& {
-    return r.result->agents[id];
-  });
   return t;
 }
 
@@ -194,6 +148,7 @@ Table<CostRow> CostTable() {
 nlohmann::ordered_json ConfigJson(const Config& config, std::int64_t seed) {
   nlohmann::ordered_json out = nlohmann::ordered_json::object();
   for (const ParamSpec& p : AllParams()) {
+    if (OmittedHere(p, config)) continue;
     const ParamValue v =
         p.table == "run" && p.key == "seeds" ? ParamValue(IntList{seed}) : p.get(config);
     nlohmann::ordered_json& slot = out[std::string(p.table)][std::string(p.key)];
@@ -247,25 +202,11 @@ int ExecuteRunInTemp(const RunRequest& run, const std::function<void()>& on_epis
   }
   const double train_cpu = ThreadCpuSeconds() - cpu_start;
 
-  // Evaluation: epsilon 0, no learning, no sharing, its own worlds.
-  WorldStreams eval_streams(seed, "eval");
-  const Table<EvalRow> eval_table = EvalTable(world);
-  std::string eval_csv = eval_table.Header();
-  const int eval_allies = learner->ActiveAllies(config.run.lifetimes);
-  int successes = 0;
-  std::vector<AgentTotals> eval_totals(world.num_agents());
-  TraceWriter trace;
-  for (int e = 0; e < config.run.eval_episodes; ++e) {
-    CheckStop();
-    world.Reset(eval_allies, /*leader_at_centre=*/false, eval_streams.spawn,
-                eval_streams.resources);
-    const EpisodeResult r = episode_player.Play(eval_streams, 0.0, /*training=*/false, nullptr,
-                                                e < config.run.trace_eval ? &trace : nullptr, e);
-    for (AgentId id = 0; id < world.num_agents(); ++id) eval_totals[id].Merge(r.agents[id]);
-    successes += r.team > r.adversaries;
-    eval_csv += eval_table.Line({e, &r});
-    if (on_episode) on_episode();
-  }
+  // Evaluation: epsilon 0, no learning, no sharing, its own worlds (train/evaluate.h).
+  Evaluation eval = Evaluate(config, seed, *learner, config.run.eval_episodes,
+                             config.run.trace_eval, CheckStop, on_episode);
+  const int successes = eval.successes;
+  std::vector<AgentTotals>& eval_totals = eval.totals;
   const double cpu_total = ThreadCpuSeconds() - cpu_start;
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -307,15 +248,18 @@ int ExecuteRunInTemp(const RunRequest& run, const std::function<void()>& on_epis
 
   std::vector<std::pair<std::string, std::string>> files = {
       {"train.csv", train_csv},
-      {"eval.csv", eval_csv},
+      {"eval.csv", eval.eval_csv},
       {"rewards.csv", rewards_csv},
       {"roles.csv", roles_csv},
       {"timing.csv", timer.Csv()},
       {"cost.csv", cost_csv},
       {"config.toml", ResolvedToml(config, run.seed)}};
   if (config.run.trace_eval > 0) {
-    files.emplace_back("trace.csv", trace.TraceCsv());
-    files.emplace_back("resources.csv", trace.ResourcesCsv());
+    files.emplace_back("trace.csv", eval.trace.TraceCsv());
+    files.emplace_back("resources.csv", eval.trace.ResourcesCsv());
+  }
+  if (config.run.save_models) {
+    for (auto& model : learner->ModelFiles()) files.push_back(std::move(model));
   }
   const numerics::Facts facts = NumericsFacts();
   results::Manifest m;

@@ -19,9 +19,20 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Whether the results of `from` hold every trace `to` asks for.
-bool CoversTraces(const RunRequest& from, const RunRequest& to) {
-  return from.cell->config.run.trace_eval >= to.cell->config.run.trace_eval;
+// Whether the results of `from` hold every output-only file `to` asks for: as many traces,
+// and the model files if it asks for them.
+bool CoversOutputs(const RunRequest& from, const RunRequest& to) {
+  const RunParams &a = from.cell->config.run, &b = to.cell->config.run;
+  return a.trace_eval >= b.trace_eval && (a.save_models || !b.save_models);
+}
+
+// Whether a complete run directory holds model files (run.save_models).
+bool HasModels(const results::RunCheck& check) {
+  if (!check.manifest) return false;
+  for (const results::FileEntry& f : check.manifest->files) {
+    if (results::IsModelFile(f.name)) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -68,12 +79,14 @@ std::string ConfigSha256(const Config& config, std::int64_t seed) {
 }
 
 namespace {
-// Whether CHECK (of run.dir) is complete results of this run's config and numerics.
+// Whether CHECK (of run.dir) is complete results of this run's config and numerics, with
+// the model files when the run asks for them.
 bool CompleteFor(const results::RunCheck& check, const RunRequest& run) {
   return check.state == results::RunState::kComplete &&
          check.manifest->config_sha256 == ConfigSha256(run.cell->config, run.seed) &&
          results::KeyText(*check.manifest, "numerics") ==
-             numerics::ModeName(numerics::CurrentMode());
+             numerics::ModeName(numerics::CurrentMode()) &&
+         (!run.cell->config.run.save_models || HasModels(check));
 }
 }  // namespace
 
@@ -156,10 +169,16 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
       ++refused;
       continue;
     }
-    // run.trace_eval is left out of the sha (traces are extra output, not a different
-    // result), so a copy serves only a run that asks for no more traces than its source.
+    if (check.state == results::RunState::kComplete && check.manifest->config_sha256 == sha &&
+        r.cell->config.run.save_models && !HasModels(check)) {
+      std::fprintf(stderr, "rerun %s: its results have no model files (run.save_models)\n",
+                   r.id.c_str());
+    }
+    // run.trace_eval and run.save_models are left out of the sha (traces and models are
+    // extra output, not a different result), so a copy serves only a run that asks for no
+    // more traces than its source, and for models only if its source has them.
     size_t same = 0;
-    while (same < runs.size() && !(run_sha[same] == sha && CoversTraces(runs[same], r))) ++same;
+    while (same < runs.size() && !(run_sha[same] == sha && CoversOutputs(runs[same], r))) ++same;
     if (same < runs.size()) {
       copies.emplace_back(same, r);
       continue;
@@ -170,7 +189,7 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
   // A run identical to one already complete elsewhere is copied, not rerun.
   for (size_t i = 0; i < runs.size();) {
     auto it = std::find_if(done_by_sha.begin(), done_by_sha.end(), [&](const auto& d) {
-      return d.first == run_sha[i] && CoversTraces(d.second, runs[i]);
+      return d.first == run_sha[i] && CoversOutputs(d.second, runs[i]);
     });
     if (it == done_by_sha.end()) {
       ++i;

@@ -55,3 +55,63 @@ TEST_CASE("an approach that is not registered is caught") {
   CHECK_THROWS_WITH(forage::EstimateRunSeconds(c), Catch::Contains("no estimate for approach"));
   CHECK_THROWS(forage::EstimatePeakMemory(c));
 }
+
+TEST_CASE("every approach's model files load into a fresh learner as the same networks") {
+  for (const std::string& name : Accepted()) {
+    INFO("approach " << name);
+    const forage::Config c = Tiny(name);
+    auto trained = forage::MakeTeamLearner(c, 1);
+    trained->EndLifetime(0);  // sharing: the allies' mutated copies exist from here
+    const auto files = trained->ModelFiles();
+    // One file per network that acts in evaluation.
+    const size_t acting = name == "sharing" || name == "marl" ? 1 + c.world.env.allies : 1;
+    REQUIRE(files.size() == acting);
+    for (const auto& [file, bytes] : files) {
+      CHECK(file.ends_with(forage::model_files::kSuffix));
+      CHECK(!bytes.empty());
+    }
+    // torch::save of the same parameters gives the same bytes.
+    CHECK(trained->ModelFiles() == files);
+    auto read = [&](const std::string& file) -> std::string {
+      for (const auto& f : files) {
+        if (f.first == file) return f.second;
+      }
+      throw forage::ModelError("no " + file);
+    };
+    auto fresh = forage::MakeTeamLearner(c, 2);  // another seed: other initial weights
+    CHECK(fresh->ActingParameterBytes() != trained->ActingParameterBytes());
+    fresh->LoadModels(read);
+    CHECK(fresh->ActingParameterBytes() == trained->ActingParameterBytes());
+    CHECK(fresh->ModelFiles() == files);
+
+    // A missing file, a file that is not a network, a network of another shape: a clear
+    // error naming the file, and the learner's networks unchanged.
+    auto other = forage::MakeTeamLearner(c, 3);
+    const std::string before = other->ActingParameterBytes();
+    const std::string last = files.back().first;
+    auto without_last = [&](const std::string& file) -> std::string {
+      if (file == last) throw forage::ModelError("the run has no " + file);
+      return read(file);
+    };
+    CHECK_THROWS_WITH(other->LoadModels(without_last), Catch::Contains(last));
+    auto garbage = [&](const std::string& file) -> std::string {
+      return file == last ? std::string("not a network") : read(file);
+    };
+    CHECK_THROWS_AS(other->LoadModels(garbage), forage::ModelError);
+    CHECK_THROWS_WITH(other->LoadModels(garbage), Catch::Contains(last));
+    forage::Config wider = c;
+    wider.network.hidden = c.network.hidden * 2;
+    auto wide = forage::MakeTeamLearner(wider, 1);
+    wide->EndLifetime(0);
+    const auto wide_files = wide->ModelFiles();
+    auto read_wide = [&](const std::string& file) -> std::string {
+      for (const auto& f : wide_files) {
+        if (f.first == file) return f.second;
+      }
+      throw forage::ModelError("no " + file);
+    };
+    CHECK_THROWS_WITH(other->LoadModels(read_wide),
+                      Catch::Contains("fc1.weight") && Catch::Contains("needs"));
+    CHECK(other->ActingParameterBytes() == before);
+  }
+}

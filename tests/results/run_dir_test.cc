@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "results/schema.h"
+
 using forage::results::DeterministicLines;
 
 TEST_CASE("deterministic lines leave timing columns out and keep fields apart") {
@@ -25,4 +27,23 @@ TEST_CASE("deterministic lines of cost.csv leave its CPU-time metrics out") {
       "cost.csv", "metric,value,unit\nupdates,5,steps\ntrain_cpu_s,9.0,seconds\n");
   CHECK(a == b);
   CHECK(a.size() == 2);
+}
+
+TEST_CASE("a run directory holds run, trace and model files, and no other names") {
+  using forage::results::IsKnownFile;
+  using forage::results::IsModelFile;
+  for (const char* name :
+       {"leader.pt", "ally-1.pt", "ally-12.pt", "agent-0.pt", "central.pt", "shared.pt"}) {
+    CHECK(IsModelFile(name));
+    CHECK(IsKnownFile(name));
+  }
+  for (const char* name :
+       {".pt", "../leader.pt", "sub/leader.pt", "Leader.pt", "leader.pth", "leader.pt.tmp"}) {
+    CHECK_FALSE(IsModelFile(name));
+    CHECK_FALSE(IsKnownFile(name));
+  }
+  CHECK(IsKnownFile("eval.csv"));
+  CHECK(IsKnownFile("trace.csv"));
+  CHECK_FALSE(IsKnownFile("manifest.json"));  // the manifest does not list itself
+  CHECK_FALSE(IsKnownFile("notes.txt"));
 }

@@ -323,7 +323,9 @@ mode = "relative"
 }
 
 TEST_CASE("ResolvedToml includes every key, and only known keys", "[loader]") {
-  const Config defaults = Parse("");
+  // Every key but those omitted at their default (run.save_models), which appear when set.
+  Config defaults = Parse("");
+  defaults.run.save_models = true;
   const toml::table root = toml::parse(ResolvedToml(defaults));
   size_t keys = 0;
   for (auto&& [table, node] : root) {
@@ -343,6 +345,18 @@ TEST_CASE("ResolvedToml includes every key, and only known keys", "[loader]") {
   // Registry sanity: the tables a suite file has.
   CHECK(AllTables() == std::vector<std::string_view>{"env", "reward", "run", "network", "dqn",
                                                       "epsilon", "mutation"});
+}
+
+TEST_CASE("run.save_models is named only when true, and outside config_sha256's text",
+          "[loader]") {
+  Config c = Parse("");
+  CHECK(ResolvedToml(c).find("save_models") == std::string::npos);
+  const std::string results_text = ResolvedToml(c, 0, /*results_only=*/true);
+  c.run.save_models = true;
+  CHECK(ResolvedToml(c).find("save_models = true\n") != std::string::npos);
+  CHECK(ResolvedToml(c, 0, /*results_only=*/true) == results_text);
+  // config.toml with it reads back as it was.
+  CHECK(Parse(ResolvedToml(c)).run.save_models);
 }
 
 TEST_CASE("ClosestMatch", "[loader]") {
