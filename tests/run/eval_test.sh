@@ -44,6 +44,16 @@ check "eval.json: the run's numerics" grep -q '"numerics": "portable"' "$work/ev
 check "model files byte-identical across runs" cmp "$run/leader.pt" "$work/again/sharing/seed-0/leader.pt"
 check "ally model files byte-identical across runs" cmp "$run/ally-2.pt" "$work/again/sharing/seed-0/ally-2.pt"
 
+# A run made under --numerics native is evaluated under native (its manifest's numerics)
+# unless --numerics says otherwise.
+"$forage" run "$repo/tests/data/eval.toml" --out "$work/native" --only sharing/seed-0 --numerics native > "$work/native.out" 2>&1
+check "native run: exit 0" test $? -eq 0 || cat "$work/native.out"
+"$forage" eval "$work/native/sharing/seed-0" --out "$work/ev-native" > /dev/null 2>&1
+check "native run: evaluated under native" grep -q '"numerics": "native"' "$work/ev-native/eval.json"
+check "native run: its eval.csv" cmp "$work/native/sharing/seed-0/eval.csv" "$work/ev-native/eval.csv"
+"$forage" eval "$work/native/sharing/seed-0" --out "$work/ev-native" --numerics portable > /dev/null 2>&1
+check "--numerics portable overrides the run's" grep -q '"numerics": "portable"' "$work/ev-native/eval.json"
+
 # Another seed: other worlds, another eval.csv; more episodes: more rows.
 "$forage" eval "$run" --out "$work/seed7" --seed 7 --episodes 6 > /dev/null 2>&1
 check "another seed: exit 0" test $? -eq 0
