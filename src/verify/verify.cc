@@ -66,6 +66,20 @@ std::string FirstDifference(const std::string& ref_dir, const std::string& new_d
       }
     }
   }
+  // Model files (run.save_models) are output only: compared, whole, where both sides have
+  // them (a record without models agrees with new results that have them).
+  std::error_code ec;
+  std::vector<std::string> models;
+  for (const auto& entry : fs::directory_iterator(ref_dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (results::IsModelFile(name)) models.push_back(name);
+  }
+  std::sort(models.begin(), models.end());
+  for (const std::string& name : models) {
+    const auto a = ReadText(ref_dir + "/" + name);
+    const auto b = ReadText(new_dir + "/" + name);
+    if (a && b && *a != *b) return name + ": the networks' bytes differ";
+  }
   return "";
 }
 

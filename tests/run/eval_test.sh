@@ -44,6 +44,22 @@ check "eval.json: the run's numerics" grep -q '"numerics": "portable"' "$work/ev
 check "model files byte-identical across runs" cmp "$run/leader.pt" "$work/again/sharing/seed-0/leader.pt"
 check "ally model files byte-identical across runs" cmp "$run/ally-2.pt" "$work/again/sharing/seed-0/ally-2.pt"
 
+# forage verify compares the model files where both sides have them.
+"$forage" verify "$work/runs" "$work/again" --report "$work/verify" > "$work/verify.out" 2>&1
+check "verify: the same networks agree" grep -q "1 bit-identical, 0 agreed statistically, 0 differed" "$work/verify.out"
+cp "$work/again/sharing/seed-0/ally-1.pt" "$work/again/sharing/seed-0/leader.pt"
+python3 - "$work/again/sharing/seed-0" <<'PY'
+import hashlib, json, os, sys
+d = sys.argv[1]
+m = json.load(open(os.path.join(d, "manifest.json")))
+data = open(os.path.join(d, "leader.pt"), "rb").read()
+m["files"]["leader.pt"] = {"bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
+json.dump(m, open(os.path.join(d, "manifest.json"), "w"), indent=2)
+PY
+"$forage" verify "$work/runs" "$work/again" --report "$work/verify2" > "$work/verify2.out" 2>&1
+check "verify: other networks differ" test $? -eq 1
+check "verify: names the model file" grep -q "leader.pt: the networks' bytes differ" "$work/verify2.md"
+
 # A run made under --numerics native is evaluated under native (its manifest's numerics)
 # unless --numerics says otherwise.
 "$forage" run "$repo/tests/data/eval.toml" --out "$work/native" --only sharing/seed-0 --numerics native > "$work/native.out" 2>&1
