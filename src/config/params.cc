@@ -97,6 +97,7 @@ std::string Quote(std::string_view s) {
 
 std::string FormatCheck(const ParamSpec& spec) {
   const ParamCheck& c = spec.check;
+  if (spec.kind == ParamKind::kBool) return "true or false";
   if (!c.choices.empty()) return std::string(c.choices);
   const bool integral = spec.kind == ParamKind::kInt || spec.kind == ParamKind::kIntList;
   auto bound = [&](double v) {
@@ -199,15 +200,19 @@ std::string CheckValue(const ParamSpec& spec, const ParamValue& value) {
   return "";
 }
 
-bool OutputOnly(const ParamSpec& spec) { return spec.table == "run" && spec.key == "trace_eval"; }
+bool OutputOnly(const ParamSpec& spec) {
+  return spec.table == "run" && (spec.key == "trace_eval" || spec.key == "save_models");
+}
 
 bool Recorded(const ParamSpec& spec, const Config& config) {
-  // The readings of issue 14, added after the record of December 2026.
-  static const std::vector<std::string> kLate = {"env.move_order", "reward.shaping",
-                                                 "dqn.optimizer", "mutation.probability",
-                                                 "mutation.lineage"};
+  // Added after the record of December 2026: run.save_models (issue 16) and the readings
+  // of issue 14.
+  static const std::vector<std::string> kLate = {"run.save_models", "env.move_order",
+                                                 "reward.shaping", "dqn.optimizer",
+                                                 "mutation.probability", "mutation.lineage"};
   if (std::find(kLate.begin(), kLate.end(), spec.path()) == kLate.end()) return true;
-  return spec.get(config) != spec.get(Config{});
+  static const Config defaults;
+  return spec.get(config) != spec.get(defaults);
 }
 
 std::string ResolvedToml(const Config& config, std::int64_t seed, bool results_only) {

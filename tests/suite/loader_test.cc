@@ -334,7 +334,8 @@ TEST_CASE("ResolvedToml includes every recorded key, and only known keys", "[loa
   // Keys added after the record appear only when set away from their default.
   const std::string late =
       "[env]\nmove_order = \"shuffled\"\n[reward]\nshaping = \"every_step\"\n"
-      "[dqn]\noptimizer = \"sgd\"\n[mutation]\nprobability = 0.5\nlineage = \"persistent\"\n";
+      "[dqn]\noptimizer = \"sgd\"\n[mutation]\nprobability = 0.5\nlineage = \"persistent\"\n"
+      "[run]\nsave_models = true\n";
   for (const std::string& text : {std::string(), late}) {
     const Config config = Parse(text);
     const toml::table root = toml::parse(ResolvedToml(config));
@@ -357,11 +358,23 @@ TEST_CASE("ResolvedToml includes every recorded key, and only known keys", "[loa
     // Reading the text back gives the same config.
     CHECK(ResolvedToml(Parse(ResolvedToml(config))) == ResolvedToml(config));
     if (!text.empty()) CHECK(recorded == AllParams().size());
-    if (text.empty()) CHECK(recorded == AllParams().size() - 5);
+    if (text.empty()) CHECK(recorded == AllParams().size() - 6);
   }
   // Registry sanity: the tables a suite file has.
   CHECK(AllTables() == std::vector<std::string_view>{"env", "reward", "run", "network", "dqn",
                                                      "epsilon", "mutation"});
+}
+
+TEST_CASE("run.save_models is named only when true, and outside config_sha256's text",
+          "[loader]") {
+  Config c = Parse("");
+  CHECK(ResolvedToml(c).find("save_models") == std::string::npos);
+  const std::string results_text = ResolvedToml(c, 0, /*results_only=*/true);
+  c.run.save_models = true;
+  CHECK(ResolvedToml(c).find("save_models = true\n") != std::string::npos);
+  CHECK(ResolvedToml(c, 0, /*results_only=*/true) == results_text);
+  // config.toml with it reads back as it was.
+  CHECK(Parse(ResolvedToml(c)).run.save_models);
 }
 
 TEST_CASE("ClosestMatch", "[loader]") {
