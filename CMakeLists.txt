@@ -3,6 +3,8 @@ project(forage LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
+# Every library is position-independent: the Python extensions (src/python) link them.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
@@ -76,14 +78,13 @@ target_link_libraries(forage_sim PUBLIC forage_agents forage_config forage_resul
 add_library(forage_cost_model STATIC src/learn/cost_model.cc)
 target_link_libraries(forage_cost_model PUBLIC forage_config)
 
-# The world for Python (src/python): the package forage_env in build/python, made of the
-# torch-free libraries (position-independent for the extension) and the .py files beside.
+# The world for Python (src/python): the package forage_env in build/python, the .py files
+# beside two extensions: _forage_env (the world, torch-free) and _forage_team (saved teams,
+# through forage_train).
 set(FORAGE_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy (the first python3 on PATH may lack it)")
 set(PYBIND11_FINDPYTHON ON)
 set(Python_EXECUTABLE ${FORAGE_PYTHON})
 find_package(pybind11 CONFIG REQUIRED)
-set_target_properties(forage_core forage_env forage_agents forage_config forage_suite
-                      PROPERTIES POSITION_INDEPENDENT_CODE ON)
 pybind11_add_module(_forage_env src/python/module.cc)
 target_link_libraries(_forage_env PRIVATE forage_agents forage_suite)
 set_target_properties(_forage_env PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/forage_env)
@@ -121,10 +122,16 @@ add_library(forage_train STATIC
   src/train/evaluate.cc
   src/train/step_timer.cc
   src/train/version.cc
+  src/train/saved_team.cc
 )
 target_link_libraries(forage_train PUBLIC forage_learn forage_agents forage_suite forage_results forage_cost_model)
 add_dependencies(forage_train forage_git_commit)
 target_include_directories(forage_train PRIVATE ${CMAKE_BINARY_DIR}/generated)
+
+# Saved teams for Python (forage_env.load_team): beside _forage_env in build/python.
+pybind11_add_module(_forage_team src/python/team_module.cc)
+target_link_libraries(_forage_team PRIVATE forage_train)
+set_target_properties(_forage_team PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/forage_env)
 
 # The command line: one file per subcommand, each registering itself (src/cli/command.h).
 add_executable(forage

@@ -177,6 +177,13 @@ replay-demo: build
 	$(BUILD)/forage simulate suites/quick.toml --episodes 1 --seed 0 --trace plots/out/replay-demo
 	$(PYTHON) plots/replay.py plots/out/replay-demo --episode 0 --out plots/out/replay-demo/replay-ep0
 
+# The trained team of the README's replay, with its networks (run.save_models, about 8 MB),
+# so that forage eval and forage_env.load_team play it again without training: one run.
+.PHONY: replay-team
+replay-team: build
+	$(BUILD)/forage run suites/replay.toml --root results --jobs 1
+	$(PYTHON) plots/replay.py results/replay/default/seed-0 --episode 0 --out plots/out/replay-trained/replay-ep0
+
 # Per-timestep timing (Fig. 6 in one run, one approach at a time) and the scaling study.
 .PHONY: timing scaling
 timing: build

@@ -19,6 +19,7 @@
 #include "suite/loader.h"
 #include "train/evaluate.h"
 #include "train/runner.h"
+#include "train/saved_team.h"
 #include "train/version.h"
 
 namespace forage::cli {
@@ -84,75 +85,24 @@ class EvalCommand : public Command {
   }
 
   int Run(const Context&) override {
-    const results::RunCheck check = results::InspectRun(run_dir_);
-    if (check.state == results::RunState::kMissing) {
-      std::fprintf(stderr, "forage: eval: %s holds no forage run (no %s)\n", run_dir_.c_str(),
-                   results::kManifest);
-      return kExitBadInput;
+    SavedTeam team;
+    try {
+      team = LoadSavedTeam(run_dir_);
+    } catch (const SavedTeamError& e) {
+      std::fprintf(stderr, "forage: eval: %s\n", e.what());
+      return e.no_run() ? kExitBadInput : kExitFailed;
     }
-    if (check.state == results::RunState::kDamaged) {
-      std::fprintf(stderr, "forage: eval: %s is not a complete run: %s\n", run_dir_.c_str(),
-                   check.problem.c_str());
-      return kExitFailed;
-    }
-    const results::Manifest& m = *check.manifest;
-    bool has_models = false;
-    for (const results::FileEntry& f : m.files) has_models |= results::IsModelFile(f.name);
-    if (!has_models) {
-      std::fprintf(stderr,
-                   "forage: eval: %s has no model files: the run was made without "
-                   "run.save_models = true (set it in its suite and run it again)\n",
-                   run_dir_.c_str());
-      return kExitFailed;
-    }
-    // config.toml is itself a suite of the one run.
-    const Suite suite = LoadSuite(run_dir_ + "/config.toml");
-    if (suite.cells.size() != 1 || suite.cells[0].config.run.seeds.size() != 1) {
-      std::fprintf(stderr, "forage: eval: %s/config.toml is not the config of one run\n",
-                   run_dir_.c_str());
-      return kExitBadInput;
-    }
-    const Config& config = suite.cells[0].config;
-    const std::int64_t run_seed = config.run.seeds[0];
-    if (ConfigSha256(config, run_seed) != m.config_sha256) {
-      std::fprintf(stderr,
-                   "forage: eval: %s/config.toml does not give the manifest's config_sha256 "
-                   "(made by another forage version?)\n",
-                   run_dir_.c_str());
-      return kExitFailed;
-    }
+    const results::Manifest& m = team.manifest;
+    const Config& config = team.config;
+    const std::int64_t run_seed = team.seed;
     const std::uint64_t seed = static_cast<std::uint64_t>(seed_ >= 0 ? seed_ : run_seed);
     const int episodes = episodes_ >= 0 ? episodes_ : config.run.eval_episodes;
-
     const std::string out = OutDir();
     if (const std::string refusal = RefuseOut(out); !refusal.empty()) {
       std::fprintf(stderr, "forage: eval: %s\n", refusal.c_str());
       return kExitFailed;
     }
-
-    std::unique_ptr<TeamLearner> learner =
-        MakeTeamLearner(config, static_cast<std::uint64_t>(run_seed));
-    // Each model file read again and checked against the manifest as it is loaded.
-    auto read_model = [&](const std::string& name) -> std::string {
-      const results::FileEntry* entry = m.FindFile(name);
-      if (!entry) {
-        throw ModelError("its manifest lists no " + name + " (a " + config.run.approach +
-                         " run saves it)");
-      }
-      const auto text = results::ReadText(run_dir_ + "/" + name);
-      if (!text || Sha256Hex(*text) != entry->sha256) {
-        throw ModelError(name + ": missing, or its sha256 differs from the manifest's");
-      }
-      return *text;
-    };
-    try {
-      learner->LoadModels(read_model);
-    } catch (const ModelError& e) {
-      std::fprintf(stderr, "forage: eval: %s: %s\n", run_dir_.c_str(), e.what());
-      return kExitFailed;
-    }
-
-    const Evaluation eval = Evaluate(config, seed, *learner, episodes, trace_);
+    const Evaluation eval = Evaluate(config, seed, *team.learner, episodes, trace_);
 
     std::vector<std::pair<std::string, std::string>> files = {{"eval.csv", eval.eval_csv}};
     if (trace_ > 0) {

@@ -51,17 +51,23 @@ class EnvCore {
   int episode() const { return episode_; }
   std::string config_toml() const { return ResolvedToml(config_); }
 
-  // A seed starts the streams anew at its first episode (the leader at the centre, as in
-  // `forage simulate`); without one the next episode of the same streams is played.
-  py::list Reset(std::optional<std::uint64_t> seed) {
-    if (seed || !streams_) {
-      streams_.emplace(seed.value_or(0), "simulate");
+  // A seed starts the streams anew at its first episode; without one the next episode of
+  // the same streams is played. Phase "simulate": the worlds of `forage simulate` (the
+  // leader at the centre in the first episode); "eval": those of a run's evaluation
+  // (WorldStreams(seed, "eval"), spawned around the centre every episode).
+  py::list Reset(std::optional<std::uint64_t> seed, const std::string& phase) {
+    if (phase != "simulate" && phase != "eval") {
+      throw py::value_error("phase '" + phase + "': it is 'simulate' or 'eval'");
+    }
+    if (seed || !streams_ || phase != phase_) {
+      streams_.emplace(seed.value_or(0), phase);
+      phase_ = phase;
       episode_ = 0;
     } else {
       ++episode_;
     }
-    world_.Reset(world_.num_allies(), /*leader_at_centre=*/episode_ == 0, streams_->spawn,
-                 streams_->resources);
+    world_.Reset(world_.num_allies(), /*leader_at_centre=*/phase_ == "simulate" && episode_ == 0,
+                 streams_->spawn, streams_->resources);
     t_ = 0;
     return Observations();
   }
@@ -156,6 +162,7 @@ class EnvCore {
   std::optional<WorldStreams> streams_;
   std::vector<Action> actions_;
   std::vector<StepOutcome> outcomes_;
+  std::string phase_ = "simulate";
   int episode_ = 0, t_ = 0;
 };
 
@@ -183,7 +190,8 @@ PYBIND11_MODULE(_forage_env, m) {
       .def_property_readonly("step_count", &forage::EnvCore::step_count)
       .def_property_readonly("episode", &forage::EnvCore::episode)
       .def("config_toml", &forage::EnvCore::config_toml)
-      .def("reset", &forage::EnvCore::Reset, py::arg("seed") = py::none())
+      .def("reset", &forage::EnvCore::Reset, py::arg("seed") = py::none(),
+           py::arg("phase") = "simulate")
       .def("step", &forage::EnvCore::Step, py::arg("team_actions"))
       .def("positions", &forage::EnvCore::Positions)
       .def("resources", &forage::EnvCore::Resources)

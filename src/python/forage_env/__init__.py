@@ -19,7 +19,7 @@ import numpy as np
 from . import spaces
 from ._forage_env import EnvCore
 
-__all__ = ["parallel_env", "ParallelEnv", "ACTIONS"]
+__all__ = ["parallel_env", "ParallelEnv", "ACTIONS", "load_team", "TeamPolicy"]
 
 ACTIONS = ("up", "down", "left", "right")
 
@@ -84,9 +84,12 @@ class ParallelEnv:
         return len(self.possible_agents)
 
     def reset(self, seed=None, options=None):
-        """A seed starts the world's streams anew (the leader spawns at the centre); no
-        seed plays the next episode of the same streams (seed 0 if none was given)."""
-        obs = self._core.reset(None if seed is None else int(seed))
+        """A seed starts the world's streams anew; no seed plays the next episode of the
+        same streams (seed 0 if none was given). options={"phase": "eval"} plays the worlds
+        of a run's evaluation for that seed (default "simulate": those of `forage simulate`,
+        the leader at the centre in the first episode)."""
+        phase = (options or {}).get("phase", "simulate")
+        obs = self._core.reset(None if seed is None else int(seed), phase)
         self.agents = list(self.possible_agents)
         return dict(zip(self.agents, obs)), {a: {} for a in self.agents}
 
@@ -154,3 +157,35 @@ def parallel_env(suite="suites/quick.toml", cell=None, render_mode=None, **overr
     """The environment of `suite`'s cell `cell` (needed only when the suite's cells play
     different worlds), with suite keys overridden: parallel_env(**{"env.size": 20})."""
     return ParallelEnv(suite, cell=cell, render_mode=render_mode, **overrides)
+
+
+class TeamPolicy:
+    """A saved team acting as in evaluation (epsilon 0, argmax): policy(observations) ->
+    actions, dicts by agent name as the environment's."""
+
+    def __init__(self, core):
+        self._core = core
+        self.agents = ["leader"] + [f"ally_{i}" for i in range(1, core.team_size)]
+        self.approach = core.approach
+        self.seed = core.seed
+
+    def __call__(self, observations):
+        return dict(zip(self.agents, self._core.act([observations[a] for a in self.agents])))
+
+    def config_toml(self):
+        """The run's config (every key), as its config.toml."""
+        return self._core.config_toml()
+
+
+def load_team(run_dir):
+    """The team a run saved (made with run.save_models = true): its networks loaded and
+    checked by the same code as `forage eval`. A bad run raises ValueError naming it.
+
+        policy = forage_env.load_team("results/replay/sharing-10x40/seed-0")
+        env = forage_env.parallel_env(...the run's suite...)
+        obs, _ = env.reset(seed=policy.seed, options={"phase": "eval"})
+        obs, *_ = env.step(policy(obs))
+    """
+    from ._forage_team import TeamCore  # LibTorch is loaded here, not at import
+    return TeamPolicy(TeamCore(str(run_dir)))
+

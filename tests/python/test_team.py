@@ -1,0 +1,91 @@
+"""forage_env.load_team: a run's saved networks acting from Python play the run's own
+evaluation episodes, step for step (its trace.csv), for every approach."""
+
+import csv
+import os
+import shutil
+import subprocess
+import tempfile
+from collections import defaultdict
+
+import pytest
+
+import forage_env
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+FORAGE = os.environ.get("FORAGE", os.path.join(ROOT, "build", "forage"))
+APPROACHES = ["sharing", "marl", "centralised", "shared-dqn"]
+
+
+@pytest.fixture(scope="module")
+def runs():
+    """tests/data/eval.toml: every approach, tiny runs that save their networks and trace
+    two evaluation episodes."""
+    tmp = tempfile.mkdtemp(prefix="forage-team-test-")
+    out = os.path.join(tmp, "runs")
+    subprocess.run([FORAGE, "run", os.path.join(ROOT, "tests", "data", "eval.toml"), "-o", out,
+                    "-j", "2"], check=True, capture_output=True)
+    yield out
+    shutil.rmtree(tmp, ignore_errors=True)
+
+
+def trace_rows(run_dir):
+    rows = defaultdict(list)
+    with open(os.path.join(run_dir, "trace.csv")) as f:
+        for r in csv.DictReader(f):
+            rows[int(r["episode"]), int(r["step"])].append(r)
+    return rows
+
+
+@pytest.mark.parametrize("approach", APPROACHES)
+def test_saved_team_replays_the_runs_evaluation(runs, approach):
+    run_dir = os.path.join(runs, approach, "seed-0")
+    policy = forage_env.load_team(run_dir)
+    assert policy.approach == approach
+    # The run's config.toml is itself a suite: the same world.
+    env = forage_env.parallel_env(os.path.join(run_dir, "config.toml"))
+    assert policy.agents == env.possible_agents
+    rows = trace_rows(run_dir)
+    moves = 0
+    for episode in range(2):
+        obs, _ = env.reset(seed=policy.seed if episode == 0 else None, options={"phase": "eval"})
+        assert [(int(r["x"]), int(r["y"])) for r in rows[episode, 0]] == env.positions()
+        step = 1
+        while env.agents:
+            actions = policy(obs)
+            trace = rows[episode, step]
+            assert [forage_env.ACTIONS[actions[a]] for a in env.agents] == \
+                [r["action"] for r in trace[:len(env.agents)]]
+            obs, rewards, *_ = env.step(actions)
+            assert [(int(r["x"]), int(r["y"])) for r in trace] == env.positions()
+            moves += len(actions)
+            step += 1
+    assert moves == 2 * 30 * len(env.possible_agents)
+
+
+def test_a_run_without_models_is_refused(runs):
+    bare = os.path.join(runs, "bare")
+    shutil.copytree(os.path.join(runs, "marl", "seed-0"), bare)
+    for name in os.listdir(bare):
+        if name.endswith(".pt"):
+            os.remove(os.path.join(bare, name))
+    with pytest.raises(ValueError, match="not a complete run|no model files"):
+        forage_env.load_team(bare)
+    with pytest.raises(ValueError, match="holds no forage run"):
+        forage_env.load_team(os.path.join(runs, "nothing-here"))
+
+
+def test_a_tampered_model_is_refused(runs):
+    bad = os.path.join(runs, "tampered")
+    shutil.copytree(os.path.join(runs, "centralised", "seed-0"), bad)
+    with open(os.path.join(bad, "central.pt"), "r+b") as f:
+        f.seek(100)
+        f.write(b"\x00\x01")
+    with pytest.raises(ValueError, match="tampered|not a complete run|sha256"):
+        forage_env.load_team(bad)
+
+
+def test_reset_phase_is_checked():
+    env = forage_env.parallel_env(os.path.join(ROOT, "suites", "quick.toml"))
+    with pytest.raises(ValueError, match="phase 'train'"):
+        env.reset(seed=0, options={"phase": "train"})
