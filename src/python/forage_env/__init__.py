@@ -181,7 +181,7 @@ def load_team(run_dir):
     """The team a run saved (made with run.save_models = true): its networks loaded and
     checked by the same code as `forage eval`. A bad run raises ValueError naming it.
 
-        policy = forage_env.load_team("results/replay/sharing-10x40/seed-0")
+        policy = forage_env.load_team("results/replay/default/seed-0")
         env = forage_env.parallel_env(...the run's suite...)
         obs, _ = env.reset(seed=policy.seed, options={"phase": "eval"})
         obs, *_ = env.step(policy(obs))
