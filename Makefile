@@ -164,12 +164,34 @@ sensitivity: build
 # paper that could change a claim, run (resumable; the SPEC and Adam cells are copies of
 # the paper suites' runs) and reported per claim in results/readings.md and
 # plots/out/readings.png.
+# forage run copies a run only from a complete one of the suites it is given, so the
+# paper suites the copies come from are named first (their complete runs are skipped).
 READINGS_SUITES := suites/readings/sharing.toml suites/readings/optimizer.toml
+READINGS_SOURCES := suites/paper/sharing.toml suites/paper/paper-lr.toml
 .PHONY: readings
 readings: build
 	@echo "== make readings: $$($(BUILD)/forage list $(READINGS_SUITES) --jobs $(JOBS) | tail -n 1)"
-	$(BUILD)/forage run $(READINGS_SUITES) --root results --jobs $(JOBS)
+	$(BUILD)/forage run $(READINGS_SOURCES) $(READINGS_SUITES) --root results --jobs $(JOBS)
 	$(PYTHON) plots/readings.py --root results --out results/readings --figure plots/out
+
+# Verdicts that decide (issue 14): the seeds the claims report says would decide b3, x1
+# and d2 (10 or fewer per cell), added to the paper suites' 0-4 (resumable); the claims
+# report pools them (their suites are in PAPER_SUITES).
+SEED_SUITES := suites/seeds/sharing.toml suites/seeds/approaches.toml suites/seeds/paper-lr.toml
+.PHONY: seeds
+seeds: build
+	@echo "== make seeds: $$($(BUILD)/forage list $(SEED_SUITES) --jobs $(JOBS) | tail -n 1)"
+	$(BUILD)/forage run $(SEED_SUITES) --root results --jobs $(JOBS)
+
+# The training budget (issue 15): the four approaches at 400, 800 and 1,600 training
+# episodes, 3 seeds (resumable; the 400-episode cells are copies of the approaches suite's
+# runs, named first so that they can be copied), then wins against the budget.
+BUDGET_SOURCES := suites/paper/approaches.toml
+.PHONY: budget
+budget: build
+	@echo "== make budget: $$($(BUILD)/forage list suites/budget.toml --jobs $(JOBS) | tail -n 1)"
+	$(BUILD)/forage run $(BUDGET_SOURCES) suites/budget.toml --root results --jobs $(JOBS)
+	$(PYTHON) plots/budget.py --root results --out results/budget --figure plots/out
 
 # One episode of scripted (greedy) teams on the quick world, traced and replayed: a GIF
 # and a PNG of the trajectories under plots/out/replay-demo/. Seconds.

@@ -99,7 +99,10 @@ def audit(root):
         sharing = res.get("sharing", lr, SPLIT) or []
         wins = R.mean_ci(C.wins(sharing)) if sharing else None
         rows.append({"reading": name, "changes": what, "lr": lr, "n": len(sharing),
-                     "wins": wins, "explorer": explorer_index(res, lr), "claims": got})
+                     "wins": wins, "explorer": explorer_index(res, lr), "claims": got,
+                     # Per seed, for the differences from SPEC's row (toward_paper).
+                     "wins_seeds": C.wins(sharing) if sharing else np.array([]),
+                     "gaps_seeds": np.array([g[0] for g in C.explorer_gaps(sharing)])})
     return rows
 
 
@@ -110,9 +113,19 @@ def fmt_ci(ci, digits=1):
 RANK = {C.FAILS: 1, C.NS: 2, C.HOLDS: 3}
 
 
+def moved_up(values, spec_values):
+    """Whether mean(values) - mean(spec_values) has a 95% CI wholly above 0: a move the
+    seeds resolve, not a difference of means that noise alone gives half the readings."""
+    if len(values) < 2 or len(spec_values) < 2:
+        return False
+    d = R.diff_ci(np.asarray(values, dtype=float), np.asarray(spec_values, dtype=float))
+    return d.defined() and d.lo > 0
+
+
 def toward_paper(rows):
     """The readings that moved a claim toward the paper against the SPEC row: a's verdict
-    better, c's gap G or model sharing's wins higher (the combined cell takes them all)."""
+    better, or c's gap G or model sharing's wins higher with the CI of the difference above
+    0 (the combined cell takes them all). Fixed before any reading was run."""
     spec = next((r for r in rows if r["reading"] == "spec"), None)
     if spec is None:
         return []
@@ -124,11 +137,9 @@ def toward_paper(rows):
         a, b = r["claims"].get("a"), spec["claims"].get("a")
         if a and b and RANK.get(a["verdict"], 0) > RANK.get(b["verdict"], 0):
             better.append("a")
-        a, b = r["claims"].get("c"), spec["claims"].get("c")
-        if a and b and a["estimate"] is not None and b["estimate"] is not None \
-                and a["estimate"] > b["estimate"]:
+        if moved_up(r["gaps_seeds"], spec["gaps_seeds"]):
             better.append("c")
-        if r["wins"] and spec["wins"] and r["wins"].est > spec["wins"].est:
+        if moved_up(r["wins_seeds"], spec["wins_seeds"]):
             better.append("wins")
         if better:
             out.append((r["reading"], better))
@@ -160,8 +171,9 @@ def write_md(rows, path):
         L.append("- **%s** (paper: %s) %s" % (cid, C.PAPER[cid], C.RULES[cid]))
     moved = toward_paper(rows)
     L += ["", "## Toward the paper", "",
-          "Readings whose claim a or c estimate, or whose wins, are above SPEC's row (the "
-          "combined reading takes every one of them): "
+          "Readings whose claim a verdict is better than SPEC's row's, or whose explorer gap "
+          "G (claim c) or model sharing's wins are above SPEC's row with the 95% CI of the "
+          "difference of means above 0 (the combined reading takes every one of them): "
           + ("; ".join("%s (%s)" % (n, ", ".join(b)) for n, b in moved) if moved else "none.")]
     with open(path, "w") as f:
         f.write("\n".join(L) + "\n")

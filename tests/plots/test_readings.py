@@ -28,6 +28,10 @@ class ReadingsTest(TempDirTest):
             write_run(self.tmp, "readings", "lineage-persistent", "sharing", seed,
                       rewards=EXPLORER, **ep(40 + seed),
                       extra_config={"mutation": {"lineage": "persistent"}})
+            # Wins above SPEC's by mean (21.7 against 21) but not beyond the seeds' noise.
+            write_run(self.tmp, "readings", "moves-shuffled", "sharing", seed,
+                      rewards=NO_EXPLORER, **ep((17, 24, 24)[seed]),
+                      extra_config={"env": {"move_order": "shuffled"}})
             for approach, wins in (("sharing", 5), ("marl", 30), ("centralised", 5)):
                 write_run(self.tmp, "readings-optimizer", "sgd-" + approach, approach, seed,
                           lr=0.01, **ep(wins + seed),
@@ -37,7 +41,8 @@ class ReadingsTest(TempDirTest):
     def test_each_reading_its_claims(self):
         with quiet():
             rows = {r["reading"]: r for r in readings.audit(self.root())}
-        self.assertEqual(set(rows), {"spec", "lineage-persistent", "lr 0.01, sgd"})
+        self.assertEqual(set(rows), {"spec", "lineage-persistent", "moves-shuffled",
+                                     "lr 0.01, sgd"})
         spec, lineage, sgd = rows["spec"], rows["lineage-persistent"], rows["lr 0.01, sgd"]
         self.assertEqual(spec["changes"], "SPEC's defaults")
         self.assertEqual(lineage["changes"], "mutation.lineage = persistent")
@@ -50,6 +55,8 @@ class ReadingsTest(TempDirTest):
         self.assertNotIn("d1", spec["claims"])
         self.assertEqual(sgd["claims"]["d1"]["verdict"], "holds")  # MARL wins most
         self.assertAlmostEqual(lineage["wins"].est, 41.0)
+        self.assertGreater(rows["moves-shuffled"]["wins"].est, spec["wins"].est)
+        # moves-shuffled is above SPEC only by noise: not a move toward the paper.
         self.assertEqual(readings.toward_paper(list(rows.values())),
                          [("lineage-persistent", ["a", "c", "wins"])])
 

@@ -1,0 +1,77 @@
+"""plots/budget.py: wins per approach and training budget, the differences from model
+sharing, the ranking at each budget and whether it changes, the CSV and the figure."""
+
+import csv
+import os
+import sys
+import unittest
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "plots"))
+import budget  # noqa: E402
+from synth import TempDirTest, quiet, write_run  # noqa: E402
+
+
+def ep(wins):
+    """Team totals of 50 episodes with `wins` wins over adversaries at 25."""
+    return dict(team_eval=[30] * wins + [20] * (50 - wins), adv_eval=[25] * 50)
+
+
+class BudgetTest(TempDirTest):
+    def root(self, centralised_800=10):
+        # sharing 30 / 32, centralised 5 then centralised_800: the order flips when > 32.
+        for seed in range(3):
+            for lifetimes, sharing, central in ((10, 30, 5), (20, 32, centralised_800)):
+                write_run(self.tmp, "budget", "sharing,%d" % (40 * lifetimes), "sharing", seed,
+                          lifetimes=lifetimes, **ep(sharing + seed))
+                write_run(self.tmp, "budget", "centralised,%d" % (40 * lifetimes),
+                          "centralised", seed, lifetimes=lifetimes, **ep(central + seed),
+                          cost={"train_cpu_s": 100.0 * lifetimes})
+        # A run of another suite is not read.
+        write_run(self.tmp, "approaches", "sharing", "sharing", 0, **ep(50))
+        return self.tmp
+
+    def test_cells_differences_and_ranking(self):
+        with quiet():
+            rs = budget.rows(self.root())
+        got = {(r["approach"], r["training_episodes"]): r for r in rs}
+        self.assertEqual(set(got), {("sharing", 400), ("sharing", 800),
+                                    ("centralised", 400), ("centralised", 800)})
+        self.assertAlmostEqual(got["sharing", 400]["wins_mean"], 31.0)
+        self.assertEqual(got["sharing", 400]["seeds"], 3)
+        self.assertAlmostEqual(got["centralised", 400]["diff_vs_sharing"], -25.0)
+        self.assertTrue(got["centralised", 400]["diff"].hi < 0)
+        self.assertAlmostEqual(got["centralised", 800]["train_cpu_s_mean"], 2000.0)
+        self.assertEqual(got["sharing", 800]["rank"], 1)
+        self.assertEqual(budget.ranking_changes(rs), [])
+
+    def test_a_ranking_that_changes_is_said(self):
+        with quiet():
+            rs = budget.rows(self.root(centralised_800=40))
+        self.assertEqual(budget.ranking_changes(rs),
+                         [(400, 800, ["sharing", "centralised"], ["centralised", "sharing"])])
+        self.assertIn("changes from 400 to 800 episodes", budget.report(rs))
+
+    def test_report_csv_and_figure(self):
+        out = os.path.join(self.tmp, "out", "budget")
+        os.makedirs(os.path.dirname(out))
+        with quiet():
+            self.assertEqual(budget.main(["--root", self.root(), "--out", out,
+                                          "--figure", os.path.dirname(out)]), 0)
+        with open(out + ".md") as f:
+            md = f.read()
+        self.assertIn("| sharing | 31.0 [", md)
+        self.assertIn("does not change", md)
+        with open(out + ".csv") as f:
+            got = {(r["approach"], r["training_episodes"]): r for r in csv.DictReader(f)}
+        self.assertEqual(got["centralised", "800"]["rank"], "2")
+        self.assertTrue(os.path.getsize(os.path.join(os.path.dirname(out), "budget.png")) > 0)
+
+    def test_no_runs_is_an_error(self):
+        with quiet():
+            self.assertEqual(budget.main(["--root", self.tmp, "--out",
+                                          os.path.join(self.tmp, "b")]), 1)
+        self.assertFalse(os.path.exists(os.path.join(self.tmp, "b.md")))
+
+
+if __name__ == "__main__":
+    unittest.main()
