@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "agents/scripted.h"
+#include "python/value_errors.h"
 #include "config/config.h"
 #include "env/world.h"
 #include "suite/loader.h"
@@ -171,13 +172,7 @@ class EnvCore {
 
 PYBIND11_MODULE(_forage_env, m) {
   m.doc() = "forage's foraging world (the C++ core of forage_env)";
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const forage::SuiteError& e) {
-      PyErr_SetString(PyExc_ValueError, e.what());
-    }
-  });
+  forage::RaiseAsValueError<forage::SuiteError>();
   py::class_<forage::EnvCore>(m, "EnvCore")
       .def(py::init<const std::string&, const std::string&,
                     const std::vector<std::pair<std::string, std::string>>&>(),

@@ -12,6 +12,7 @@
 
 #include "env/world.h"
 #include "numerics/numerics.h"
+#include "python/value_errors.h"
 #include "suite/loader.h"
 #include "train/saved_team.h"
 
@@ -76,15 +77,7 @@ class TeamCore {
 
 PYBIND11_MODULE(_forage_team, m) {
   m.doc() = "saved forage teams (the C++ core of forage_env.load_team)";
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const forage::SavedTeamError& e) {
-      PyErr_SetString(PyExc_ValueError, e.what());
-    } catch (const forage::SuiteError& e) {
-      PyErr_SetString(PyExc_ValueError, e.what());
-    }
-  });
+  forage::RaiseAsValueError<forage::SavedTeamError, forage::SuiteError>();
   py::class_<forage::TeamCore>(m, "TeamCore")
       .def(py::init<const std::string&>(), py::arg("run_dir"))
       .def_property_readonly("team_size", &forage::TeamCore::team_size)
