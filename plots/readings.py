@@ -30,6 +30,7 @@ import forage_results as R  # noqa: E402
 import roles  # noqa: E402
 
 SUITES = ("readings", "readings-optimizer")
+COMBINED = "combined"  # the cell of every reading that moved a claim toward the paper
 SPLIT = (10, 40)
 COLUMNS = ("a", "c", "d1", "d2", "d3", "e1", "e2")
 # The keys a reading may change, with SPEC's value: what a row says it changed.
@@ -66,7 +67,9 @@ def readings(root):
             name = r.manifest.get("cell")
         else:
             name = "lr 0.01, " + str(r.config.get("dqn", {}).get("optimizer", "adam"))
-        by.setdefault((SUITES.index(suite), name != "spec", name), []).append(r)
+        # spec first, the combined cell last, the other readings by name between.
+        order = 0 if name == "spec" else 2 if name == COMBINED else 1
+        by.setdefault((SUITES.index(suite), order, name), []).append(r)
     out = []
     for (_, _, name), rs in sorted(by.items()):
         sharing = [r for r in rs if r.approach == "sharing"]
@@ -102,15 +105,13 @@ def audit(root):
                      "wins": wins, "explorer": explorer_index(res, lr), "claims": got,
                      # Per seed, for the differences from SPEC's row (toward_paper).
                      "wins_seeds": C.wins(sharing) if sharing else np.array([]),
+                     "margin_seeds": C.margin(sharing) if sharing else np.array([]),
                      "gaps_seeds": np.array([g[0] for g in C.explorer_gaps(sharing)])})
     return rows
 
 
 def fmt_ci(ci, digits=1):
     return "—" if ci is None else ci.fmt(digits)
-
-
-RANK = {C.FAILS: 1, C.NS: 2, C.HOLDS: 3}
 
 
 def moved_up(values, spec_values):
@@ -123,19 +124,20 @@ def moved_up(values, spec_values):
 
 
 def toward_paper(rows):
-    """The readings that moved a claim toward the paper against the SPEC row: a's verdict
-    better, or c's gap G or model sharing's wins higher with the CI of the difference above
-    0 (the combined cell takes them all). Fixed before any reading was run."""
+    """The readings that moved a claim toward the paper against the SPEC row: a's collection
+    margin (team - adversary per agent), c's gap G or model sharing's wins higher, with the
+    CI of the difference of means above 0 (the combined cell takes them all). Not a's
+    verdict: with 3 seeds SPEC's own a is not significant (one seed at 25 wins), so every
+    reading with a narrower interval "improved" it, noise and all."""
     spec = next((r for r in rows if r["reading"] == "spec"), None)
     if spec is None:
         return []
     out = []
     for r in rows:
-        if r is spec or r["lr"] != spec["lr"]:
+        if r is spec or r["lr"] != spec["lr"] or r["reading"] == COMBINED:
             continue
         better = []
-        a, b = r["claims"].get("a"), spec["claims"].get("a")
-        if a and b and RANK.get(a["verdict"], 0) > RANK.get(b["verdict"], 0):
+        if moved_up(r["margin_seeds"], spec["margin_seeds"]):
             better.append("a")
         if moved_up(r["gaps_seeds"], spec["gaps_seeds"]):
             better.append("c")
@@ -171,9 +173,10 @@ def write_md(rows, path):
         L.append("- **%s** (paper: %s) %s" % (cid, C.PAPER[cid], C.RULES[cid]))
     moved = toward_paper(rows)
     L += ["", "## Toward the paper", "",
-          "Readings whose claim a verdict is better than SPEC's row's, or whose explorer gap "
-          "G (claim c) or model sharing's wins are above SPEC's row with the 95% CI of the "
-          "difference of means above 0 (the combined reading takes every one of them): "
+          "Readings whose collection margin (claim a: team - adversary resources per agent), "
+          "explorer gap G (claim c) or model sharing's wins are above SPEC's row with the 95% "
+          "CI of the difference of means above 0 (the combined reading takes every one of "
+          "them): "
           + ("; ".join("%s (%s)" % (n, ", ".join(b)) for n, b in moved) if moved else "none.")]
     with open(path, "w") as f:
         f.write("\n".join(L) + "\n")
