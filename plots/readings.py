@@ -57,12 +57,18 @@ def changed(run):
 def readings(root):
     """[(name, description, Results)]: one per reading, the sharing suite's cells first;
     the optimiser suite gives one reading per optimiser (its three approaches together)."""
-    runs, notes, _ = R.unique_runs(root, SUITES, need_eval=True)
+    runs, notes = R.complete_runs(root, need_config=True)
     for n in notes:
         R.note(n)
     by = {}
     for r in runs:
         suite = r.manifest.get("suite")
+        if suite not in SUITES:
+            continue
+        why = R.eval_problem(r)
+        if why:
+            R.note("dropped %s: %s" % (r.path, why))
+            continue
         if suite == "readings":
             name = r.manifest.get("cell")
         else:
@@ -72,6 +78,9 @@ def readings(root):
         by.setdefault((SUITES.index(suite), order, name), []).append(r)
     out = []
     for (_, _, name), rs in sorted(by.items()):
+        # Each seed once per reading; a reading that is another's config again (the combined
+        # cell when one reading alone moved) keeps its own row.
+        rs = R.dedupe(rs)
         sharing = [r for r in rs if r.approach == "sharing"]
         out.append((name, changed(sharing[0] if sharing else rs[0]), R.Results(root, rs)))
     return out

@@ -28,6 +28,11 @@ class ReadingsTest(TempDirTest):
             write_run(self.tmp, "readings", "lineage-persistent", "sharing", seed,
                       rewards=EXPLORER, **ep(40 + seed),
                       extra_config={"mutation": {"lineage": "persistent"}})
+            # The combined cell: lineage-persistent's config again (a copy), its own row.
+            write_run(self.tmp, "readings", "combined", "sharing", seed,
+                      rewards=EXPLORER, **ep(40 + seed),
+                      extra_config={"mutation": {"lineage": "persistent"}},
+                      same_as="readings/lineage-persistent/seed-%d" % seed)
             # Wins above SPEC's by mean (21.7 against 21) but not beyond the seeds' noise.
             write_run(self.tmp, "readings", "moves-shuffled", "sharing", seed,
                       rewards=NO_EXPLORER, **ep((17, 24, 24)[seed]),
@@ -42,7 +47,9 @@ class ReadingsTest(TempDirTest):
         with quiet():
             rows = {r["reading"]: r for r in readings.audit(self.root())}
         self.assertEqual(set(rows), {"spec", "lineage-persistent", "moves-shuffled",
-                                     "lr 0.01, sgd"})
+                                     "combined", "lr 0.01, sgd"})
+        self.assertEqual(rows["combined"]["changes"], "mutation.lineage = persistent")
+        self.assertEqual(rows["combined"]["n"], 3)
         spec, lineage, sgd = rows["spec"], rows["lineage-persistent"], rows["lr 0.01, sgd"]
         self.assertEqual(spec["changes"], "SPEC's defaults")
         self.assertEqual(lineage["changes"], "mutation.lineage = persistent")
