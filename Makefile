@@ -175,8 +175,10 @@ readings: build
 	$(PYTHON) plots/readings.py --root results --out results/readings --figure plots/out
 
 # Verdicts that decide (issue 14): the seeds the claims report says would decide b3, x1
-# and d2 (10 or fewer per cell), added to the paper suites' 0-4 (resumable); the claims
-# report pools them (their suites are in PAPER_SUITES).
+# and d2 (10 or fewer per cell), added to the paper suites' 0-4 (resumable). Once they
+# are run and committed, their suites join PAPER_SUITES so that the claims report pools
+# them and make reproduce reruns them (not before: verify would compare 10-seed verdicts
+# with 5-seed ones).
 SEED_SUITES := suites/seeds/sharing.toml suites/seeds/approaches.toml suites/seeds/paper-lr.toml
 .PHONY: seeds
 seeds: build
