@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "agents/scripted.h"
-#include "python/value_errors.h"
 #include "config/config.h"
 #include "env/world.h"
+#include "python/value_errors.h"
 #include "suite/loader.h"
 #include "suite/select.h"
 

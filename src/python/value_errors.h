@@ -2,9 +2,9 @@
 // override, a run directory that is not a saved team) raise ValueError with the message.
 #pragma once
 
-#include <exception>
-
 #include <pybind11/pybind11.h>
+
+#include <exception>
 
 namespace forage {
 
