@@ -102,6 +102,17 @@ def ranking_changes(rs):
     return changes
 
 
+def max_seeds(rs):
+    return max(r["seeds"] for r in rs)
+
+
+def incomplete(rs):
+    """[(approach, budget, seeds)] of the cells with fewer seeds than the fullest cell: a
+    run still to come (every cell of the suite has the same seeds)."""
+    n = max_seeds(rs)
+    return [(r["approach"], r["training_episodes"], r["seeds"]) for r in rs if r["seeds"] < n]
+
+
 def _fmt(ci, digits=1):
     return ci.fmt(digits) if ci is not None else "-"
 
@@ -111,16 +122,25 @@ def report(rs):
     approaches = [a for a in R.APPROACH_ORDER if any(r["approach"] == a for r in rs)]
     cell = {(r["approach"], r["training_episodes"]): r for r in rs}
     E = max(r["eval_episodes"] for r in rs)
+    short = incomplete(rs)
     L = ["# The training budget (beyond the paper)", "",
          "Evaluation wins of %d episodes (mean and bootstrap 95%% CI over seeds) of each "
          "approach after %s training episodes (40 per lifetime for model sharing); "
-         "`-` where the suite does not run that cell. Suite `budget`, suites/budget.toml."
-         % (E, ", ".join("{:,}".format(b) for b in budgets)), "",
-         "| approach | " + " | ".join("{:,} episodes".format(b) for b in budgets) + " |",
-         "|---|" + "---|" * len(budgets)]
+         "`-` where no run of the cell is complete. Suite `budget`, suites/budget.toml."
+         % (E, ", ".join("{:,}".format(b) for b in budgets)), ""]
+    if short:
+        L += ["**Incomplete:** %s have fewer seeds than the %d of the fullest cell (`make "
+              "budget` resumes them); the rankings that involve them are provisional."
+              % (", ".join("%s at %s (%d of %d)" % (R.APPROACH_SHORT.get(a, a),
+                                                     "{:,}".format(b), n, max_seeds(rs))
+                           for a, b, n in short), max_seeds(rs)), ""]
+    L += ["| approach | " + " | ".join("{:,} episodes".format(b) for b in budgets) + " |",
+          "|---|" + "---|" * len(budgets)]
     for a in approaches:
         L.append("| %s | " % R.APPROACH_SHORT.get(a, a) + " | ".join(
-            "%s (%d seeds)" % (_fmt(cell[(a, b)]["wins"]), cell[(a, b)]["seeds"])
+            "%s (%d seeds%s)" % (_fmt(cell[(a, b)]["wins"]), cell[(a, b)]["seeds"],
+                                 ", incomplete" if (a, b, cell[(a, b)]["seeds"]) in short
+                                 else "")
             if (a, b) in cell else "-" for b in budgets) + " |")
     L += ["", "## Difference from model sharing (wins, CI of the difference of means)", "",
           "| approach | " + " | ".join("{:,}".format(b) for b in budgets) + " |",

@@ -66,6 +66,19 @@ class BudgetTest(TempDirTest):
         self.assertEqual(got["centralised", "800"]["rank"], "2")
         self.assertTrue(os.path.getsize(os.path.join(os.path.dirname(out), "budget.png")) > 0)
 
+    def test_a_cell_short_of_seeds_is_marked_incomplete(self):
+        root = self.root()
+        import shutil
+        shutil.rmtree(os.path.join(root, "budget", "centralised,800", "seed-2"))
+        with quiet():
+            rs = budget.rows(root)
+        self.assertEqual(budget.incomplete(rs), [("centralised", 800, 2)])
+        md = budget.report(rs)
+        self.assertIn("(2 seeds, incomplete)", md)
+        self.assertIn("**Incomplete:** centralised at 800 (2 of 3)", md)
+        with quiet():
+            self.assertNotIn("Incomplete", budget.report(budget.rows(self.root())))
+
     def test_no_runs_is_an_error(self):
         with quiet():
             self.assertEqual(budget.main(["--root", self.tmp, "--out",
