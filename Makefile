@@ -14,7 +14,10 @@ DEPS := g++ cmake make git python3 libtorch-dev libcli11-dev libtomlplusplus-dev
         libbenchmark-dev libbenchmark-tools nlohmann-json3-dev libssl-dev libopenblas0-openmp libopenblas0-pthread python3-matplotlib \
         python3-numpy python3-pil python3-scipy python3-dev pybind11-dev python3-pytest python3-torch
 
-PAPER_SUITES := suites/paper/sharing.toml suites/paper/approaches.toml suites/paper/paper-lr.toml
+# The paper suites (seeds 0-4 of every cell) and the seeds that decide b3, x1 and d2
+# (issue 14: seeds 5-9 of the sharing splits, 5-7 of shared-dqn, 5 of the lr 0.01 cells).
+PAPER_SUITES := suites/paper/sharing.toml suites/paper/approaches.toml suites/paper/paper-lr.toml \
+                suites/seeds/sharing.toml suites/seeds/approaches.toml suites/seeds/paper-lr.toml
 
 .PHONY: deps build test ci golden bench bench-baseline clean params-doc schema-doc reproduce reproduce-quick plots
 
@@ -135,7 +138,7 @@ reproduce-quick: build
 # Figures and the claims report from existing results, in seconds.
 # Only the paper suites' own runs: an identical run of another suite in the same root (the
 # sensitivity suite's default cell) has the same results but its own timing.
-PAPER_SUITE_NAMES := sharing,approaches,paper-lr
+PAPER_SUITE_NAMES := sharing,approaches,paper-lr,seeds-sharing,seeds-approaches,seeds-paper-lr
 plots: deps
 	$(PYTHON) plots/make_figures.py --root results --out plots/out --suites $(PAPER_SUITE_NAMES)
 	$(PYTHON) plots/claims.py --root results --out results/claims --suites $(PAPER_SUITE_NAMES)
@@ -175,10 +178,9 @@ readings: build
 	$(PYTHON) plots/readings.py --root results --out results/readings --figure plots/out
 
 # Verdicts that decide (issue 14): the seeds the claims report says would decide b3, x1
-# and d2 (10 or fewer per cell), added to the paper suites' 0-4 (resumable). Once they
-# are run and committed, their suites join PAPER_SUITES so that the claims report pools
-# them and make reproduce reruns them (not before: verify would compare 10-seed verdicts
-# with 5-seed ones).
+# and d2 (10 or fewer per cell), added to the paper suites' 0-4 (resumable). They are part
+# of PAPER_SUITES, so make plots pools them and make reproduce reruns them; make seeds
+# runs them alone into results/.
 SEED_SUITES := suites/seeds/sharing.toml suites/seeds/approaches.toml suites/seeds/paper-lr.toml
 .PHONY: seeds
 seeds: build

@@ -82,10 +82,12 @@ RULES = {
           "sharing / MARL, CI by resampling the seeds of each approach: holds if the CI overlaps "
           "[0.15, 0.25], does not hold if it lies wholly outside. CPU time, not wall time, so "
           "that other work sharing the machine does not count (its wall-time ratio, and the "
-          "quiet timing suite's when ROOT/timing holds it, are in the detail).",
+          "quiet timing suite's when ROOT/timing holds it, are in the detail). Only the seeds "
+          "that every approach has (runs made together): seeds added to some cells on another "
+          "day ran under another load.",
     "e2": "The same CPU time per training step: holds if the CIs of both sharing - centralised "
           "and MARL - centralised have lower bound > 0; does not hold if either upper bound "
-          "<= 0; else not significant.",
+          "<= 0; else not significant. The same seeds as e1.",
 }
 
 # Equivalence margins: fixed by these rules, from the design of the runs (E, the world), never
@@ -132,14 +134,17 @@ SEEDS_RULE = (
     "includes 0: neither does not hold nor equivalent) - the seeds per cell that would decide "
     "it if the estimate stayed where it is and the seed-to-seed spread stayed as measured. "
     "Approximation: the CI's half-width at m seeds per cell is z SE sqrt(n/m), SE the "
-    "bootstrap standard error at the present n seeds, z = scipy.stats.norm.ppf(0.975) = 1.96; "
+    "bootstrap standard error at the present n seeds (the fewest of the cells compared), "
+    "z = scipy.stats.norm.ppf(0.975) = 1.96; "
     "m is the smallest count above n at which it falls below |estimate| (deciding the "
     "direction) or below delta - |estimate| (deciding equivalence), whichever is smaller. A "
     "conjunction is decided at the first count at which one part alone decides it (a part "
     "whose estimate is <= 0 gets its direction, so it does not hold; or a part becomes "
     "equivalent), or else when every undecided part is decided (the largest of their "
     "counts). A projection, not a promise: the estimate moves as seeds are added, "
-    "and the percentile CI is a little narrow at few seeds, so the counts are optimistic.")
+    "and the percentile CI is a little narrow at few seeds, so the counts are optimistic; "
+    "where the cells compared have unequal seeds, the count is of the cell with the fewest "
+    "and treats the others as growing with it, so it is more optimistic still.")
 Z_CI = float(sps.norm.ppf(0.5 + 0.95 / 2.0))
 
 PAPER = {
@@ -572,6 +577,9 @@ def claims_x(res, lr, split):
 def claims_e(res, lr, split, quiet_steps=None):
     t1, t2 = ("single-agent step time is about 20% of MARL's", "centralised is the fastest per step")
     g = dict(res.approach_groups(lr, split))
+    # The time of runs made together only: the seeds every compared approach has.
+    paper = [a for a in R.PAPER_APPROACHES if a in g]
+    g = dict(zip(paper, R.common_seeds(g[a] for a in paper)))
     S = {a: step_cpu(g[a]) for a in g}
     W = {a: step_means(g[a]) for a in g}
     Q = quiet_steps or {}

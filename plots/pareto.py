@@ -43,7 +43,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import forage_results as R  # noqa: E402
 
 MB = 1e6  # bytes in a megabyte (decimal) for wins per MB
-CSV_FIELDS = ("approach", "split", "lr", "seeds", "wins_mean", "wins_lo", "wins_hi",
+CSV_FIELDS = ("approach", "split", "lr", "seeds", "cpu_seeds", "wins_mean", "wins_lo", "wins_hi",
               "train_cpu_s_mean", "train_cpu_s_lo", "train_cpu_s_hi", "bytes",
               "wins_per_cpu_hour", "wins_per_mb", "frontier_cpu", "frontier_bytes")
 
@@ -87,7 +87,11 @@ def points(res, lr, split, notes=None):
     `wins_ci`, `cpu_ci`). A seed counts when it has both its evaluation and cost.csv; a
     seed without cost.csv is left out with a note in `notes`."""
     out = []
-    for approach, runs in point_groups(res, lr, split):
+    groups = point_groups(res, lr, split)
+    # CPU seconds compared between points come from runs made together: the seeds every
+    # point has (seed suites add seeds to some cells on another day, under another load).
+    timed = {id(r) for g in R.common_seeds(runs for _, runs in groups) for r in g}
+    for approach, runs in groups:
         used, w, cpu, b = [], [], [], []
         for r in runs:
             ew, c = R.eval_wins(r), run_cost(r)
@@ -98,7 +102,8 @@ def points(res, lr, split, notes=None):
                 continue
             used.append(r)
             w.append(ew[0])
-            cpu.append(c[0])
+            if id(r) in timed:
+                cpu.append(c[0])
             b.append(c[1])
         if not used:
             continue
@@ -107,6 +112,7 @@ def points(res, lr, split, notes=None):
         key = used[0].key
         out.append({
             "approach": approach, "split": key.split() or "", "lr": lr, "seeds": len(used),
+            "cpu_seeds": len(cpu),
             "label": key.label().replace(" x ", "x"), "runs": used,
             "wins_ci": wc, "cpu_ci": cc,
             "wins_mean": wc.est, "wins_lo": wc.lo, "wins_hi": wc.hi,
@@ -160,16 +166,20 @@ def table_lines(pts):
          "|---|---|---|---|---|---|---|---|---|---|"]
     for p in pts:
         front = [n for n, k in (("CPU", "frontier_cpu"), ("bytes", "frontier_bytes")) if p[k]]
-        L.append("| %s | %s | %g | %d | %s | %s | %s | %s | %s | %s |" % (
+        seeds = str(p["seeds"]) if p["seeds"] == p["cpu_seeds"] else "%d (CPU: %d)" % (
+            p["seeds"], p["cpu_seeds"])
+        L.append("| %s | %s | %g | %s | %s | %s | %s | %s | %s | %s |" % (
             R.APPROACH_SHORT.get(p["approach"], p["approach"]), p["split"] or "-", p["lr"],
-            p["seeds"], p["wins_ci"].fmt(1), p["cpu_ci"].fmt(1), _num(p["bytes"], 0),
+            seeds, p["wins_ci"].fmt(1), p["cpu_ci"].fmt(1), _num(p["bytes"], 0),
             _num(p["wins_per_cpu_hour"], 0), _sig(p["wins_per_mb"]),
             ", ".join(front) or "-"))
     return L
 
 
 EXPLAIN = ("Wins = the team's evaluation wins (episodes where it collects more than the "
-           "adversaries, of E), mean over seeds; training CPU s = cost.csv train_cpu_s; bytes "
+           "adversaries, of E), mean over seeds; training CPU s = cost.csv train_cpu_s, mean "
+           "over the seeds every point has (runs made together; their count in brackets where it is fewer), "
+           "since CPU time moves with the machine's load from one day to another; bytes "
            "communicated = bytes_shared + central_obs_bytes (the cost model's count, equal for "
            "every seed). Wins per CPU hour = mean wins / (mean CPU s / 3600) and wins per MB = "
            "mean wins / (bytes / 10^6): ratios of the means over seeds; `-` where nothing is "

@@ -29,7 +29,7 @@ from .errors import ResultsError, check_root, note
 from .measures import (eval_per_agent, eval_wins, read_roles, reward_shares, shaping_ra_shares,
                        timing_phases, timing_row)
 from .runs import (APPROACH_LABEL, APPROACH_ORDER, APPROACH_SHORT, PAPER_APPROACHES, VARIED_KEYS,
-                   Key, Results, Run, complete_runs, dedupe, eval_problem, find_run_dirs,
+                   Key, Results, Run, common_seeds, complete_runs, dedupe, eval_problem, find_run_dirs,
                    largest_family, load_root, parse_split, parse_suites, run_period,
                    unique_runs)
 from .stats import (BOOT_SEED, CI, LEVEL, N_BOOT, bootstrap, bootstrap_curves,
@@ -43,7 +43,7 @@ __all__ = [
     "TEXT_COLUMNS", "read_csv", "ResultsError", "check_root", "note",
     "eval_per_agent", "eval_wins", "read_roles", "reward_shares", "shaping_ra_shares", "timing_phases", "timing_row",
     "APPROACH_LABEL", "APPROACH_ORDER", "APPROACH_SHORT", "PAPER_APPROACHES", "VARIED_KEYS", "Key", "Results", "Run",
-    "complete_runs", "dedupe", "eval_problem", "find_run_dirs", "largest_family", "load_root",
+    "common_seeds", "complete_runs", "dedupe", "eval_problem", "find_run_dirs", "largest_family", "load_root",
     "parse_split", "parse_suites", "run_period", "unique_runs",
     "BOOT_SEED", "CI", "LEVEL", "N_BOOT", "bootstrap", "bootstrap_curves", "diff_ci", "mean_ci",
     "mean_within_seed_variance", "moving_average", "ratio_ci", "within_seed_variance",

@@ -359,6 +359,17 @@ def load_root(root, quiet=False, suites=None):
     return res
 
 
+def common_seeds(groups):
+    """[runs] of each group, kept to the seeds that every group has. Time compared between
+    cells must come from runs made together: the seed suites add seeds to some cells on
+    another day, and CPU time per step moves with the machine's load."""
+    groups = [list(g) for g in groups]
+    if not groups:
+        return []
+    seeds = set.intersection(*[{r.seed for r in g} for g in groups])
+    return [[r for r in g if r.seed in seeds] for g in groups]
+
+
 def run_period(runs):
     """(first start, last finish, n without times) over runs, from their manifests'
     started_utc and finished_utc; a run missing either is counted as without times, and

@@ -119,6 +119,23 @@ class ParetoScriptTest(synth.TempDirTest):
         rows = by_label(read_rows(os.path.join(self.out, "pareto.csv")))
         self.assertEqual(rows["sharing", "20x20"]["frontier_cpu"], "1")
 
+    def test_cpu_compares_only_the_seeds_every_point_has(self):
+        # Seeds 3-4 added to sharing 10x40 on another day, at three times the CPU: its wins
+        # pool all five seeds, its CPU seconds the three every point has.
+        for seed in (3, 4):
+            team, adv = synth.episodes(30)
+            synth.write_run(self.root, "suite", "sharing-10x40", "sharing", seed,
+                            team_eval=team, adv_eval=adv, train_episodes=5,
+                            cost={"train_cpu_s": 300, "bytes_shared": 1000000,
+                                  "central_obs_bytes": 0})
+        rc, _, err = self.main()
+        self.assertEqual(rc, 0, err)
+        r = by_label(read_rows(os.path.join(self.out, "pareto.csv")))["sharing", "10x40"]
+        self.assertEqual((int(r["seeds"]), int(r["cpu_seeds"])), (5, 3))
+        self.assertAlmostEqual(float(r["train_cpu_s_mean"]), 100.0)
+        with open(os.path.join(self.out, "pareto.md")) as f:
+            self.assertIn("| 5 (CPU: 3) |", f.read())
+
     def test_csv_numbers_are_the_runs(self):
         rc, _, err = self.main()
         self.assertEqual(rc, 0, err)

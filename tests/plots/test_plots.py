@@ -342,6 +342,24 @@ class ClaimsTest(synth.TempDirTest):
         e2 = next(r for r in rows[0.001] if r["id"] == "e2")
         self.assertIn("sharing 1.500, MARL 6.000, centralised 1.600", e2["detail"])
 
+    def test_step_claims_compare_only_the_seeds_every_approach_has(self):
+        # Seeds 5-9 added to sharing 10x40 on another day, under three times the load: e1
+        # and e2 compare the runs made together (seeds 0-4); wins pool all ten.
+        root = os.path.join(self.tmp, "root")
+        synth.paper_like_root(root)
+        for s in range(5, 10):
+            t, a = synth.episodes(40, win_value=60, loss_value=20)
+            synth.write_run(root, "seeds-sharing", "lifetimes=10,episodes_per_lifetime=40",
+                            "sharing", s, team_eval=t, adv_eval=a,
+                            rewards=[(10, 10, 10)] * 5, step_mean_s=0.006)
+        rows, _ = self.run_claims(root)
+        by_id = {r["id"]: r for r in rows[0.001]}
+        self.assertAlmostEqual(by_id["e1"]["estimate"], 0.2, places=6)
+        self.assertEqual(by_id["e1"]["n_seeds"], 5)
+        self.assertEqual(by_id["e1"]["verdict"], claims.HOLDS)
+        self.assertEqual(by_id["e2"]["verdict"], claims.HOLDS)
+        self.assertEqual(by_id["a.10x40"]["n_seeds"], 10)
+
     def test_suites_keep_out_an_identical_run_of_another_suite(self):
         root = os.path.join(self.tmp, "root")
         synth.paper_like_root(root)
