@@ -638,6 +638,8 @@ def cost_rows(res, lrs, split):
         groups = [(a, runs) for a, runs in res.approach_groups(lr, split)]
         groups += [("sharing", res.groups[k]) for k in res.sharing_splits(lr)
                    if (k.lifetimes, k.epl) != tuple(split)]
+        # CPU seconds are compared between cells: the seeds every cell has (made together).
+        groups = list(zip([a for a, _ in groups], R.common_seeds(r for _, r in groups)))
         for a, runs in groups:
             costs = [r.cost for r in runs if r.cost]
             if not costs:
@@ -851,7 +853,9 @@ def write_report(res, rows_by_lr, costs, split, out_md, root, lrs):
     L.append("bytes communicated = bytes_shared (model copies sent to the allies, sharing) + "
              "central_obs_bytes (the team's observations gathered by the centralised learner); "
              "MARL communicates nothing. Forward passes = act_forwards (network evaluations to "
-             "choose actions). Full table in `cost.csv`.")
+             "choose actions). Seeds: those every cell at the learning rate has (runs made "
+             "together), since CPU time moves with the machine's load from day to day. Full "
+             "table in `cost.csv`.")
     L.append("")
     L.append("| approach | split | lr | seeds | training CPU s [95% CI] | optimiser updates | "
              "forward passes | bytes communicated | parameters trained |")

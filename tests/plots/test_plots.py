@@ -359,6 +359,11 @@ class ClaimsTest(synth.TempDirTest):
         self.assertEqual(by_id["e1"]["verdict"], claims.HOLDS)
         self.assertEqual(by_id["e2"]["verdict"], claims.HOLDS)
         self.assertEqual(by_id["a.10x40"]["n_seeds"], 10)
+        # cost.csv: the same five seeds, so sharing's CPU is that of the runs made with MARL's.
+        with open(os.path.join(self.tmp, "report", "cost.csv")) as f:
+            cost = [r for r in csv.DictReader(f) if r["split"] == "10x40"]
+        self.assertEqual(cost[0]["n_seeds"], "5")
+        self.assertAlmostEqual(float(cost[0]["train_cpu_s"]), 80000 * 0.002 * 1.02)
 
     def test_suites_keep_out_an_identical_run_of_another_suite(self):
         root = os.path.join(self.tmp, "root")
