@@ -362,11 +362,14 @@ def load_root(root, quiet=False, suites=None):
 def common_seeds(groups):
     """[runs] of each group, kept to the seeds that every group has. Time compared between
     cells must come from runs made together: the seed suites add seeds to some cells on
-    another day, and CPU time per step moves with the machine's load."""
+    another day, and CPU time per step moves with the machine's load. With no seed common
+    to every group (a root of disjoint seeds), every run: there is no subset to prefer."""
     groups = [list(g) for g in groups]
     if not groups:
         return []
     seeds = set.intersection(*[{r.seed for r in g} for g in groups])
+    if not seeds:
+        return groups
     return [[r for r in g if r.seed in seeds] for g in groups]
 
 

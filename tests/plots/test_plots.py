@@ -106,6 +106,18 @@ class BootstrapTest(unittest.TestCase):
 # -------------------------------------------------------------------------------- loader
 
 class LoaderTest(synth.TempDirTest):
+    def test_common_seeds(self):
+        class Run:
+            def __init__(self, seed):
+                self.seed = seed
+        a, b = [Run(s) for s in range(10)], [Run(s) for s in range(5)]
+        got = R.common_seeds([a, b])
+        self.assertEqual([[r.seed for r in g] for g in got], [list(range(5))] * 2)
+        # Disjoint seeds: nothing made together to prefer, so every run.
+        c = [Run(s) for s in (20, 21)]
+        self.assertEqual([len(g) for g in R.common_seeds([a, c])], [10, 2])
+        self.assertEqual(R.common_seeds([]), [])
+
     def test_fixture_root_groups_by_config(self):
         with synth.quiet():
             res = R.load_root(FIXTURE)
