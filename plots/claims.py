@@ -82,9 +82,9 @@ RULES = {
           "sharing / MARL, CI by resampling the seeds of each approach: holds if the CI overlaps "
           "[0.15, 0.25], does not hold if it lies wholly outside. CPU time, not wall time, so "
           "that other work sharing the machine does not count (its wall-time ratio, and the "
-          "quiet timing suite's when ROOT/timing holds it, are in the detail). Only the seeds "
-          "that every approach has (runs made together): seeds added to some cells on another "
-          "day ran under another load.",
+          "quiet timing suite's when ROOT/timing holds it, are in the detail). Only the runs "
+          "made together: one CPU model (manifest cpu_model) and the seeds every approach has "
+          "on it; seeds added to some cells later may have run on other hardware.",
     "e2": "The same CPU time per training step: holds if the CIs of both sharing - centralised "
           "and MARL - centralised have lower bound > 0; does not hold if either upper bound "
           "<= 0; else not significant. The same seeds as e1.",
@@ -577,7 +577,7 @@ def claims_x(res, lr, split):
 def claims_e(res, lr, split, quiet_steps=None):
     t1, t2 = ("single-agent step time is about 20% of MARL's", "centralised is the fastest per step")
     g = dict(res.approach_groups(lr, split))
-    # The time of runs made together only: the seeds every compared approach has.
+    # The time of runs made together only: one CPU model, the seeds every approach has on it.
     paper = [a for a in R.PAPER_APPROACHES if a in g]
     g = dict(zip(paper, R.common_seeds(g[a] for a in paper)))
     S = {a: step_cpu(g[a]) for a in g}
@@ -638,7 +638,7 @@ def cost_rows(res, lrs, split):
         groups = [(a, runs) for a, runs in res.approach_groups(lr, split)]
         groups += [("sharing", res.groups[k]) for k in res.sharing_splits(lr)
                    if (k.lifetimes, k.epl) != tuple(split)]
-        # CPU seconds are compared between cells: the seeds every cell has (made together).
+        # CPU seconds are compared between cells: runs made together (one CPU, common seeds).
         groups = list(zip([a for a, _ in groups], R.common_seeds(r for _, r in groups)))
         for a, runs in groups:
             costs = [r.cost for r in runs if r.cost]
@@ -671,14 +671,18 @@ def fmt_num(v, digits=0):
 REPORTED_FACTS = ("torch_version", "blas", "blas_core", "threads", "openblas_coretype")
 R.schema.SCHEMA.check_named([(k, ("bit_deciding_keys", "machine_keys")) for k in REPORTED_FACTS],
                             "plots/claims.py")
+# The CPU that ran them (provenance: it does not decide the bits, but it does the time).
+REPORTED_PROVENANCE = ("cpu_model",)
+R.schema.SCHEMA.check_named([(k, ("provenance_keys",)) for k in REPORTED_PROVENANCE],
+                            "plots/claims.py")
 
 
 def machine_facts(runs):
     facts = []
-    for key in REPORTED_FACTS:
+    for key in REPORTED_FACTS + REPORTED_PROVENANCE:
         vals = {}
         for r in runs:
-            v = r.facts().get(key)
+            v = r.facts(("bit_deciding", "machine", "provenance")).get(key)
             vals[str(v)] = vals.get(str(v), 0) + 1
         facts.append((key, ", ".join("%s (%d runs)" % (v, n) if len(vals) > 1 else v
                                      for v, n in sorted(vals.items()))))
@@ -853,9 +857,9 @@ def write_report(res, rows_by_lr, costs, split, out_md, root, lrs):
     L.append("bytes communicated = bytes_shared (model copies sent to the allies, sharing) + "
              "central_obs_bytes (the team's observations gathered by the centralised learner); "
              "MARL communicates nothing. Forward passes = act_forwards (network evaluations to "
-             "choose actions). Seeds: those every cell at the learning rate has (runs made "
-             "together), since CPU time moves with the machine's load from day to day. Full "
-             "table in `cost.csv`.")
+             "choose actions). Seeds: the runs made together, one CPU model and the seeds every "
+             "cell at the learning rate has on it, since CPU time depends on the hardware. "
+             "Full table in `cost.csv`.")
     L.append("")
     L.append("| approach | split | lr | seeds | training CPU s [95% CI] | optimiser updates | "
              "forward passes | bytes communicated | parameters trained |")

@@ -88,8 +88,8 @@ def points(res, lr, split, notes=None):
     seed without cost.csv is left out with a note in `notes`."""
     out = []
     groups = point_groups(res, lr, split)
-    # CPU seconds compared between points come from runs made together: the seeds every
-    # point has (seed suites add seeds to some cells on another day, under another load).
+    # CPU seconds compared between points come from runs made together: one CPU model and
+    # the seeds every point has on it (seed suites add seeds later, maybe on other hardware).
     timed = {id(r) for g in R.common_seeds(runs for _, runs in groups) for r in g}
     for approach, runs in groups:
         used, w, cpu, b = [], [], [], []
@@ -178,8 +178,8 @@ def table_lines(pts):
 
 EXPLAIN = ("Wins = the team's evaluation wins (episodes where it collects more than the "
            "adversaries, of E), mean over seeds; training CPU s = cost.csv train_cpu_s, mean "
-           "over the seeds every point has (runs made together; their count in brackets where it is fewer), "
-           "since CPU time moves with the machine's load from one day to another; bytes "
+           "over the runs made together (one CPU model, the seeds every point has on it; their "
+           "count in brackets where it is fewer), since CPU time depends on the hardware; bytes "
            "communicated = bytes_shared + central_obs_bytes (the cost model's count, equal for "
            "every seed). Wins per CPU hour = mean wins / (mean CPU s / 3600) and wins per MB = "
            "mean wins / (bytes / 10^6): ratios of the means over seeds; `-` where nothing is "

@@ -360,17 +360,24 @@ def load_root(root, quiet=False, suites=None):
 
 
 def common_seeds(groups):
-    """[runs] of each group, kept to the seeds that every group has. Time compared between
-    cells must come from runs made together: the seed suites add seeds to some cells on
-    another day, and CPU time per step moves with the machine's load. With no seed common
-    to every group (a root of disjoint seeds), every run: there is no subset to prefer."""
+    """[runs] of each group, kept to the runs made together: one CPU model (manifest
+    cpu_model) and the seeds that every group has on it, of the CPU model with the most
+    such seeds (ties: the first name). Time compared between cells must come from the same
+    hardware: the seed suites add seeds to some cells later, on whatever CPU the machine
+    then has. With no seed common to every group on any one CPU, every run: there is no
+    subset to prefer."""
     groups = [list(g) for g in groups]
     if not groups:
         return []
-    seeds = set.intersection(*[{r.seed for r in g} for g in groups])
-    if not seeds:
+    cpu = lambda r: r.manifest.get("cpu_model")  # noqa: E731
+    best, best_seeds = None, set()
+    for m in sorted({str(cpu(r)) for g in groups for r in g}):
+        seeds = set.intersection(*[{r.seed for r in g if str(cpu(r)) == m} for g in groups])
+        if len(seeds) > len(best_seeds):
+            best, best_seeds = m, seeds
+    if not best_seeds:
         return groups
-    return [[r for r in g if r.seed in seeds] for g in groups]
+    return [[r for r in g if str(cpu(r)) == best and r.seed in best_seeds] for g in groups]
 
 
 def run_period(runs):

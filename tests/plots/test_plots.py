@@ -108,11 +108,18 @@ class BootstrapTest(unittest.TestCase):
 class LoaderTest(synth.TempDirTest):
     def test_common_seeds(self):
         class Run:
-            def __init__(self, seed):
-                self.seed = seed
+            def __init__(self, seed, cpu="AMD EPYC"):
+                self.seed, self.manifest = seed, {"cpu_model": cpu}
         a, b = [Run(s) for s in range(10)], [Run(s) for s in range(5)]
         got = R.common_seeds([a, b])
         self.assertEqual([[r.seed for r in g] for g in got], [list(range(5))] * 2)
+        # Seed 5 of both cells ran later on another CPU: the runs of one CPU only, the one
+        # with the most seeds in common.
+        a, b = a[:5] + [Run(5, "Intel Xeon")], b + [Run(5, "Intel Xeon")]
+        got = R.common_seeds([a, b])
+        self.assertEqual([[(r.seed, r.manifest["cpu_model"]) for r in g] for g in got],
+                         [[(s, "AMD EPYC") for s in range(5)]] * 2)
+        a = [Run(s) for s in range(10)]
         # Disjoint seeds: nothing made together to prefer, so every run.
         c = [Run(s) for s in (20, 21)]
         self.assertEqual([len(g) for g in R.common_seeds([a, c])], [10, 2])
