@@ -71,6 +71,7 @@ def rows(root):
                     "diff_lo": diff.lo if diff else math.nan,
                     "diff_hi": diff.hi if diff else math.nan,
                     "train_cpu_s_mean": cpu_of(runs),
+                    "cpu_models": sorted({str(r.manifest.get("cpu_model")) for r in runs}),
                     "eval_episodes": max(r.eval_episodes for r in runs)})
     for r in out:
         same = [o["wins_mean"] for o in out if o["training_episodes"] == r["training_episodes"]]
@@ -158,6 +159,12 @@ def report(rs):
             "{:,.0f}".format(cell[(a, b)]["train_cpu_s_mean"])
             if (a, b) in cell and not math.isnan(cell[(a, b)]["train_cpu_s_mean"]) else "-"
             for b in budgets) + " |")
+    models = {b: sorted({m for r in rs if r["training_episodes"] == b for m in r["cpu_models"]})
+              for b in budgets}
+    if len({m for ms in models.values() for m in ms}) > 1:
+        L += ["", "The runs ran on more than one CPU (manifest cpu_model): %s. CPU seconds "
+              "depend on it: compare them within a budget run on one CPU, not across CPUs."
+              % "; ".join("{:,}: ".format(b) + ", ".join(ms) for b, ms in models.items())]
     L += ["", "## Ranking by mean wins", ""]
     for b, order in rankings(rs):
         L.append("- {:,} episodes: ".format(b) + " > ".join(

@@ -79,6 +79,23 @@ class BudgetTest(TempDirTest):
         with quiet():
             self.assertNotIn("Incomplete", budget.report(budget.rows(self.root())))
 
+    def test_cpu_models_are_said_when_they_differ(self):
+        import json
+        root = self.root()
+        with quiet():
+            self.assertNotIn("more than one CPU", budget.report(budget.rows(root)))
+        for seed in range(3):
+            p = os.path.join(root, "budget", "sharing,800", "seed-%d" % seed, "manifest.json")
+            with open(p) as f:
+                m = json.load(f)
+            m["cpu_model"] = "Intel Xeon"
+            with open(p, "w") as f:
+                json.dump(m, f)
+        with quiet():
+            md = budget.report(budget.rows(root))
+        self.assertIn("more than one CPU", md)
+        self.assertIn("800: Intel Xeon, None", md)
+
     def test_no_runs_is_an_error(self):
         with quiet():
             self.assertEqual(budget.main(["--root", self.tmp, "--out",
