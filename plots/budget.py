@@ -124,6 +124,7 @@ def report(rs):
     cell = {(r["approach"], r["training_episodes"]): r for r in rs}
     E = max(r["eval_episodes"] for r in rs)
     short = incomplete(rs)
+    n_max, short_cells = max_seeds(rs), {(a, b) for a, b, _ in short}
     L = ["# The training budget (beyond the paper)", "",
          "Evaluation wins of %d episodes (mean and bootstrap 95%% CI over seeds) of each "
          "approach after %s training episodes (40 per lifetime for model sharing); "
@@ -133,15 +134,14 @@ def report(rs):
         L += ["**Incomplete:** %s have fewer seeds than the %d of the fullest cell (`make "
               "budget` resumes them); the rankings that involve them are provisional."
               % (", ".join("%s at %s (%d of %d)" % (R.APPROACH_SHORT.get(a, a),
-                                                     "{:,}".format(b), n, max_seeds(rs))
-                           for a, b, n in short), max_seeds(rs)), ""]
+                                                     "{:,}".format(b), n, n_max)
+                           for a, b, n in short), n_max), ""]
     L += ["| approach | " + " | ".join("{:,} episodes".format(b) for b in budgets) + " |",
           "|---|" + "---|" * len(budgets)]
     for a in approaches:
         L.append("| %s | " % R.APPROACH_SHORT.get(a, a) + " | ".join(
             "%s (%d seeds%s)" % (_fmt(cell[(a, b)]["wins"]), cell[(a, b)]["seeds"],
-                                 ", incomplete" if (a, b, cell[(a, b)]["seeds"]) in short
-                                 else "")
+                                 ", incomplete" if (a, b) in short_cells else "")
             if (a, b) in cell else "-" for b in budgets) + " |")
     L += ["", "## Difference from model sharing (wins, CI of the difference of means)", "",
           "| approach | " + " | ".join("{:,}".format(b) for b in budgets) + " |",
