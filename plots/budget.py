@@ -7,8 +7,9 @@ change when they train longer?
 Reads the runs of the suite `budget` (suites/budget.toml: every approach at 400, 800 and
 1,600 training episodes, 40 episodes per lifetime, 3 seeds) and, per approach and budget,
 the evaluation wins (mean and bootstrap 95% CI over seeds) and the training CPU seconds.
-Writes OUT.md (the table, the ranking by mean wins at each budget, and each approach's
-difference from model sharing with its CI), OUT.csv (a row per approach and budget) and,
+Writes OUT.md (the table, each approach's difference from model sharing with its CI,
+the ranking by mean wins at each budget and the differences the seeds resolve, and
+whether either changes between budgets), OUT.csv (a row per approach and budget) and,
 with --figure, wins against the budget per approach (budget.png and .pdf).
 """
 
@@ -71,6 +72,7 @@ def rows(root):
                     "diff_lo": diff.lo if diff else math.nan,
                     "diff_hi": diff.hi if diff else math.nan,
                     "train_cpu_s_mean": cpu_of(runs),
+                    "wins_values": w,
                     "cpu_models": sorted({str(r.manifest.get("cpu_model")) for r in runs}),
                     "eval_episodes": max(r.eval_episodes for r in runs)})
     for r in out:
@@ -80,26 +82,86 @@ def rows(root):
     return sorted(out, key=lambda r: (order.get(r["approach"], 99), r["training_episodes"]))
 
 
+def _tied(a, b):
+    return math.isclose(a, b, rel_tol=0.0, abs_tol=1e-9)
+
+
 def rankings(rs):
-    """[(budget, [approach, ...] by mean wins, most first)] for each budget."""
+    """[(budget, tiers)] for each budget: the approaches by mean wins, most first, in tiers
+    of equal means (a tie is no order)."""
     out = []
     for b in sorted({r["training_episodes"] for r in rs}):
         here = sorted((r for r in rs if r["training_episodes"] == b),
                       key=lambda r: (-r["wins_mean"], r["approach"]))
-        out.append((b, [r["approach"] for r in here]))
+        tiers = []
+        for r in here:
+            if tiers and _tied(tiers[-1][1], r["wins_mean"]):
+                tiers[-1][0].append(r["approach"])
+            else:
+                tiers.append(([r["approach"]], r["wins_mean"]))
+        out.append((b, [t for t, _ in tiers]))
     return out
 
 
+def _consecutive(rs):
+    """(budget a, budget b, approaches run at both) for each pair of consecutive budgets."""
+    budgets = sorted({r["training_episodes"] for r in rs})
+    at = {b: {r["approach"] for r in rs if r["training_episodes"] == b} for b in budgets}
+    order = [x for x in R.APPROACH_ORDER] + sorted({r["approach"] for r in rs}
+                                                   - set(R.APPROACH_ORDER))
+    return [(a, b, [x for x in order if x in at[a] and x in at[b]])
+            for a, b in zip(budgets, budgets[1:])]
+
+
 def ranking_changes(rs):
-    """Whether the order by mean wins of the approaches that ran at every pair of budgets
-    changes: [(budget a, budget b, order at a, order at b)] where it does."""
-    ranks = rankings(rs)
+    """[(budget a, budget b, [(x, y), ...])] for consecutive budgets where approaches run at
+    both swap order by mean wins: x above y at a, y above x at b (a tie is not a swap)."""
+    mean = {(r["approach"], r["training_episodes"]): r["wins_mean"] for r in rs}
     changes = []
-    for (a, ra), (b, rb) in zip(ranks, ranks[1:]):
-        common = [x for x in ra if x in rb]
-        ob = [x for x in rb if x in common]
-        if common != ob:
-            changes.append((a, b, common, ob))
+    for a, b, common in _consecutive(rs):
+        swaps = [(x, y) for x in common for y in common
+                 if mean[x, a] > mean[y, a] and not _tied(mean[x, a], mean[y, a])
+                 and mean[y, b] > mean[x, b] and not _tied(mean[x, b], mean[y, b])]
+        if swaps:
+            changes.append((a, b, swaps))
+    return changes
+
+
+def resolved(rs):
+    """[(budget, [(x, y, ci), ...])] for each budget: the pairs whose difference of mean
+    wins x - y (bootstrap 95% CI over seeds) lies above 0, in approach order."""
+    cell = {(r["approach"], r["training_episodes"]): r for r in rs}
+    budgets = sorted({r["training_episodes"] for r in rs})
+    out = []
+    for b in budgets:
+        here = [a for a in R.APPROACH_ORDER if (a, b) in cell] + sorted(
+            a for a, bb in cell if bb == b and a not in R.APPROACH_ORDER)
+        pairs = []
+        for x in here:
+            for y in here:
+                if x == y:
+                    continue
+                ci = R.diff_ci(cell[x, b]["wins_values"], cell[y, b]["wins_values"])
+                if ci.lo > 0:
+                    pairs.append((x, y, ci))
+        out.append((b, pairs))
+    return out
+
+
+def resolved_changes(rs):
+    """[(budget a, budget b, lost, gained, reversed)] for consecutive budgets whose resolved
+    differences among the approaches run at both differ: (x, y) pairs resolved x > y at a
+    only, at b only, and resolved x > y at a but y > x at b."""
+    res = {b: {(x, y) for x, y, _ in pairs} for b, pairs in resolved(rs)}
+    changes = []
+    for a, b, common in _consecutive(rs):
+        ra = {p for p in res[a] if p[0] in common and p[1] in common}
+        rb = {p for p in res[b] if p[0] in common and p[1] in common}
+        rev = sorted(p for p in ra if (p[1], p[0]) in rb)
+        lost = sorted(p for p in ra - rb if p not in rev)
+        gained = sorted(p for p in rb - ra if (p[1], p[0]) not in ra)
+        if lost or gained or rev:
+            changes.append((a, b, lost, gained, rev))
     return changes
 
 
@@ -165,20 +227,40 @@ def report(rs):
         L += ["", "The runs ran on more than one CPU (manifest cpu_model): %s. CPU seconds "
               "depend on it: compare them within a budget run on one CPU, not across CPUs."
               % "; ".join("{:,}: ".format(b) + ", ".join(ms) for b, ms in models.items())]
+    S = lambda a: R.APPROACH_SHORT.get(a, a)  # noqa: E731
     L += ["", "## Ranking by mean wins", ""]
-    for b, order in rankings(rs):
+    for b, tiers in rankings(rs):
         L.append("- {:,} episodes: ".format(b) + " > ".join(
-            R.APPROACH_SHORT.get(a, a) for a in order))
+            " = ".join(S(a) for a in t) for t in tiers))
     ch = ranking_changes(rs)
     L.append("")
     if ch:
-        for a, b, oa, ob in ch:
-            L.append("The order of %s changes from {:,} to {:,} episodes (by mean; see the CIs "
-                     "above for which differences are resolved)."
-                     .format(a, b) % ", ".join(R.APPROACH_SHORT.get(x, x) for x in oa))
+        for a, b, swaps in ch:
+            L.append("By mean, %s swap from {:,} to {:,} episodes.".format(a, b) % "; ".join(
+                "%s and %s" % (S(x), S(y)) for x, y in swaps))
     else:
-        L.append("The order by mean wins of the approaches run at consecutive budgets does "
-                 "not change.")
+        L.append("By mean, no pair swaps order between consecutive budgets (among the "
+                 "approaches run at both).")
+    L += ["", "## Resolved differences (the 95% CI of the difference of mean wins excludes 0)",
+          "", "With %d seeds a cell, a percentile bootstrap interval is narrow: read these as "
+          "the differences the seeds resolve, not as tests." % n_max, ""]
+    for b, pairs in resolved(rs):
+        L.append("- {:,} episodes: ".format(b) + ("; ".join(
+            "%s > %s %s" % (S(x), S(y), ci.fmt(1)) for x, y, ci in pairs) or "none"))
+    rc = resolved_changes(rs)
+    L.append("")
+    if rc:
+        for a, b, lost, gained, rev in rc:
+            parts = ["%s > %s at {:,} and %s > %s at {:,}".format(a, b)
+                     % (S(x), S(y), S(y), S(x)) for x, y in rev]
+            parts += ["%s > %s is resolved at {:,} and not at {:,}".format(a, b)
+                      % (S(x), S(y)) for x, y in lost]
+            parts += ["%s > %s is resolved at {:,} and not at {:,}".format(b, a)
+                      % (S(x), S(y)) for x, y in gained]
+            L.append("From {:,} to {:,} episodes: ".format(a, b) + "; ".join(parts) + ".")
+    else:
+        L.append("Between consecutive budgets, among the approaches run at both, no resolved "
+                 "difference appears, disappears or reverses.")
     return "\n".join(L) + "\n"
 
 

@@ -47,9 +47,42 @@ class BudgetTest(TempDirTest):
     def test_a_ranking_that_changes_is_said(self):
         with quiet():
             rs = budget.rows(self.root(centralised_800=40))
-        self.assertEqual(budget.ranking_changes(rs),
-                         [(400, 800, ["sharing", "centralised"], ["centralised", "sharing"])])
-        self.assertIn("changes from 400 to 800 episodes", budget.report(rs))
+        self.assertEqual(budget.ranking_changes(rs), [(400, 800, [("sharing", "centralised")])])
+        md = budget.report(rs)
+        self.assertIn("sharing and centralised swap from 400 to 800 episodes", md)
+        # centralised 40-42 against sharing 32-34 at 800: the reversal is resolved too.
+        self.assertIn("sharing > centralised at 400 and centralised > sharing at 800", md)
+
+    def test_tied_means_are_no_order(self):
+        # centralised at 800 has sharing's wins exactly: a tie, shown as such, not a swap.
+        with quiet():
+            rs = budget.rows(self.root(centralised_800=32))
+        self.assertEqual(budget.rankings(rs), [(400, [["sharing"], ["centralised"]]),
+                                               (800, [["centralised", "sharing"]])])
+        self.assertEqual(budget.ranking_changes(rs), [])
+        md = budget.report(rs)
+        self.assertIn("- 800 episodes: centralised = sharing", md)
+        self.assertIn("no pair swaps", md)
+
+    def test_resolved_differences_and_their_changes(self):
+        with quiet():
+            rs = budget.rows(self.root())
+        got = budget.resolved(rs)
+        self.assertEqual([(b, [(x, y) for x, y, _ in pairs]) for b, pairs in got],
+                         [(400, [("sharing", "centralised")]),
+                          (800, [("sharing", "centralised")])])
+        self.assertTrue(got[0][1][0][2].lo > 0)
+        self.assertEqual(budget.resolved_changes(rs), [])
+        self.assertIn("no resolved difference appears, disappears or reverses",
+                      budget.report(rs))
+        # centralised 31-33 against sharing 32-34 at 800: the difference is not resolved.
+        with quiet():
+            rs = budget.rows(self.root(centralised_800=31))
+        self.assertEqual(budget.resolved(rs)[1], (800, []))
+        self.assertEqual(budget.resolved_changes(rs),
+                         [(400, 800, [("sharing", "centralised")], [], [])])
+        self.assertIn("sharing > centralised is resolved at 400 and not at 800",
+                      budget.report(rs))
 
     def test_report_csv_and_figure(self):
         out = os.path.join(self.tmp, "out", "budget")
@@ -60,7 +93,7 @@ class BudgetTest(TempDirTest):
         with open(out + ".md") as f:
             md = f.read()
         self.assertIn("| sharing | 31.0 [", md)
-        self.assertIn("does not change", md)
+        self.assertIn("no pair swaps", md)
         with open(out + ".csv") as f:
             got = {(r["approach"], r["training_episodes"]): r for r in csv.DictReader(f)}
         self.assertEqual(got["centralised", "800"]["rank"], "2")
