@@ -77,7 +77,8 @@ def rows(root):
                     "eval_episodes": max(r.eval_episodes for r in runs)})
     for r in out:
         same = [o["wins_mean"] for o in out if o["training_episodes"] == r["training_episodes"]]
-        r["rank"] = 1 + sum(1 for m in same if m > r["wins_mean"])
+        r["rank"] = 1 + sum(1 for m in same
+                            if m > r["wins_mean"] and not _tied(m, r["wins_mean"]))
     order = {a: i for i, a in enumerate(R.APPROACH_ORDER)}
     return sorted(out, key=lambda r: (order.get(r["approach"], 99), r["training_episodes"]))
 
@@ -103,13 +104,17 @@ def rankings(rs):
     return out
 
 
+def _approaches(rs, budget=None):
+    """The approaches of rs (at budget, when given) in R.APPROACH_ORDER, others after."""
+    have = {r["approach"] for r in rs if budget is None or r["training_episodes"] == budget}
+    return ([a for a in R.APPROACH_ORDER if a in have]
+            + sorted(have - set(R.APPROACH_ORDER)))
+
+
 def _consecutive(rs):
     """(budget a, budget b, approaches run at both) for each pair of consecutive budgets."""
     budgets = sorted({r["training_episodes"] for r in rs})
-    at = {b: {r["approach"] for r in rs if r["training_episodes"] == b} for b in budgets}
-    order = [x for x in R.APPROACH_ORDER] + sorted({r["approach"] for r in rs}
-                                                   - set(R.APPROACH_ORDER))
-    return [(a, b, [x for x in order if x in at[a] and x in at[b]])
+    return [(a, b, [x for x in _approaches(rs, a) if x in _approaches(rs, b)])
             for a, b in zip(budgets, budgets[1:])]
 
 
@@ -134,8 +139,7 @@ def resolved(rs):
     budgets = sorted({r["training_episodes"] for r in rs})
     out = []
     for b in budgets:
-        here = [a for a in R.APPROACH_ORDER if (a, b) in cell] + sorted(
-            a for a, bb in cell if bb == b and a not in R.APPROACH_ORDER)
+        here = _approaches(rs, b)
         pairs = []
         for x in here:
             for y in here:
