@@ -297,7 +297,8 @@ def draw(rs, out):
         ax.errorbar(x, y, yerr=err, marker=MARK.get(a, "o"), capsize=3, linewidth=1.2,
                     markersize=5, label=R.APPROACH_LABEL.get(a, a))
     E = max(r["eval_episodes"] for r in rs)
-    ax.axhline(E / 2.0, color="black", linestyle="--", linewidth=0.8)
+    ax.axhline(E / 2.0, color="black", linestyle="--", linewidth=0.8,
+               label="half the episodes won")
     ax.set_xscale("log", base=2)
     ax.set_xticks(budgets)
     ax.set_xticklabels(["{:,}".format(b) for b in budgets])
