@@ -114,8 +114,8 @@ def _approaches(rs, budget=None):
 def _consecutive(rs):
     """(budget a, budget b, approaches run at both) for each pair of consecutive budgets."""
     budgets = sorted({r["training_episodes"] for r in rs})
-    return [(a, b, [x for x in _approaches(rs, a) if x in _approaches(rs, b)])
-            for a, b in zip(budgets, budgets[1:])]
+    at = {b: _approaches(rs, b) for b in budgets}
+    return [(a, b, [x for x in at[a] if x in at[b]]) for a, b in zip(budgets, budgets[1:])]
 
 
 def ranking_changes(rs):
@@ -152,11 +152,11 @@ def resolved(rs):
     return out
 
 
-def resolved_changes(rs):
+def resolved_changes(rs, res=None):
     """[(budget a, budget b, lost, gained, reversed)] for consecutive budgets whose resolved
     differences among the approaches run at both differ: (x, y) pairs resolved x > y at a
-    only, at b only, and resolved x > y at a but y > x at b."""
-    res = {b: {(x, y) for x, y, _ in pairs} for b, pairs in resolved(rs)}
+    only, at b only, and resolved x > y at a but y > x at b. res: resolved(rs), if at hand."""
+    res = {b: {(x, y) for x, y, _ in pairs} for b, pairs in (res or resolved(rs))}
     changes = []
     for a, b, common in _consecutive(rs):
         ra = {p for p in res[a] if p[0] in common and p[1] in common}
@@ -248,10 +248,11 @@ def report(rs):
     L += ["", "## Resolved differences (the 95% CI of the difference of mean wins excludes 0)",
           "", "With %d seeds a cell, a percentile bootstrap interval is narrow: read these as "
           "the differences the seeds resolve, not as tests." % n_max, ""]
-    for b, pairs in resolved(rs):
+    res = resolved(rs)
+    for b, pairs in res:
         L.append("- {:,} episodes: ".format(b) + ("; ".join(
             "%s > %s %s" % (S(x), S(y), ci.fmt(1)) for x, y, ci in pairs) or "none"))
-    rc = resolved_changes(rs)
+    rc = resolved_changes(rs, res)
     L.append("")
     if rc:
         for a, b, lost, gained, rev in rc:
