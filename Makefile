@@ -80,7 +80,7 @@ example-iql: build
 	@mkdir -p results/examples
 	PYTHONPATH=$(BUILD)/python $(PYTHON) examples/python_iql.py --episodes 60 --out results/examples/python_iql.csv.tmp
 	mv results/examples/python_iql.csv.tmp results/examples/python_iql.csv
-	$(PYTHON) plots/python_iql.py results/examples/python_iql.csv plots/out/python_iql.png
+	PYTHONPATH=plots $(PYTHON) -m forage_report python-iql results/examples/python_iql.csv plots/out/python_iql.png
 
 # Make the last `make bench` the committed baseline (say in the commit on what machine).
 bench-baseline:
@@ -99,7 +99,7 @@ schema-doc: build
 # $(call compute_report,ROOT) (ROOT/compute.md), which make plots draws when it exists.
 write_estimates = @mkdir -p $(1) && $(BUILD)/forage list --csv $(2) > $(1)/.estimates.csv.tmp && \
 	mv $(1)/.estimates.csv.tmp $(1)/estimates.csv
-compute_report = @if [ -f $(1)/estimates.csv ]; then $(PYTHON) plots/compute_floor.py --root $(1) \
+compute_report = @if [ -f $(1)/estimates.csv ]; then PYTHONPATH=plots $(PYTHON) -m forage_report compute-floor --root $(1) \
 	--estimates $(1)/estimates.csv --out $(1)/compute | tail -n 4; fi
 
 # `make reproduce` trains every paper run afresh into OUT (not results/, the published
@@ -116,8 +116,8 @@ reproduce: build
 	$(call write_estimates,$(OUT),$(PAPER_SUITES))
 	@start=$$(date +%s); \
 	$(BUILD)/forage run $(PAPER_SUITES) --root $(OUT) $(RUN_FLAGS) && \
-	$(PYTHON) plots/make_figures.py --root $(OUT) --out $(OUT)/plots --suites $(PAPER_SUITE_NAMES) && \
-	$(PYTHON) plots/pareto.py --root $(OUT) --out $(OUT)/plots --suites $(PAPER_SUITE_NAMES) > /dev/null && \
+	PYTHONPATH=plots $(PYTHON) -m forage_report figures --root $(OUT) --out $(OUT)/plots --suites $(PAPER_SUITE_NAMES) && \
+	PYTHONPATH=plots $(PYTHON) -m forage_report pareto --root $(OUT) --out $(OUT)/plots --suites $(PAPER_SUITE_NAMES) > /dev/null && \
 	$(PYTHON) plots/claims.py --root $(OUT) --out $(OUT)/claims --suites $(PAPER_SUITE_NAMES) > /dev/null && \
 	echo "== make reproduce: trained and drawn in $$(( ($$(date +%s) - start) / 60 )) min (runs already complete in $(OUT) were skipped)"
 	$(call compute_report,$(OUT))
@@ -130,7 +130,7 @@ reproduce-quick: build
 	@echo "== make reproduce-quick into $(QUICK_OUT): $$($(BUILD)/forage list suites/quick.toml --jobs $(JOBS) | tail -n 1)"
 	@start=$$(date +%s); \
 	$(BUILD)/forage run suites/quick.toml --out $(QUICK_OUT) $(RUN_FLAGS) && \
-	$(PYTHON) plots/make_figures.py --root $(QUICK_OUT) --out $(QUICK_OUT)/plots --compare-split 4,6 > /dev/null && \
+	PYTHONPATH=plots $(PYTHON) -m forage_report figures --root $(QUICK_OUT) --out $(QUICK_OUT)/plots --compare-split 4,6 > /dev/null && \
 	$(PYTHON) plots/claims.py --root $(QUICK_OUT) --out $(QUICK_OUT)/claims --compare-split 4,6 > /dev/null && \
 	echo "== make reproduce-quick: trained and drawn in $$(( $$(date +%s) - start )) s" && \
 	$(BUILD)/forage verify tests/golden/quick $(QUICK_OUT)
@@ -140,9 +140,9 @@ reproduce-quick: build
 # sensitivity suite's default cell) has the same results but its own timing.
 PAPER_SUITE_NAMES := sharing,approaches,paper-lr,seeds-sharing,seeds-approaches,seeds-paper-lr
 plots: deps
-	$(PYTHON) plots/make_figures.py --root results --out plots/out --suites $(PAPER_SUITE_NAMES)
+	PYTHONPATH=plots $(PYTHON) -m forage_report figures --root results --out plots/out --suites $(PAPER_SUITE_NAMES)
 	$(PYTHON) plots/claims.py --root results --out results/claims --suites $(PAPER_SUITE_NAMES)
-	$(PYTHON) plots/pareto.py --root results --out plots/out --suites $(PAPER_SUITE_NAMES)
+	PYTHONPATH=plots $(PYTHON) -m forage_report pareto --root results --out plots/out --suites $(PAPER_SUITE_NAMES)
 	$(call compute_report,results)
 
 
@@ -159,8 +159,8 @@ sensitivity: build
 	@echo "== make sensitivity: $$($(BUILD)/forage list $(SENS_SUITES) --jobs 2 | tail -n 1)"
 	@start=$$(date +%s); \
 	$(BUILD)/forage run $(SENS_SUITES) --root results --jobs 2 && \
-	$(PYTHON) plots/roles.py --root results --out results/roles_index.csv && \
-	$(PYTHON) plots/sensitivity.py --root results --out plots/out/sensitivity --seeds 0,1,2 && \
+	PYTHONPATH=plots $(PYTHON) -m forage_report roles --root results --out results/roles_index.csv && \
+	PYTHONPATH=plots $(PYTHON) -m forage_report sensitivity --root results --out plots/out/sensitivity --seeds 0,1,2 && \
 	echo "== make sensitivity took $$(( ($$(date +%s) - start) / 60 )) min"
 
 # The readings audit (issue 14, docs/readings.md): every reading of an open point of the
@@ -195,31 +195,31 @@ BUDGET_SOURCES := suites/paper/approaches.toml
 budget: build
 	@echo "== make budget: $$($(BUILD)/forage list suites/budget.toml --jobs $(JOBS) | tail -n 1)"
 	$(BUILD)/forage run $(BUDGET_SOURCES) suites/budget.toml --root results --jobs $(JOBS)
-	$(PYTHON) plots/budget.py --root results --out results/budget --figure plots/out
+	PYTHONPATH=plots $(PYTHON) -m forage_report budget --root results --out results/budget --figure plots/out
 
 # One episode of scripted (greedy) teams on the quick world, traced and replayed: a GIF
 # and a PNG of the trajectories under plots/out/replay-demo/. Seconds.
 replay-demo: build
 	$(BUILD)/forage simulate suites/quick.toml --episodes 1 --seed 0 --trace plots/out/replay-demo
-	$(PYTHON) plots/replay.py plots/out/replay-demo --episode 0 --out plots/out/replay-demo/replay-ep0
+	PYTHONPATH=plots $(PYTHON) -m forage_report replay plots/out/replay-demo --episode 0 --out plots/out/replay-demo/replay-ep0
 
 # The trained team of the README's replay, with its networks (run.save_models, about 8 MB),
 # so that forage eval and forage_env.load_team play it again without training: one run.
 .PHONY: replay-team
 replay-team: build
 	$(BUILD)/forage run suites/replay.toml --root results --jobs 1
-	$(PYTHON) plots/replay.py results/replay/default/seed-0 --episode 0 --out plots/out/replay-trained/replay-ep0
+	PYTHONPATH=plots $(PYTHON) -m forage_report replay results/replay/default/seed-0 --episode 0 --out plots/out/replay-trained/replay-ep0
 
 # Per-timestep timing (Fig. 6 in one run, one approach at a time) and the scaling study.
 .PHONY: timing scaling
 timing: build
 	$(BUILD)/forage run suites/timing.toml --root results --jobs 1
-	$(PYTHON) plots/timing_scaling.py timing --root results/timing --out plots/out/timing
+	PYTHONPATH=plots $(PYTHON) -m forage_report timing --root results/timing --out plots/out/timing
 
 scaling: build
 	@echo "== make scaling: $$($(BUILD)/forage list suites/scaling.toml --jobs 1 | tail -n 1)"
 	$(BUILD)/forage run suites/scaling.toml --root results --jobs 1
-	$(PYTHON) plots/timing_scaling.py scaling --root results/scaling --out plots/out/scaling
+	PYTHONPATH=plots $(PYTHON) -m forage_report timing scaling --root results/scaling --out plots/out/scaling
 
 # The torch-free and LibTorch tests, the CLI and resume shell tests under AddressSanitizer
 # and UndefinedBehaviorSanitizer, in their own build directory (build-sanitize). Prints

@@ -7,7 +7,9 @@ python=${2:-/usr/bin/python3}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 cd "$repo"
-"$python" plots/make_figures.py --root results --out "$out/figures" > "$out/figures.log" 2>&1 ||
+# The analysis package runs as python3 -m forage_report, plots/ on PYTHONPATH.
+report() { PYTHONPATH=plots "$python" -m forage_report "$@"; }
+report figures --root results --out "$out/figures" > "$out/figures.log" 2>&1 ||
   { cat "$out/figures.log"; echo "0 passed, 1 failed"; exit 1; }
 "$python" plots/claims.py --root results --out "$out/claims" > "$out/claims.log" 2>&1 ||
   { cat "$out/claims.log"; echo "1 passed, 1 failed"; exit 1; }
@@ -15,7 +17,7 @@ n=$(ls "$out/figures"/*.png 2>/dev/null | wc -l)
 [ -s "$out/claims.md" ] && [ "$n" -gt 0 ] || { echo "1 passed, 1 failed"; exit 1; }
 # The compute report, as make plots draws it when make reproduce left its estimates.
 if [ -f results/estimates.csv ]; then
-  "$python" plots/compute_floor.py --root results --estimates results/estimates.csv \
+  report compute-floor --root results --estimates results/estimates.csv \
     --out "$out/compute" > "$out/compute.log" 2>&1 && grep -q "x the floor" "$out/compute.md" ||
     { cat "$out/compute.log"; echo "2 passed, 1 failed"; exit 1; }
   echo "3 passed, 0 failed"

@@ -16,11 +16,13 @@ REPO = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(REPO, "plots"))
 sys.path.insert(0, HERE)
 
-import make_figures  # noqa: E402
 import forage_results as R  # noqa: E402
+from forage_report import figures  # noqa: E402
 import synth  # noqa: E402
 
-MAKE_FIGURES = os.path.join(REPO, "plots", "make_figures.py")
+# The subcommand as a user runs it, plots/ on PYTHONPATH.
+FIGURES = [sys.executable, "-m", "forage_report", "figures"]
+ENV = dict(os.environ, PYTHONPATH=os.path.join(REPO, "plots"))
 
 
 class DamagedRootTest(synth.TempDirTest):
@@ -38,10 +40,10 @@ class DamagedRootTest(synth.TempDirTest):
                     rewards=[(10, 10, 10)] * 5, train_episodes=20)
 
     def main(self, *args):
-        """make_figures.main in process: (exit code, stdout, stderr)."""
+        """figures.main in process: (exit code, stdout, stderr)."""
         out, err = io.StringIO(), io.StringIO()
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            rc = make_figures.main(["--root", self.root, "--out", self.out] + list(args))
+            rc = figures.main(["--root", self.root, "--out", self.out] + list(args))
         return rc, out.getvalue(), err.getvalue()
 
     def edit(self, approach, seed, name, change):
@@ -148,14 +150,14 @@ class DamagedRootTest(synth.TempDirTest):
     def test_command_line(self):
         # The script as a user runs it: exit status 1, one line on stderr, no traceback.
         self.edit("sharing", 0, "eval.csv", lambda d: d + b"\xc3\x28\n")
-        p = subprocess.run([sys.executable, MAKE_FIGURES, "--root", self.root, "--out", self.out],
-                           capture_output=True, text=True)
+        p = subprocess.run(FIGURES + ["--root", self.root, "--out", self.out],
+                           capture_output=True, text=True, env=ENV)
         self.assertEqual(p.returncode, 1, p.stderr)
         self.assertEqual(p.stderr.count("\n"), 1, p.stderr)
         self.assertIn(os.path.join(self.dirs["sharing", 0], "eval.csv"), p.stderr)
         self.assertIn("not UTF-8", p.stderr)
-        p = subprocess.run([sys.executable, MAKE_FIGURES, "--root", self.tmp + "/none", "--out",
-                            self.out], capture_output=True, text=True)
+        p = subprocess.run(FIGURES + ["--root", self.tmp + "/none", "--out", self.out],
+                           capture_output=True, text=True, env=ENV)
         self.assertEqual(p.returncode, 1, p.stderr)
         self.assertIn(self.tmp + "/none", p.stderr)
         self.assertEqual(p.stdout, "")

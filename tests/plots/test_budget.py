@@ -1,4 +1,4 @@
-"""plots/budget.py: wins per approach and training budget, the differences from model
+"""forage_report.budget: wins per approach and training budget, the differences from model
 sharing, the ranking at each budget and whether it changes, the CSV and the figure."""
 
 import csv
@@ -7,7 +7,7 @@ import sys
 import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "plots"))
-import budget  # noqa: E402
+from forage_report import budget  # noqa: E402
 from synth import TempDirTest, quiet, write_run  # noqa: E402
 
 

@@ -1,4 +1,4 @@
-"""Tests of plots/pareto.py: success per unit of compute (wins against training CPU seconds
+"""Tests of forage_report.pareto: success per unit of compute (wins against training CPU seconds
 and bytes communicated, the Pareto frontier, pareto.csv / pareto.md and the section it adds
 to the claims report).
 
@@ -32,10 +32,12 @@ sys.path.insert(0, HERE)
 
 import claims  # noqa: E402
 import forage_results as R  # noqa: E402
-import pareto  # noqa: E402
 import synth  # noqa: E402
+from forage_report import pareto  # noqa: E402
 
-PARETO = os.path.join(REPO, "plots", "pareto.py")
+# The subcommand as a user runs it, plots/ on PYTHONPATH.
+PARETO = [sys.executable, "-m", "forage_report", "pareto"]
+ENV = dict(os.environ, PYTHONPATH=os.path.join(REPO, "plots"))
 
 # (approach, (L, E) or None, wins, CPU seconds per seed, bytes_shared, central_obs_bytes)
 CELLS = [
@@ -205,8 +207,8 @@ class ParetoScriptTest(synth.TempDirTest):
         with self.assertRaises(R.ResultsError):
             pareto.make(empty, self.out)
         # The script itself: exit status 1, one line on stderr.
-        p = subprocess.run([sys.executable, PARETO, "--root", empty, "--out", self.out],
-                           capture_output=True, text=True)
+        p = subprocess.run(PARETO + ["--root", empty, "--out", self.out],
+                           capture_output=True, text=True, env=ENV)
         self.assertEqual(p.returncode, 1, p.stderr)
         self.assertEqual(len(p.stderr.strip().splitlines()), 1, p.stderr)
         self.assertIn("no complete runs", p.stderr)

@@ -1,4 +1,4 @@
-"""Tests of plots/: the loader, the bootstrap helpers, make_figures and the claims report.
+"""Tests of plots/: the loader, the bootstrap helpers, forage_report.figures and the claims report.
 
     cd /work/main && /usr/bin/python3 -m unittest discover -s tests/plots -v
 
@@ -24,9 +24,8 @@ sys.path.insert(0, os.path.join(REPO, "plots"))
 sys.path.insert(0, HERE)
 
 import claims  # noqa: E402
-import compute_floor  # noqa: E402
-import make_figures  # noqa: E402
 import forage_results as R  # noqa: E402
+from forage_report import compute_floor, figures  # noqa: E402
 import synth  # noqa: E402
 
 FIXTURE = os.path.join(HERE, "fixtures", "root")
@@ -215,13 +214,13 @@ class LoaderTest(synth.TempDirTest):
         self.assertEqual(res.runs, [])
 
 
-# --------------------------------------------------------------------------- make_figures
+# -------------------------------------------------------------------------------- figures
 
 class FiguresTest(synth.TempDirTest):
     def test_fixture_root_writes_every_figure(self):
         out = os.path.join(self.tmp, "out")
         with synth.quiet(), contextlib.redirect_stdout(io.StringIO()):
-            rc = make_figures.main(["--root", FIXTURE, "--out", out, "--compare-split", "4,6"])
+            rc = figures.main(["--root", FIXTURE, "--out", out, "--compare-split", "4,6"])
         self.assertEqual(rc, 0)
         for name in FIGS + [f + "_lr0.01" for f in FIGS]:
             for ext in ("png", "pdf"):
@@ -241,14 +240,14 @@ class FiguresTest(synth.TempDirTest):
         out = os.path.join(self.tmp, "out")
         err = io.StringIO()
         with contextlib.redirect_stderr(err):
-            written = make_figures.make_all(root, out, compare_split=(4, 6))
+            written = figures.make_all(root, out, compare_split=(4, 6))
         names = {os.path.basename(w) for w in written}
         self.assertEqual(names, {"learning_curves.png", "learning_curves.pdf"})
         self.assertIn("skipped", err.getvalue())
 
     def test_empty_root(self):
         with synth.quiet():
-            self.assertEqual(make_figures.make_all(self.tmp, os.path.join(self.tmp, "o")), [])
+            self.assertEqual(figures.make_all(self.tmp, os.path.join(self.tmp, "o")), [])
 
     def test_six_splits_layout(self):
         root = os.path.join(self.tmp, "root")
@@ -260,7 +259,7 @@ class FiguresTest(synth.TempDirTest):
         self.assertEqual(len(groups), 6)
         os.makedirs(out)
         written = []
-        make_figures.fig_successes(groups, "split", "test", out, "f2", written)
+        figures.fig_successes(groups, "split", "test", out, "f2", written)
         self.assertEqual(len(written), 2)
 
 

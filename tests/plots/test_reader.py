@@ -128,9 +128,12 @@ class SchemaTest(ReaderTestCase):
         self.assertIn("run_files", str(cm.exception))
 
     def test_no_script_reads_a_run_directory_itself(self):
-        # The package is the one reader: the scripts neither open a manifest nor take
-        # file times, and none imports the old plots/results.py.
-        for path in glob.glob(os.path.join(PLOTS, "*.py")):
+        # The package is the one reader: the scripts and forage_report neither open a
+        # manifest nor take file times, and none imports the old plots/results.py.
+        paths = (glob.glob(os.path.join(PLOTS, "*.py"))
+                 + glob.glob(os.path.join(PLOTS, "forage_report", "*.py")))
+        self.assertTrue(any(p.endswith("figures.py") for p in paths))
+        for path in paths:
             with open(path) as f:
                 text = f.read()
             for pattern in (r"manifest\.json", r"json\.load", r"getmtime", r"import results\b",

@@ -1,4 +1,4 @@
-"""Tests of plots/roles.py, plots/replay.py and plots/sensitivity.py, and of the roles.csv
+"""Tests of forage_report.roles, .replay and .sensitivity, and of the roles.csv
 and trace readers of plots/forage_results they use.
 
     cd /work/main && /usr/bin/python3 -m unittest discover -s tests/plots -v
@@ -28,10 +28,8 @@ sys.path.insert(0, os.path.join(REPO, "plots"))
 sys.path.insert(0, HERE)
 
 import forage_results as R  # noqa: E402
-import replay  # noqa: E402
-import roles  # noqa: E402
-import sensitivity  # noqa: E402
 import synth  # noqa: E402
+from forage_report import replay, roles, sensitivity  # noqa: E402
 
 FIX = os.path.join(HERE, "fixtures_roles")
 

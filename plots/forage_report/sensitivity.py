@@ -1,7 +1,6 @@
-#!/usr/bin/python3
 """Figures of the reward-weight and mutation-sigma sensitivity suites.
 
-    /usr/bin/python3 plots/sensitivity.py --root results --out plots/out/sensitivity [--seeds 0,1,2]
+    python3 -m forage_report sensitivity --root results --out plots/out/sensitivity [--seeds 0,1,2]
 
 Reads every complete model-sharing run under the root (suites/sensitivity.toml and
 suites/sensitivity-sigma.toml write them, but runs are found by their config, not by suite
@@ -12,7 +11,7 @@ the quick suite in the same root are left out). The paper's sharing 10 x 40 cell
 that family (it is the default cell), so ``--seeds`` restricts the seeds to those of the
 sensitivity suites when the paper results share the root.
 
-Per run: the explorer index of plots/roles.py (highest Ra share among the team agents
+Per run: the explorer index of forage_report.roles (highest Ra share among the team agents
 minus the second highest, points; ``--phase`` train (default: the training rewards, as
 the paper's Fig. 3) or eval), the evaluation success count (episodes the team out-collects
 the adversaries) and the team's mean resources per evaluation episode. Per cell: the mean
@@ -39,18 +38,14 @@ import sys
 
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
-
 import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
-import forage_results as R  # noqa: E402
-import roles  # noqa: E402
+import forage_results as R
+from . import roles
 
 DEFAULT_WE, DEFAULT_WA, DEFAULT_SIGMA = 0.5, 0.5, 0.01  # SPEC's defaults
 CMAP = "cividis"  # lightness rises monotonically: readable printed in grey
@@ -369,17 +364,18 @@ def draw(root, out, seeds=None, phase="train", we=DEFAULT_WE, wa=DEFAULT_WA, sig
     return written
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--root", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--seeds", help="comma-separated seeds to use (default: every seed)")
-    ap.add_argument("--phase", choices=roles.PHASES, default="train",
-                    help="which roles.csv phase the explorer index comes from")
-    ap.add_argument("--we", type=float, default=DEFAULT_WE, help="weights of the sigma figures")
-    ap.add_argument("--wa", type=float, default=DEFAULT_WA)
-    ap.add_argument("--sigma", type=float, default=DEFAULT_SIGMA, help="sigma of the heatmaps")
-    a = ap.parse_args(argv)
+def add_arguments(p):
+    p.add_argument("--root", required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("--seeds", help="comma-separated seeds to use (default: every seed)")
+    p.add_argument("--phase", choices=roles.PHASES, default="train",
+                   help="which roles.csv phase the explorer index comes from")
+    p.add_argument("--we", type=float, default=DEFAULT_WE, help="weights of the sigma figures")
+    p.add_argument("--wa", type=float, default=DEFAULT_WA)
+    p.add_argument("--sigma", type=float, default=DEFAULT_SIGMA, help="sigma of the heatmaps")
+
+
+def run(a):
     seeds = None if not a.seeds else {int(s) for s in a.seeds.split(",") if s.strip()}
     written = draw(a.root, a.out, seeds=seeds, phase=a.phase, we=a.we, wa=a.wa, sigma=a.sigma)
     for p in written:
@@ -387,5 +383,7 @@ def main(argv=None):
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="forage_report sensitivity", description=__doc__.split("\n")[0])
+    add_arguments(p)
+    return run(p.parse_args(argv))

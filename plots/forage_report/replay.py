@@ -1,8 +1,7 @@
-#!/usr/bin/python3
 """Replay one episode of a forage trace: an animated GIF and a PNG of the trajectories.
 
-    /usr/bin/python3 plots/replay.py TRACE_DIR [--episode E] [--out PREFIX] [--fps N]
-                                     [--max-frames M] [--trail T]
+    python3 -m forage_report replay TRACE_DIR [--episode E] [--out PREFIX] [--fps N]
+        [--max-frames M] [--trail T] [--no-gif]
 
 TRACE_DIR holds ``trace.csv`` (``episode,step,agent,role,x,y,action,collected,r_c,r_e,r_a,
 reward``: a row per active agent at step 0, action ``none``, then one per step 1..steps)
@@ -36,9 +35,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import forage_results as R  # noqa: E402
-import roles as roles_mod  # noqa: E402
+import forage_results as R
+from . import roles as roles_mod
 
 # Colour and marker per role (Okabe-Ito colours; markers keep the roles apart in grey).
 ROLE_STYLE = {
@@ -165,7 +163,7 @@ class Episode:
                                  dtype=float)
 
     def _emergent_roles(self):
-        """Tags the run's explorer and disruptor (plots/roles.py, evaluation phase of the
+        """Tags the run's explorer and disruptor (forage_report.roles, evaluation phase of the
         roles.csv beside the trace) on their labels; returns a line for the title, or ""
         when there is no roles.csv (a trace of `forage simulate`)."""
         x = roles_mod.role_index(R.read_roles(self.trace_dir) or [], "eval")
@@ -367,17 +365,18 @@ def render_gif(ep, path, fps=8, max_frames=120, trail=8, dpi=80):
     return path
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("trace_dir", help="directory with trace.csv, resources.csv (config.toml)")
-    ap.add_argument("--episode", type=int, help="episode to show (default: the first)")
-    ap.add_argument("--out", help="output prefix (default TRACE_DIR/replay-ep<E>)")
-    ap.add_argument("--fps", type=int, default=8, help="GIF frames per second (default 8)")
-    ap.add_argument("--max-frames", type=int, default=120,
-                    help="at most this many GIF frames; steps are subsampled (default 120)")
-    ap.add_argument("--trail", type=int, default=8, help="steps of trail behind each agent")
-    ap.add_argument("--no-gif", action="store_true", help="only the PNG")
-    a = ap.parse_args(argv)
+def add_arguments(p):
+    p.add_argument("trace_dir", help="directory with trace.csv, resources.csv (config.toml)")
+    p.add_argument("--episode", type=int, help="episode to show (default: the first)")
+    p.add_argument("--out", help="output prefix (default TRACE_DIR/replay-ep<E>)")
+    p.add_argument("--fps", type=int, default=8, help="GIF frames per second (default 8)")
+    p.add_argument("--max-frames", type=int, default=120,
+                   help="at most this many GIF frames; steps are subsampled (default 120)")
+    p.add_argument("--trail", type=int, default=8, help="steps of trail behind each agent")
+    p.add_argument("--no-gif", action="store_true", help="only the PNG")
+
+
+def run(a):
     if not R.has_trace(a.trace_dir):
         print("replay: no trace.csv in %s" % a.trace_dir, file=sys.stderr)
         return 2
@@ -396,5 +395,7 @@ def main(argv=None):
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="forage_report replay", description=__doc__.split("\n")[0])
+    add_arguments(p)
+    return run(p.parse_args(argv))

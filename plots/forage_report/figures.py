@@ -1,7 +1,6 @@
-#!/usr/bin/python3
 """Regenerate the paper's Figs. 1-6 and the learning curves from a forage results root.
 
-    /usr/bin/python3 plots/make_figures.py --root results --out plots/out [--lr 0.001]
+    python3 -m forage_report figures --root results --out plots/out [--lr 0.001]
         [--compare-split 10,40]
 
 Runs are grouped by their manifest's config (approach, lifetime split, learning rate), so
@@ -26,8 +25,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import forage_results as R  # noqa: E402
+import forage_results as R
 
 plt.rcParams.update({
     "font.size": 9, "axes.titlesize": 9, "axes.labelsize": 9, "legend.fontsize": 8,
@@ -343,8 +341,7 @@ def make_all(root, out, lr=0.001, compare_split=(10, 40), window=10, suites=None
     return written
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def add_arguments(p):
     p.add_argument("--root", required=True, help="results root (suite/cell/seed-k dirs)")
     p.add_argument("--out", required=True, help="output directory for PNG and PDF files")
     p.add_argument("--lr", type=float, default=0.001, help="main learning rate (default 0.001)")
@@ -352,7 +349,9 @@ def main(argv=None):
                    help="sharing split L,E for Figs. 3-6 and the learning curves (default 10,40)")
     p.add_argument("--window", type=int, default=10, help="learning-curve moving average")
     p.add_argument("--suites", help="comma-separated suite names: only their runs (default: all)")
-    a = p.parse_args(argv)
+
+
+def run(a):
     try:
         R.check_root(a.root)
         written = make_all(a.root, a.out, a.lr, R.parse_split(a.compare_split), a.window,
@@ -366,5 +365,7 @@ def main(argv=None):
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="forage_report figures", description=__doc__.split("\n\n")[0])
+    add_arguments(p)
+    return run(p.parse_args(argv))

@@ -1,12 +1,11 @@
-#!/usr/bin/python3
 """The learning curve of examples/python_iql.py (independent DQN from Python on the quick
 world): team and adversary resources per training episode, with a 5-episode moving mean.
 
-    /usr/bin/python3 plots/python_iql.py results/examples/python_iql.csv plots/out/python_iql.png
+    python3 -m forage_report python-iql results/examples/python_iql.csv plots/out/python_iql.png
 """
 
+import argparse
 import csv
-import sys
 
 import matplotlib
 
@@ -20,8 +19,13 @@ def moving_mean(x, k=5):
     return np.array([x[max(0, i - k + 1):i + 1].mean() for i in range(len(x))])
 
 
-def main():
-    src, out = sys.argv[1], sys.argv[2]
+def add_arguments(p):
+    p.add_argument("csv", help="the example's learning curve (examples/python_iql.py --out)")
+    p.add_argument("png", help="the figure to write")
+
+
+def run(a):
+    src, out = a.csv, a.png
     with open(src) as f:
         rows = list(csv.DictReader(f))
     episode = [int(r["episode"]) for r in rows]
@@ -38,7 +42,10 @@ def main():
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     print(f"wrote {out}")
+    return 0
 
 
-if __name__ == "__main__":
-    main()
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="forage_report python-iql", description=__doc__.split("\n\n")[0])
+    add_arguments(p)
+    return run(p.parse_args(argv))

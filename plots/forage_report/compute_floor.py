@@ -1,7 +1,7 @@
 """How close the runs came to the floor: measured CPU and wall time of every run against
 the network-work floor that `forage list` estimates for it.
 
-    /usr/bin/python3 plots/compute_floor.py --root results --estimates results/estimates.csv \
+    python3 -m forage_report compute-floor --root results --estimates results/estimates.csv \
         --out results/compute
 
 ESTIMATES is `forage list --csv SUITES...` (suite, cell, approach, runs, estimated_s): the
@@ -21,8 +21,7 @@ import csv
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import forage_results as R  # noqa: E402
+import forage_results as R
 
 FIELDS = ("approach", "runs", "floor_cpu_s", "cpu_s", "cpu_over_floor", "best_cpu_over_floor",
           "wall_s", "wall_over_cpu")
@@ -111,15 +110,16 @@ def write(rows, notes, out, cores):
     return "\n".join(L)
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def add_arguments(p):
     p.add_argument("--root", required=True, help="results root (as make reproduce's --root)")
     p.add_argument("--estimates", required=True, help="CSV of `forage list --csv SUITES`")
     p.add_argument("--out", required=True, help="output prefix: writes OUT.md and OUT.csv")
     p.add_argument("--cores", type=int, default=2, help="cores the runs shared (default 2)")
-    a = p.parse_args(argv)
+
+
+def run(a):
     if not os.path.isfile(a.estimates):
-        print("compute_floor.py: %s: no such file (make it with forage list --csv)" % a.estimates,
+        print("compute-floor: %s: no such file (make it with forage list --csv)" % a.estimates,
               file=sys.stderr)
         return 2
     runs, notes = collect(a.root, read_estimates(a.estimates))
@@ -127,5 +127,7 @@ def main(argv=None):
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="forage_report compute-floor", description=__doc__.split("\n\n")[0])
+    add_arguments(p)
+    return run(p.parse_args(argv))

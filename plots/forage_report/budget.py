@@ -1,8 +1,7 @@
-#!/usr/bin/python3
 """The training budget (issue 15, beyond the paper): does the ranking of the approaches
 change when they train longer?
 
-    /usr/bin/python3 plots/budget.py --root results --out results/budget [--figure plots/out]
+    python3 -m forage_report budget --root results --out results/budget [--figure plots/out]
 
 Reads the runs of the suite `budget` (suites/budget.toml: every approach at 400, 800 and
 1,600 training episodes, 40 episodes per lifetime, 3 seeds) and, per approach and budget,
@@ -21,8 +20,7 @@ import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import forage_results as R  # noqa: E402
+import forage_results as R
 
 SUITE = "budget"
 CSV_FIELDS = ("approach", "training_episodes", "seeds", "wins_mean", "wins_lo", "wins_hi",
@@ -321,12 +319,13 @@ def draw(rs, out):
     return written
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def add_arguments(p):
     p.add_argument("--root", required=True, help="results root (suite/cell/seed-k dirs)")
     p.add_argument("--out", required=True, help="OUT.md and OUT.csv are written")
     p.add_argument("--figure", help="directory for budget.png and budget.pdf")
-    a = p.parse_args(argv)
+
+
+def run(a):
     try:
         R.check_root(a.root)
         rs = rows(a.root)
@@ -348,5 +347,7 @@ def main(argv=None):
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="forage_report budget", description=__doc__.split("\n\n")[0])
+    add_arguments(p)
+    return run(p.parse_args(argv))

@@ -1,8 +1,7 @@
-#!/usr/bin/python3
 """Per-timestep timing (suites/timing.toml) and the scaling study (suites/scaling.toml).
 
-  timing_scaling.py timing  --root results/timing  --out plots/out/timing
-  timing_scaling.py scaling --root results/scaling --out plots/out/scaling
+  python3 -m forage_report timing [timing] --root results/timing --out plots/out/timing
+  python3 -m forage_report timing scaling --root results/scaling --out plots/out/scaling
 
 timing: a table per phase (observe, act, adversaries, env, learn, share, step) and
 approach, mean and variance of the wall time, with the ratios single-agent / MARL and
@@ -25,9 +24,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import forage_results as R  # noqa: E402
-from forage_results import APPROACH_ORDER, APPROACH_SHORT  # noqa: E402
+import forage_results as R
+from forage_results import APPROACH_ORDER, APPROACH_SHORT
 
 PHASES = ("observe", "act", "adversaries", "env", "learn", "share", "step")
 MARKERS = {"sharing": "o", "marl": "s", "centralised": "^"}
@@ -176,14 +174,18 @@ def scaling(root, out):
     return 0
 
 
-def main(argv):
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("what", choices=("timing", "scaling"))
+def add_arguments(p):
+    p.add_argument("what", nargs="?", choices=("timing", "scaling"), default="timing",
+                   help="timing (default): the timing suite; scaling: the scaling suite")
     p.add_argument("--root", required=True)
     p.add_argument("--out", required=True)
-    a = p.parse_args(argv)
+
+
+def run(a):
     return timing(a.root, a.out) if a.what == "timing" else scaling(a.root, a.out)
 
 
-if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="forage_report timing", description=__doc__.split("\n")[0])
+    add_arguments(p)
+    return run(p.parse_args(argv))
