@@ -3,7 +3,7 @@
 import forage_results as R
 
 from . import plan as planmod
-from . import power_report
+from . import power_report, report, tuning
 from . import (budget, compute_floor, figures, pareto, python_iql, replay, roles, sensitivity,
                timing)
 
@@ -23,7 +23,44 @@ def _power(args):
     return 0
 
 
+def _claims_args(p):
+    p.add_argument("--root", default="results")
+    p.add_argument("--out", default="results/claims",
+                   help="output prefix: OUT.md, OUT.csv, and cost.csv beside them")
+    p.add_argument("--plan", default="suites/confirmatory/plan.toml")
+    p.add_argument("--compare-split", default="10,40",
+                   help="the sharing split that stands for the plan's 10 x 40 (the pilot's cost "
+                        "table and Pareto section)")
+    p.add_argument("--lrs", default="0.001,0.01", help="the pilot's learning rates")
+    p.add_argument("--suites", default=",".join(report.PILOT_SUITES),
+                   help="the pilot's suites (comma-separated)")
+
+
+def _claims(args):
+    rows = report.write(args.root, args.out, args.plan, R.parse_split(args.compare_split),
+                        tuple(float(x) for x in args.lrs.split(",")),
+                        tuple(R.parse_suites(args.suites)))
+    for r in rows:
+        print("%-13s %-5s %-32s %s" % (r["lr"], r["id"], r["verdict"], r["measured"]))
+    print("wrote %s.md, %s.csv" % (args.out, args.out))
+    return 0
+
+
+def _tuning_args(p):
+    p.add_argument("--root", default="results")
+    p.add_argument("--plan", default="suites/confirmatory/plan.toml")
+    p.add_argument("--out", default="results/tuning.md")
+
+
+def _tuning(args):
+    return tuning.write(args.root, args.plan, args.out)
+
+
 COMMANDS = {
+    "tuning": (_tuning, "the tuning report and the tuned rates, by the plan's rule",
+               _tuning_args),
+    "claims": (_claims, "the claims report: confirmatory verdicts, then the pilot (exploratory)",
+               _claims_args),
     "power": (_power, "the plan's power analysis on the pilot (seeds per cell per test)",
               _power_args),
 }

@@ -26,7 +26,8 @@ Only numpy and the standard library are used.
 from . import csvfile, manifest, schema
 from .csvfile import TEXT_COLUMNS, csv_cell, read_csv
 from .errors import ResultsError, check_root, note
-from .measures import (eval_per_agent, eval_wins, read_roles, reward_shares, shaping_ra_shares,
+from .measures import (eval_per_agent, eval_wins, explorer_gap, read_roles, reward_shares,
+                       shaping_ra_shares, step_cpu_ms, step_wall_ms,
                        timing_phases, timing_row)
 from .runs import (APPROACH_LABEL, APPROACH_ORDER, APPROACH_SHORT, PAPER_APPROACHES, VARIED_KEYS,
                    Key, Results, Run, common_seeds, complete_runs, dedupe, eval_problem, find_run_dirs,
@@ -41,7 +42,7 @@ __all__ = [
     "csv_cell",
     "schema", "manifest", "csvfile",
     "TEXT_COLUMNS", "read_csv", "ResultsError", "check_root", "note",
-    "eval_per_agent", "eval_wins", "read_roles", "reward_shares", "shaping_ra_shares", "timing_phases", "timing_row",
+    "eval_per_agent", "eval_wins", "explorer_gap", "step_cpu_ms", "step_wall_ms", "read_roles", "reward_shares", "shaping_ra_shares", "timing_phases", "timing_row",
     "APPROACH_LABEL", "APPROACH_ORDER", "APPROACH_SHORT", "PAPER_APPROACHES", "VARIED_KEYS", "Key", "Results", "Run",
     "common_seeds", "complete_runs", "dedupe", "eval_problem", "find_run_dirs", "largest_family", "load_root",
     "parse_split", "parse_suites", "run_period", "unique_runs",

@@ -97,3 +97,35 @@ def read_roles(path):
         d["resources_per_episode"] = d.get("resources", math.nan) / eps if eps > 0 else math.nan
         rows.append(d)
     return rows or None
+
+
+def explorer_gap(run, of="total"):
+    """(G, top ally's Ra share, top ally's name) in percentage points of the training
+    reward, or None: G is the highest ally's Ra share minus the highest Ra share of the
+    other team agents (leader included). of: "total" (Ra's share of the whole reward) or
+    "shaping" (Ra's share of Re + Ra)."""
+    s = reward_shares(run) if of == "total" else shaping_ra_shares(run)
+    if not s:
+        return None
+    share = (lambda v: v[2]) if of == "total" else (lambda v: v)
+    a = {name: 100.0 * share(v) for name, v in s.items() if not math.isnan(share(v))}
+    allies = {k: v for k, v in a.items() if k != "leader"}
+    if not allies or len(a) < 2:
+        return None
+    top = max(sorted(allies), key=lambda k: allies[k])
+    rest = max(v for k, v in a.items() if k != top)
+    return a[top] - rest, a[top], top
+
+
+def step_wall_ms(run):
+    """Mean wall milliseconds of a training step (timing.csv, phase step), or None."""
+    t = timing_row(run, "step")
+    return None if t is None else 1000.0 * t["mean_s"]
+
+
+def step_cpu_ms(run):
+    """CPU milliseconds of training per training step (cost.csv), or None."""
+    c = run.cost
+    if not c or not c.get("train_cpu_s") or not c.get("training_steps"):
+        return None
+    return 1000.0 * c["train_cpu_s"] / c["training_steps"]

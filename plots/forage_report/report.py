@@ -1,0 +1,297 @@
+"""The claims report (claims.md, claims.csv, cost.csv): the confirmatory verdicts from the
+plan's own runs first (or "planned, not run"), then the pilot's runs under the same rules,
+labelled exploratory, at each learning rate."""
+
+import datetime
+import math
+import os
+import platform
+
+import numpy as np
+
+import forage_results as R
+
+from . import celldata, claims, render, stats
+from . import plan as planmod
+
+PILOT_SUITES = ("sharing", "approaches", "paper-lr", "seeds-sharing", "seeds-approaches",
+                "seeds-paper-lr")
+CONFIRMATORY_SUITES = ("confirmatory-sharing", "confirmatory-approaches", "confirmatory-timing",
+                       "confirmatory-tuned")
+PILOT_LRS = (0.001, 0.01)
+PAPER_RA_SHARE = 78.64
+UNITS = {"win_rate": "%", "lead": " per agent", "collection": " per agent", "explorer_gap": " points",
+         "step_ms": " ms"}
+
+
+def environment():
+    """The versions of the analysis environment, as one line."""
+    import matplotlib
+    import scipy
+    import statsmodels
+    return "Python %s, numpy %s, scipy %s, statsmodels %s, matplotlib %s" % (
+        platform.python_version(), np.__version__, scipy.__version__, statsmodels.__version__,
+        matplotlib.__version__)
+
+
+def _cell_label(name):
+    return name.replace("@tuned", " (tuned rate)")
+
+
+def part_text(pr, claim):
+    """One part's estimate and interval, in words."""
+    p = pr.part
+    if claim.kind == "ratio_within":
+        what = "%s / %s" % tuple(_cell_label(c) for c in p.cells)
+        return "%s %s" % (what, pr.ci.fmt(3))
+    if any(abs(abs(w) - 1) > 1e-12 for w in p.weights):
+        what = "slope over " + ", ".join(_cell_label(c) for c in p.cells)
+    elif len(p.cells) == 2:
+        what = "%s - %s" % (_cell_label(p.cells[0]), _cell_label(p.cells[1]))
+    else:
+        what = _cell_label(p.cells[0])
+    digits = 3 if p.measure == "step_ms" else 1 if p.measure == "win_rate" else 2
+    return "%s %s: %s%s" % (p.measure, what, pr.ci.fmt(digits), UNITS[p.measure])
+
+
+def measured(r):
+    if r.missing:
+        return r.missing
+    return "; ".join(part_text(p, r.claim) for p in r.parts) + " (n = %d seeds)" % r.seeds
+
+
+def _p(v):
+    return "" if math.isnan(v) else ("%.2g" % v if v >= 1e-4 else "<0.0001")
+
+
+def verdict_table(results):
+    rows = []
+    for r in results:
+        rows.append([r.claim.id, measured(r), _p(r.adj_holds), _p(r.adj_fails),
+                     "**%s**" % r.verdict])
+    return render.md_table(["id", "measured [95% CI]", "p holds (Holm)", "p fails (Holm)",
+                            "verdict"], rows)
+
+
+def csv_rows(results, label):
+    out = []
+    for r in results:
+        out.append({"id": r.claim.id, "lr": label, "family": r.claim.family,
+                    "claim": r.claim.paper, "measured": measured(r), "n_seeds": r.seeds,
+                    "p_holds": r.p_holds, "p_fails": r.p_fails, "p_holds_holm": r.adj_holds,
+                    "p_fails_holm": r.adj_fails, "verdict": r.verdict,
+                    "depends_on": "timing" if r.claim.id.startswith("e") else "results"})
+    return out
+
+
+CSV_FIELDS = ["id", "lr", "family", "claim", "measured", "n_seeds", "p_holds", "p_fails",
+              "p_holds_holm", "p_fails_holm", "verdict", "depends_on"]
+
+
+def pilot_timing(plan, res, lr, data):
+    """The pilot has no timing rounds: its timing cells are the CPU ms per training step
+    of the approaches' runs made together (one CPU model, common seeds), exploratory."""
+    groups = []
+    for name in ("timing-sharing", "timing-marl", "timing-centralised"):
+        a = plan.cells[name].approach
+        groups.append(res.get(a, lr, (10, 40) if a == "sharing" else None))
+    together = R.common_seeds(groups)
+    for name, runs in zip(("timing-sharing", "timing-marl", "timing-centralised"), together):
+        ms = [R.step_cpu_ms(r) for r in runs]
+        data[name] = {"step_ms": np.array([m for m in ms if m is not None])}
+    return data
+
+
+def pilot_results(plan, res, lr):
+    data, seeds = celldata.gather(plan, res.runs, lr, step="cpu")
+    data = pilot_timing(plan, res, lr, data)
+    return claims.evaluate_family(plan.family("primary"), data, 1 - plan.level), seeds, data
+
+
+def seeds_table(seeds_by_set):
+    names = sorted({c for s in seeds_by_set.values() for c in s})
+    rows = [[_cell_label(c)] + [_seed_list(s.get(c)) for s in seeds_by_set.values()] for c in names]
+    return render.md_table(["cell"] + list(seeds_by_set), rows)
+
+
+def _seed_list(seeds):
+    if not seeds:
+        return "-"
+    return "%d (%s)" % (len(seeds), ", ".join(str(s) for s in seeds))
+
+
+def confirmatory_state(plan, runs):
+    """(state, results by family, seeds by cell, dropped, commits): state is "planned" (no
+    run carries the plan's hash), "in progress" (some cell short of the plan's seeds),
+    "mixed commits" (the runs come from more than one commit) or "complete"."""
+    keep, dropped, commits = celldata.confirmatory_runs(plan, runs)
+    if not keep:
+        return "planned", {}, {}, dropped, commits
+    tuned = tuned_rates(plan)
+    data, seeds = celldata.gather(plan, keep, plan.learning_rate, tuned=tuned)
+    want = {name: (plan.raw["timing"]["seeds"] if c.suite == "timing" else plan.seeds)
+            for name, c in plan.cells.items()}
+    short = [c for c, s in want.items() if sorted(seeds.get(c, [])) != sorted(s)]
+    if short:
+        return "in progress", {}, seeds, dropped, commits
+    if len(commits) > 1:
+        return "mixed commits", {}, seeds, dropped, commits
+    alpha = 1 - plan.level
+    results = {"primary": claims.evaluate_family(plan.family("primary"), data, alpha)}
+    if tuned and any(not math.isclose(r, plan.learning_rate) for r in tuned.values()):
+        results["tuned"] = claims.evaluate_family(plan.family("tuned"), data, alpha)
+    return "complete", results, seeds, dropped, commits
+
+
+def tuned_rates(plan):
+    """{approach: tuned learning rate} from suites/confirmatory/tuned.toml beside the plan
+    (written by the tuning report), or {} before tuning."""
+    import tomllib
+    path = os.path.join(os.path.dirname(plan.path), "tuned.toml")
+    if not os.path.exists(path):
+        return {}
+    with open(path, "rb") as f:
+        return {a: float(v) for a, v in tomllib.load(f).get("tuned", {}).get("rates", {}).items()}
+
+
+def confirmatory_section(plan, state, results, seeds, dropped, commits):
+    out = ["## Confirmatory verdicts", ""]
+    head = "Plan `%s`, sha256 `%s` (`git log %s` shows it committed before its runs)." % (
+        plan.path, plan.sha256, plan.path)
+    if state == "planned":
+        out += [head + " **Planned, not run**: no run in this root carries the plan's hash. "
+                "The study runs with `make confirmatory` (docs/confirmatory-plan.md).", ""]
+        rows = [[c.id, c.family, c.paper, "planned, not run"] for c in plan.claims]
+        out.append(render.md_table(["id", "family", "the paper", "verdict"], rows))
+    elif state in ("in progress", "mixed commits"):
+        why = ("**in progress**: a verdict needs every seed the plan names in every cell"
+               if state == "in progress" else
+               "**not decided**: the runs come from %d commits (%s); the plan needs one"
+               % (len(commits), ", ".join(commits)))
+        out += [head + " " + why + ".", "", seeds_table({"confirmatory seeds": seeds})]
+    else:
+        out += [head + " Runs from commit `%s`, %d evaluation episodes, portable numerics; "
+                "verdicts by the plan's rules, Holm over each family." % (commits[0], plan.eval_episodes), ""]
+        for fam, res in results.items():
+            out += ["### Family %s" % fam, "", verdict_table(res)]
+    if dropped:
+        out += ["Runs that carry no part in the confirmatory verdicts (%d): " % len(dropped) +
+                "; ".join("%s: %s" % (r.path, why) for r, why in dropped[:10]) +
+                (" ..." if len(dropped) > 10 else ""), ""]
+    return out
+
+
+def rules_section(plan):
+    out = ["## The claims and their rules", "",
+           "Each claim is two hypotheses, H_holds (the paper's claim) and H_fails (its "
+           "negation at the margin), tested by one-sided Welch t tests of linear contrasts "
+           "of cell means; a claim of several parts is an intersection-union test for "
+           "H_holds (the largest part p) and a Bonferroni union for H_fails (the smallest "
+           "part p times the parts). Holm's correction runs over the family's hypotheses. "
+           "`holds`: H_holds rejected; `does not hold`: H_fails rejected; `holds, by less "
+           "than the margin`: both; `undecided`: neither. Intervals: 95%% Welch t (Fieller "
+           "for a ratio), unadjusted. No test from fewer than %d seeds (`too few seeds`) or "
+           "when every seed scored the same (`no spread`). docs/confirmatory-plan.md gives "
+           "the margins' reasons." % stats.MIN_SEEDS, ""]
+    for c in plan.claims:
+        if c.family != "primary":
+            continue
+        rule = {"greater": "every part > its threshold; fails: a part < threshold + %g" % c.margin,
+                "within": "the part inside (%g, %g); fails: outside" % c.band,
+                "ratio_within": "the ratio inside (%g, %g); fails: outside" % c.band}[c.kind]
+        parts = "; ".join("%s of %s (weights %s) vs %g" % (
+            p.measure, ", ".join(p.cells), ", ".join("%.3g" % w for w in p.weights) or "-",
+            p.threshold) for p in c.parts)
+        out.append("- **%s** - paper: %s  \n  contrast: %s. Rule: %s." % (c.id, c.paper, parts, rule))
+    return out + [""]
+
+
+def pilot_section(plan, res, lrs):
+    """The pilot's runs under the plan's rules, one Holm family per learning rate."""
+    out = ["## Pilot (exploratory): the plan's rules on the runs of this root", "",
+           "**Exploratory.** These runs sized the plan: their margins were first written after "
+           "their numbers had been read, and their last seeds were added after a first look, "
+           "so their verdicts are not confirmatory. The timing claims use the CPU ms per "
+           "training step of the runs made together (one CPU model, common seeds); the "
+           "confirmatory study has timing rounds of its own.", ""]
+    by_lr, csv, seeds_by = {}, [], {}
+    for lr in lrs:
+        if not res.has_lr(lr):
+            continue
+        results, seeds, _ = pilot_results(plan, res, lr)
+        by_lr[lr] = results
+        seeds_by["lr %g" % lr] = seeds
+        out += ["### lr %g" % lr, "", verdict_table(results)]
+        csv += csv_rows(results, "%g" % lr)
+    out += ["### Seeds per cell", "", seeds_table(seeds_by)]
+    return out, by_lr, csv
+
+
+def explorer_detail(res, lr):
+    """Claim c in words: the top ally's and the leader's Ra share, against the paper's."""
+    runs = res.get("sharing", lr, (10, 40))
+    shares = [R.reward_shares(r) for r in runs]
+    shares = [s for s in shares if s]
+    if len(shares) < stats.MIN_SEEDS:
+        return []
+    gaps = [R.explorer_gap(r) for r in runs]
+    top = stats.mean_ci([g[1] for g in gaps if g])
+    leader = stats.mean_ci([100 * s["leader"][2] for s in shares])
+    n_expl = sum(1 for g in gaps if g and g[0] > 10)
+    return ["- Claim c at lr %g (sharing 10 x 40, %d seeds): the top ally takes %s%% of its "
+            "training reward from Ra and the leader %s%%, against the paper's %.2f%% for "
+            "ally 1; an explorer (G > 10 points) in %d of %d seeds." % (
+                lr, len(shares), top.fmt(1), leader.fmt(1), PAPER_RA_SHARE, n_expl, len(gaps))]
+
+
+def aggregates_section(data, seeds):
+    """rliable-style aggregates of the win rate per approach: IQM with its interval and the
+    probability of improvement of every pair (exploratory)."""
+    cells = [c for c in ("sharing-10x40", "marl", "centralised", "shared-dqn") if c in data]
+    out = ["### Aggregates of the win rate (exploratory)", "",
+           "IQM (interquartile mean over seeds) and the probability of improvement P(X > Y) "
+           "of a seed of X over a seed of Y (ties count half), with their intervals "
+           "(forage_report.stats; `too few seeds` where an interval does not hold its level "
+           "at that count).", ""]
+    rows = [[c, len(data[c]["win_rate"]), stats.iqm_ci(data[c]["win_rate"]).fmt(1)] for c in cells]
+    out.append(render.md_table(["cell", "seeds", "IQM win rate % [95% CI]"], rows))
+    pairs = []
+    for i, x in enumerate(cells):
+        for y in cells[i + 1:]:
+            pairs.append([x, y, stats.poi_ci(data[x]["win_rate"], data[y]["win_rate"]).fmt(2)])
+    out.append(render.md_table(["X", "Y", "P(X > Y) [95% CI]"], pairs))
+    return out
+
+
+def write(root, out_prefix, plan_path, split=(10, 40), lrs=PILOT_LRS, suites=PILOT_SUITES):
+    """claims.md, claims.csv and cost.csv from a results root; returns the CSV rows."""
+    from . import cost, pareto
+    plan = planmod.load(plan_path)
+    res = R.load_root(root, quiet=True, suites=set(suites))
+    conf_runs, notes, _ = R.unique_runs(root, suites=set(CONFIRMATORY_SUITES))
+    state, results, seeds, dropped, commits = confirmatory_state(plan, conf_runs)
+    now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    L = ["# forage: the paper's claims, decided", "",
+         "Produced %s by `python3 -m forage_report claims` from the results root `%s`. "
+         "Analysis environment: %s." % (now, root, environment()), ""]
+    L += confirmatory_section(plan, state, results, seeds, dropped, commits)
+    csv = [r for fam in results.values() for r in csv_rows(fam, "confirmatory")]
+    pilot, by_lr, pilot_csv = pilot_section(plan, res, lrs)
+    L += pilot + [""]
+    csv += pilot_csv
+    for lr in lrs:
+        L += explorer_detail(res, lr)
+    if res.has_lr(lrs[0]):
+        data, cell_seeds = celldata.gather(plan, res.runs, lrs[0], step="cpu")
+        L += [""] + aggregates_section(data, cell_seeds)
+    L += rules_section(plan)
+    costs = cost.rows(res, lrs, split)
+    L += cost.section(costs) + [""]
+    if res.notes:
+        L += ["## Notes from loading", ""] + ["- " + render.md_escape(n) for n in res.notes] + [""]
+    L += pareto.report_section(res, lrs, split)
+    d = os.path.dirname(out_prefix)
+    render.write_text(out_prefix + ".md", "\n".join(L) + "\n")
+    render.write_csv(out_prefix + ".csv", CSV_FIELDS, csv)
+    render.write_csv(os.path.join(d, "cost.csv"), cost.FIELDS, costs)
+    return csv
