@@ -12,7 +12,7 @@ CMAKE_FLAGS ?=
 # (tests/run/numerics_test.sh) runs on every machine.
 DEPS := g++ cmake make git python3 libtorch-dev libcli11-dev libtomlplusplus-dev catch2 \
         libbenchmark-dev libbenchmark-tools nlohmann-json3-dev libssl-dev libopenblas0-openmp libopenblas0-pthread python3-matplotlib \
-        python3-numpy python3-pil python3-scipy python3-dev pybind11-dev python3-pytest python3-torch
+        python3-numpy python3-pil python3-scipy python3-dev pybind11-dev python3-pytest python3-torch python3-statsmodels
 
 # The paper suites (seeds 0-4 of every cell) and the seeds that decide b3, x1 and d2
 # (issue 14: seeds 5-9 of the sharing splits, 5-7 of shared-dqn, 5 of the lr 0.01 cells).
