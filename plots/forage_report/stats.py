@@ -1,8 +1,9 @@
 """Statistics over seeds as short pure functions on arrays (in the manner of rliable's
 metrics.py). Seeds are the unit of replication; cells are independent samples.
 
-Intervals hold their stated level at 3 to 10 seeds (tests/plots/test_coverage.py checks
-each one by Monte Carlo):
+Intervals hold their stated level (at least 93% for 95%) at 3 to 10 seeds, checked by Monte
+Carlo in tests/plots/test_coverage.py, except where its KNOWN_SHORT says (t intervals on
+skewed wins near the bound, 89-92%; 3 seeds against 10):
     mean_ci, contrast_ci, diff_ci   t intervals, Welch-Satterthwaite degrees of freedom
     ratio_ci                        Fieller's interval with Welch degrees of freedom
     iqm_ci                          IQM -/+ t(h - 1) bootstrap SEs, h the seeds it keeps, n >=
@@ -218,7 +219,8 @@ def iqm_ci(x, level=LEVEL, seed=BOOT_SEED, n_boot=N_BOOT):
     est = float(iqm(x)) if n else math.nan
     if n < IQM_MIN_SEEDS:
         return _too_few(est, n, IQM_MIN_SEEDS)
-    se = float(np.std(iqm(x[np.random.default_rng(seed).integers(0, n, (n_boot, n))]), ddof=1))
+    idx = np.random.default_rng(seed).integers(0, n, (n_boot, n))
+    se = float(np.std(iqm(x[idx]), ddof=1))
     df = n - 2 * int(0.25 * n) - 1
     q = sps.t.ppf(0.5 + level / 2, df)
     return CI(est, est - q * se, est + q * se, n, se, df)

@@ -1,0 +1,457 @@
+"""Monte Carlo coverage of every interval in plots/forage_report/stats.py at its nominal
+95%: each must cover its true value in at least 93% (FLOOR) of the replications, over
+normal data, wins out of 50 (per-seed p ~ Beta with mean 0.7, or 0.93 near the bound, and
+SD 0.06; wins ~ Binomial(50, p)), 3, 5 and 10 seeds (iqm_ci: IQM_MIN_SEEDS and up, none
+below), unequal counts (3 and 5 vs 10) and unequal SDs (1 vs 3). KNOWN_SHORT lists where a
+t-based interval does not reach FLOOR and the lower floor it is held to. The percentile
+bootstrap the reports used before runs through the same harness and must fail (below
+FLOOR at 3 and 5 seeds): the harness can tell.
+
+The formulas run on arrays of replications x seeds at once (stats.py takes one sample at a
+time); each vectorised form is checked against its function on the first CHECKED
+replications of every scenario. Seeds are fixed, so every run gives the same numbers.
+COVERAGE_TABLE=1 in the environment prints the table of coverages to stderr.
+"""
+
+import math
+import os
+import sys
+import unittest
+import zlib
+
+import numpy as np
+from scipy import special as sc
+from scipy import stats as sps
+
+REPO = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+sys.path.insert(0, os.path.join(REPO, "plots"))
+from forage_report import stats as S  # noqa: E402
+
+REPS = 50000        # closed-form intervals: binomial SE of a coverage near 0.93, 0.0011
+REPS_BOOT = 4000     # iqm_ci (covers 0.97-0.99 here: SE 0.003, far from 0.93)
+REPS_OLD = 1000      # the old percentile bootstrap (0.80-0.89 at 3 and 5 seeds: SE 0.01)
+FLOOR = 0.93
+CHECKED = 3          # replications of each scenario also run through the function itself
+CHUNK = 500          # replications per block in the bootstrap simulations (memory)
+Q = 0.5 + S.LEVEL / 2
+TABLE = {}           # (method, scenario) -> coverage, for the printed table
+
+# Where a t-based interval falls short of FLOOR (measured with 200,000 replications), and
+# the floor it is held to instead. Wins near the bound are strongly skewed (p ~ Beta(15.9,
+# 1.2)): the samples that happen to sit near 50 give short intervals above the mean. With
+# 3 seeds against 10 the 3 dominate the SE, Welch's df is near 2 and slightly liberal
+# (diff_ci: 0.931 with normal data, SD 3 vs 1, at the floor but above it).
+KNOWN_SHORT = {
+    ("mean_ci", "wins p=0.93, 3 seeds"): 0.88,                  # 0.895
+    ("mean_ci", "wins p=0.93, 5 seeds"): 0.88,                  # 0.896
+    ("mean_ci", "wins p=0.93, 10 seeds"): 0.90,                 # 0.916 (0.929 at 20)
+    ("diff_ci", "wins p=0.93 vs 0.88, 3 vs 10"): 0.91,          # 0.924
+    ("ratio_ci", "wins p=0.93 vs 0.88, 3 vs 10"): 0.92,         # 0.929
+    ("log_ratio_ci", "wins p=0.93 vs 0.88, 3 vs 10"): 0.92,     # 0.929
+    ("ratio_ci", "normal 3 vs 10, SD 3 vs 1"): 0.92,            # 0.929
+}
+
+
+QUANTILES = (0.1, 0.25, 0.5, 0.75, 0.9)  # the taus of profile_band's test
+
+
+def rng_for(label):
+    return np.random.default_rng([20240607, zlib.crc32(label.encode())])
+
+
+# ---- populations with known truths ----------------------------------------------------
+
+class Normal:
+    def __init__(self, mu, sd):
+        self.mu, self.sd, self.name = mu, sd, "normal"
+        self.mean = self.iqm = mu
+        self.key = (type(self).__name__, mu, sd)
+
+    def sample(self, rng, shape):
+        return rng.normal(self.mu, self.sd, shape)
+
+    def sf(self, tau):
+        return float(sps.norm.sf(tau, self.mu, self.sd))
+
+    def taus(self):
+        return [float(sps.norm.ppf(q, self.mu, self.sd)) for q in QUANTILES]
+
+
+class LogNormal(Normal):
+    """exp(N(mu, sd)): for the ratio of geometric means, E log X = mu."""
+
+    def __init__(self, mu, sd):
+        super().__init__(mu, sd)
+        self.elog, self.name = mu, "lognormal"
+
+    def sample(self, rng, shape):
+        return np.exp(rng.normal(self.mu, self.sd, shape))
+
+
+class Wins:
+    """Wins of 50 evaluation episodes: per-seed p ~ Beta(mean, sd), wins ~ Bin(50, p)."""
+
+    def __init__(self, mean, sd=0.06, episodes=50):
+        s = mean * (1 - mean) / (sd * sd) - 1
+        self.a, self.b, self.episodes = mean * s, (1 - mean) * s, episodes
+        self.name, self.key = "wins p=%.2f" % mean, ("wins", mean, sd, episodes)
+        k = np.arange(episodes + 1)
+        self.k, self.pmf = k, sps.betabinom.pmf(k, episodes, self.a, self.b)
+        self.mean = float((k * self.pmf).sum())
+        cdf = np.cumsum(self.pmf)
+        # The population IQM: the mean of the quantile function over (0.25, 0.75).
+        w = np.clip(np.minimum(cdf, 0.75) - np.maximum(cdf - self.pmf, 0.25), 0, None)
+        self.iqm = float((k * w).sum() / 0.5)
+        self.elog = float((np.log(k[1:]) * self.pmf[1:]).sum())  # P(0 wins) < 1e-20
+
+    def sample(self, rng, shape):
+        return rng.binomial(self.episodes, rng.beta(self.a, self.b, shape)).astype(float)
+
+    def sf(self, tau):
+        return float(self.pmf[self.k > tau].sum())
+
+    def taus(self):
+        cdf = np.cumsum(self.pmf)
+        return [float(self.k[np.searchsorted(cdf, q)]) for q in QUANTILES]
+
+
+def poi_truth(x, y):
+    """P(X > Y) + P(X = Y) / 2 of two populations."""
+    if isinstance(x, Wins):
+        cy = np.cumsum(y.pmf)
+        return float((x.pmf * (cy - y.pmf + 0.5 * y.pmf)).sum())
+    return float(sps.norm.cdf((x.mu - y.mu) / math.hypot(x.sd, y.sd)))
+
+
+# ---- the interval formulas on arrays (REPS x seeds) ------------------------------------
+
+def welch_parts(groups, weights):
+    """Estimate, SE and Welch df of a contrast for each replication (df inf when SE 0)."""
+    est = sum(w * g.mean(axis=1) for w, g in zip(weights, groups))
+    terms = [w * w * g.var(axis=1, ddof=1) / g.shape[1] for w, g in zip(weights, groups)]
+    se2 = sum(terms)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        df = se2 * se2 / sum(t * t / (g.shape[1] - 1) for t, g in zip(terms, groups))
+    return est, np.sqrt(se2), np.where(se2 > 0, df, np.inf)
+
+
+def t_covers(d, se, df):
+    """|d| <= t(df) quantile * se, through the t cdf (ten times faster than its quantile
+    function on arrays of df)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(se > 0, sc.stdtr(df, np.abs(d) / se) <= Q, d == 0)
+
+
+def welch(groups, weights):
+    """contrast_ci on arrays: lo, hi."""
+    est, se, df = welch_parts(groups, weights)
+    half = sps.t.ppf(Q, df) * se  # df inf gives the normal quantile, as in stats.py
+    return est - half, est + half
+
+
+def welch_covers(groups, weights, truth):
+    est, se, df = welch_parts(groups, weights)
+    return t_covers(est - truth, se, df)
+
+
+def fieller_parts(a, b):
+    ma, mb = a.mean(axis=1), b.mean(axis=1)
+    va, vb = a.var(axis=1, ddof=1) / a.shape[1], b.var(axis=1, ddof=1) / b.shape[1]
+    t2a, t2b = va, (ma / mb) ** 2 * vb
+    with np.errstate(divide="ignore", invalid="ignore"):
+        df = (t2a + t2b) ** 2 / (t2a ** 2 / (a.shape[1] - 1) + t2b ** 2 / (b.shape[1] - 1))
+    return ma, mb, va, vb, np.where(t2a + t2b > 0, df, np.inf)
+
+
+def fieller(a, b):
+    """ratio_ci on arrays: lo, hi (-inf, inf when unbounded)."""
+    ma, mb, va, vb, df = fieller_parts(a, b)
+    q = sps.t.ppf(Q, df)
+    A, B, C = mb * mb - q * q * vb, ma * mb, ma * ma - q * q * va
+    disc = B * B - A * C
+    ok = (A > 0) & (disc >= 0)
+    r = np.sqrt(np.where(ok, disc, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lo, hi = (B - r) / A, (B + r) / A
+    return np.where(ok, lo, -np.inf), np.where(ok, hi, np.inf)
+
+
+def fieller_covers(a, b, r):
+    """Fieller's set is {r: |ma - r mb| <= q sqrt(va + r^2 vb)}; ratio_ci gives it as an
+    interval when A = mb^2 - q^2 vb > 0 (the discriminant is then >= 0), else (-inf, inf)."""
+    ma, mb, va, vb, df = fieller_parts(a, b)
+    with np.errstate(divide="ignore"):
+        bounded = sc.stdtr(df, np.abs(mb) / np.sqrt(vb)) > Q
+    return ~bounded | t_covers(ma - r * mb, np.sqrt(va + r * r * vb), df)
+
+
+def poi(x, y):
+    """poi_ci on arrays: the Wilson interval with min(m, n) trials."""
+    gt, eq = x[:, :, None] > y[:, None, :], x[:, :, None] == y[:, None, :]
+    p = (gt + 0.5 * eq).mean(axis=(1, 2))
+    n = min(x.shape[1], y.shape[1])
+    z2 = sps.norm.ppf(Q) ** 2
+    mid, half = p + z2 / (2 * n), np.sqrt(z2 * p * (1 - p) / n + z2 * z2 / (4 * n * n))
+    return (mid - half) / (1 + z2 / n), (mid + half) / (1 + z2 / n)
+
+
+def counts(idx, n):
+    """n x B matrix: how often each of n positions appears in each row of idx (B x k)."""
+    B = idx.shape[0]
+    flat = (idx + n * np.arange(B)[:, None]).ravel()
+    return np.bincount(flat, minlength=n * B).reshape(B, n).T.astype(float)
+
+
+def iqm_boot(x, seed=S.BOOT_SEED, n_boot=S.N_BOOT):
+    """iqm_ci on arrays, with the function's own resamples: iqm_ci draws the same indices
+    into the sorted sample on every call, and the IQM of a resample of sorted values is the
+    mean of the values at the middle positions of its sorted indices: a matrix product."""
+    n = x.shape[1]
+    g = int(0.25 * n)
+    h = n - 2 * g
+    idx = np.sort(np.random.default_rng(seed).integers(0, n, (n_boot, n)), axis=1)
+    mid = counts(idx[:, g:n - g], n) / h
+    xs = np.sort(x, axis=1)
+    est = xs[:, g:n - g].mean(axis=1)
+    se = np.concatenate([(xs[i:i + CHUNK] @ mid).std(axis=1, ddof=1)
+                         for i in range(0, len(xs), CHUNK)])
+    half = sps.t.ppf(Q, h - 1) * se
+    return est - half, est + half
+
+
+def percentile_boot(a, b, seed=S.BOOT_SEED, n_boot=S.N_BOOT):
+    """percentile_bootstrap_diff on arrays, with the function's own resamples."""
+    rng = np.random.default_rng(seed)
+    ca = counts(rng.integers(0, a.shape[1], (n_boot, a.shape[1])), a.shape[1]) / a.shape[1]
+    cb = counts(rng.integers(0, b.shape[1], (n_boot, b.shape[1])), b.shape[1]) / b.shape[1]
+    lo, hi = [], []
+    for i in range(0, len(a), CHUNK):
+        d = a[i:i + CHUNK] @ ca - b[i:i + CHUNK] @ cb
+        p = np.percentile(d, [50 * (1 - S.LEVEL), 50 * (1 + S.LEVEL)], axis=1)
+        lo.append(p[0])
+        hi.append(p[1])
+    return np.concatenate(lo), np.concatenate(hi)
+
+
+# ---- the scenarios -----------------------------------------------------------------------
+
+SAMPLES = {}
+
+
+def sample(pop, reps, n, tag, keep=True):
+    """reps x n draws from pop, the same for every method that asks with the same tag
+    (kept until the end of the class when keep)."""
+    key = (pop.key, reps, n, tag)
+    if key in SAMPLES:
+        return SAMPLES[key]
+    x = pop.sample(rng_for(repr(key)), (reps, n))
+    if keep:
+        SAMPLES[key] = x
+    return x
+
+
+NS = (3, 5, 10)
+# Two samples: (m, n, SD factor of X, of Y); the SD factors apply to the normal data.
+PAIRS_NORMAL = [(n, n, 1, 1) for n in NS] + [(3, 10, 1, 1), (5, 10, 1, 1)] + \
+    [(n, n, 1, 3) for n in NS] + [(3, 10, 3, 1), (5, 10, 3, 1), (3, 10, 1, 3)]
+PAIRS_WINS = [(n, n, 1, 1) for n in NS] + [(3, 10, 1, 1), (5, 10, 1, 1)]
+WINS_PAIRS = [(Wins(0.75), Wins(0.70)), (Wins(0.93), Wins(0.88))]
+# The normal populations of X and Y for each method, given the SD factors.
+NORMAL_PAIR = {
+    "diff_ci": lambda s1, s2: (Normal(1, s1), Normal(0, s2)),
+    "ratio_ci": lambda s1, s2: (Normal(12, s1), Normal(10, s2)),
+    "log_ratio_ci": lambda s1, s2: (LogNormal(0.2, 0.25 * s1), LogNormal(0, 0.25 * s2)),
+    "poi_ci": lambda s1, s2: (Normal(1, s1), Normal(0, s2)),
+}
+ONE = [Normal(0, 1), Wins(0.70), Wins(0.93)]
+XS = np.arange(6.0)  # six cells, e.g. six budgets
+
+
+def two_sample_scenarios(method):
+    for (m, n, s1, s2) in PAIRS_NORMAL:
+        x, y = NORMAL_PAIR[method](s1, s2)
+        yield "%s %d vs %d, SD %d vs %d" % (x.name, m, n, s1, s2), x, y, m, n
+    for x, y in WINS_PAIRS:
+        for (m, n, _, _) in PAIRS_WINS:
+            yield "%s vs %s, %d vs %d" % (x.name, y.name[len("wins p="):], m, n), x, y, m, n
+
+
+def cell_scenarios():
+    """Six cells: (label, populations, seeds per cell)."""
+    curve = 0.5 * XS + 0.2 * (XS - 2.5) ** 2
+    for n in NS:
+        yield "normal, %d seeds" % n, [Normal(c, 1) for c in curve], [n] * 6
+    yield "normal, seeds 3/10/5", [Normal(c, 1) for c in curve], [3, 10, 5] * 2
+    for n in (3, 5):
+        yield "normal, SD 1/3, %d seeds" % n, [Normal(c, 1 + 2 * (i % 2)) for i, c in
+                                               enumerate(curve)], [n] * 6
+    yield "normal, SD 3/1, seeds 3/10", [Normal(c, 3 - 2 * (i % 2)) for i, c in
+                                         enumerate(curve)], [3, 10] * 3
+    for base in (0.70, 0.905):
+        cells = [Wins(round(base + 0.01 * i, 3)) for i in range(6)]
+        name = "wins p=%.3g..%.3g" % (base, base + 0.05)
+        for n in NS:
+            yield "%s, %d seeds" % (name, n), cells, [n] * 6
+        yield "%s, seeds 3/10/5" % name, cells, [3, 10, 5] * 2
+
+
+def in_interval(lo, hi, truth):
+    return (lo <= truth) & (truth <= hi)
+
+
+class CoverageTest(unittest.TestCase):
+    def record(self, method, label, covered, below=False):
+        cov = float(np.mean(covered))
+        TABLE[(method, label)] = cov
+        floor = KNOWN_SHORT.get((method, label), FLOOR)
+        with self.subTest(method=method, scenario=label):
+            if below:
+                self.assertLess(cov, FLOOR, "%s covers %.3f: %s" % (method, cov, label))
+            else:
+                self.assertGreaterEqual(cov, floor, "%s covers %.3f: %s" % (method, cov, label))
+
+    def same(self, ci, lo, hi):
+        for want, got in ((ci.lo, lo), (ci.hi, hi)):
+            if math.isinf(want):
+                self.assertEqual(want, got)
+            else:
+                self.assertAlmostEqual(want, got, delta=1e-9 * max(1.0, abs(want)))
+
+    # -- one sample --
+
+    def test_mean_ci(self):
+        for pop in ONE:
+            for n in NS:
+                label = "%s, %d seeds" % (pop.name, n)
+                x = sample(pop, REPS, n, "one")
+                lo, hi = welch([x[:CHECKED]], [1.0])
+                for i in range(CHECKED):
+                    self.same(S.mean_ci(x[i]), lo[i], hi[i])
+                self.record("mean_ci", label, welch_covers([x], [1.0], pop.mean))
+
+    def test_iqm_ci(self):
+        for pop in ONE:
+            for n in (S.IQM_MIN_SEEDS, 6, 10):
+                label = "%s, %d seeds" % (pop.name, n)
+                x = sample(pop, REPS_BOOT, n, "iqm")
+                lo, hi = iqm_boot(x)
+                for i in range(CHECKED):
+                    self.same(S.iqm_ci(x[i]), lo[i], hi[i])
+                self.record("iqm_ci", label, in_interval(lo, hi, pop.iqm))
+            for n in range(1, S.IQM_MIN_SEEDS):
+                ci = S.iqm_ci(sample(pop, 1, n, "iqm few", keep=False)[0])
+                self.assertFalse(ci.defined())
+                self.assertEqual(ci.why, "too few seeds (%d, need %d)" % (n, S.IQM_MIN_SEEDS))
+
+    def test_profile_band(self):
+        """Pointwise: each tau's band covers P(X > tau). The Clopper-Pearson bounds depend
+        only on the count k above tau: the function's bounds for k = 0..n are looked up."""
+        for pop in ONE:
+            for n in NS:
+                x = sample(pop, REPS, n, "one")
+                taus = pop.taus()
+                bands = [S.profile_band(np.r_[np.ones(k), np.zeros(n - k)], [0.5])
+                         for k in range(n + 1)]
+                lo_k, hi_k = map(np.concatenate, zip(*bands))
+                k = (x[:, :, None] > np.array(taus)[None, None, :]).sum(axis=1)
+                for i in range(CHECKED):
+                    lo, hi = S.profile_band(x[i], taus)
+                    np.testing.assert_allclose(lo, lo_k[k[i]])
+                    np.testing.assert_allclose(hi, hi_k[k[i]])
+                for j, tau in enumerate(taus):
+                    p = pop.sf(tau)
+                    self.record("profile_band", "%s, %d seeds, P(X > %.3g) = %.2f" % (
+                        pop.name, n, tau, p), in_interval(lo_k[k[:, j]], hi_k[k[:, j]], p))
+
+    # -- two samples --
+
+    def two_sample(self, method, vec, covers, truth):
+        for label, px, py, m, n in two_sample_scenarios(method):
+            x, y = sample(px, REPS, m, "x " + label), sample(py, REPS, n, "y " + label)
+            lo, hi = vec(x[:CHECKED], y[:CHECKED])
+            for i in range(CHECKED):
+                self.same(getattr(S, method)(x[i], y[i]), lo[i], hi[i])
+            self.record(method, label, covers(x, y, truth(px, py)))
+
+    def test_diff_ci(self):
+        self.two_sample("diff_ci", lambda x, y: welch([x, y], [1.0, -1.0]),
+                        lambda x, y, t: welch_covers([x, y], [1.0, -1.0], t),
+                        lambda a, b: a.mean - b.mean)
+
+    def test_ratio_ci(self):
+        self.two_sample("ratio_ci", fieller, fieller_covers, lambda a, b: a.mean / b.mean)
+
+    def test_log_ratio_ci(self):
+        logs = lambda x, y: [np.log(x), np.log(y)]  # noqa: E731
+        self.two_sample("log_ratio_ci", lambda x, y: np.exp(welch(logs(x, y), [1, -1])),
+                        lambda x, y, t: welch_covers(logs(x, y), [1, -1], math.log(t)),
+                        lambda a, b: math.exp(a.elog - b.elog))
+
+    def test_poi_ci(self):
+        self.two_sample("poi_ci", poi, lambda x, y, t: in_interval(*poi(x, y), t),
+                        poi_truth)
+
+    # -- six cells --
+
+    def test_contrast_and_slope_ci(self):
+        contrasts = {"slope_ci": S.slope_weights(XS),
+                     "contrast_ci": np.r_[np.ones(3), -np.ones(3)] / 3}
+        for label, pops, ns in cell_scenarios():
+            groups = [sample(p, REPS, n, "cell %d %s" % (i, label), keep=False)
+                      for i, (p, n) in enumerate(zip(pops, ns))]
+            for method, w in contrasts.items():
+                lo, hi = welch([g[:CHECKED] for g in groups], w)
+                for i in range(CHECKED):
+                    rows = [g[i] for g in groups]
+                    ci = S.slope_ci(XS, rows) if method == "slope_ci" \
+                        else S.contrast_ci(rows, w)
+                    self.same(ci, lo[i], hi[i])
+                truth = float(np.dot(w, [p.mean for p in pops]))
+                self.record(method, label, welch_covers(groups, w, truth))
+
+    # -- no interval below the minimum --
+
+    def test_too_few_seeds(self):
+        a, b = np.array([1.0, 2.0]), np.array([3.0, 4.5, 5.0])
+        for ci in (S.mean_ci(a), S.diff_ci(a, b), S.diff_ci(b, a), S.ratio_ci(a, b),
+                   S.log_ratio_ci(a, b), S.poi_ci(a, b), S.poi_ci(b, a), S.iqm_ci(a),
+                   S.slope_ci(XS, [a, b, b, b, b, b]), S.contrast_ci([b, a], [1, -1])):
+            self.assertFalse(ci.defined())
+            self.assertTrue(ci.why.startswith("too few seeds (2, need"), ci.why)
+
+    def test_known_short_are_scenarios(self):
+        labels = {(m, s[0]) for m in NORMAL_PAIR for s in two_sample_scenarios(m)}
+        labels |= {("mean_ci", "%s, %d seeds" % (p.name, n)) for p in ONE for n in NS}
+        self.assertLessEqual(set(KNOWN_SHORT), labels)
+
+    # -- the harness can fail: the percentile bootstrap does not hold its level --
+
+    def test_percentile_bootstrap_fails(self):
+        for px, py in [(Normal(1, 1), Normal(0, 1))] + WINS_PAIRS:
+            for n in NS:
+                label = "%s vs %s, %d vs %d" % (px.name, py.name[len("wins p="):], n, n) \
+                    if isinstance(px, Wins) else "normal, %d vs %d" % (n, n)
+                x = sample(px, REPS_OLD, n, "old x " + label)
+                y = sample(py, REPS_OLD, n, "old y " + label)
+                lo, hi = percentile_boot(x, y)
+                for i in range(CHECKED):
+                    self.same(S.percentile_bootstrap_diff(x[i], y[i]), lo[i], hi[i])
+                covered = in_interval(lo, hi, px.mean - py.mean)
+                if n < 10:
+                    self.record("percentile_bootstrap_diff", label, covered, below=True)
+                else:
+                    TABLE[("percentile_bootstrap_diff", label)] = float(np.mean(covered))
+
+    @classmethod
+    def tearDownClass(cls):
+        SAMPLES.clear()
+        if os.environ.get("COVERAGE_TABLE"):
+            width = max(len(s) for _, s in TABLE)
+            for (method, label), cov in TABLE.items():
+                mark = " (held to %.2f)" % KNOWN_SHORT[(method, label)] \
+                    if (method, label) in KNOWN_SHORT else ""
+                sys.stderr.write("%-26s %-*s %.3f%s\n" % (method, width, label, cov, mark))
+
+
+if __name__ == "__main__":
+    unittest.main()
