@@ -49,7 +49,7 @@ test-slurm: build
 golden: build
 	rm -rf tests/golden/quick.new
 	$(BUILD)/forage run suites/quick.toml --out tests/golden/quick.new --jobs $(JOBS)
-	$(PYTHON) plots/claims.py --root tests/golden/quick.new --out tests/golden/quick.new/claims --compare-split 4,6 > /dev/null
+	PYTHONPATH=plots $(PYTHON) -m forage_report claims --root tests/golden/quick.new --out tests/golden/quick.new/claims --compare-split 4,6 --suites quick > /dev/null
 	rm -rf tests/golden/quick && mv tests/golden/quick.new tests/golden/quick
 	@echo "golden set refreshed: say why in the commit message"
 
@@ -118,7 +118,7 @@ reproduce: build
 	$(BUILD)/forage run $(PAPER_SUITES) --root $(OUT) $(RUN_FLAGS) && \
 	PYTHONPATH=plots $(PYTHON) -m forage_report figures --root $(OUT) --out $(OUT)/plots --suites $(PAPER_SUITE_NAMES) && \
 	PYTHONPATH=plots $(PYTHON) -m forage_report pareto --root $(OUT) --out $(OUT)/plots --suites $(PAPER_SUITE_NAMES) > /dev/null && \
-	$(PYTHON) plots/claims.py --root $(OUT) --out $(OUT)/claims --suites $(PAPER_SUITE_NAMES) > /dev/null && \
+	PYTHONPATH=plots $(PYTHON) -m forage_report claims --root $(OUT) --out $(OUT)/claims --suites $(PAPER_SUITE_NAMES) > /dev/null && \
 	echo "== make reproduce: trained and drawn in $$(( ($$(date +%s) - start) / 60 )) min (runs already complete in $(OUT) were skipped)"
 	$(call compute_report,$(OUT))
 	$(BUILD)/forage verify results $(OUT)
@@ -131,7 +131,7 @@ reproduce-quick: build
 	@start=$$(date +%s); \
 	$(BUILD)/forage run suites/quick.toml --out $(QUICK_OUT) $(RUN_FLAGS) && \
 	PYTHONPATH=plots $(PYTHON) -m forage_report figures --root $(QUICK_OUT) --out $(QUICK_OUT)/plots --compare-split 4,6 > /dev/null && \
-	$(PYTHON) plots/claims.py --root $(QUICK_OUT) --out $(QUICK_OUT)/claims --compare-split 4,6 > /dev/null && \
+	PYTHONPATH=plots $(PYTHON) -m forage_report claims --root $(QUICK_OUT) --out $(QUICK_OUT)/claims --compare-split 4,6 --suites quick > /dev/null && \
 	echo "== make reproduce-quick: trained and drawn in $$(( $$(date +%s) - start )) s" && \
 	$(BUILD)/forage verify tests/golden/quick $(QUICK_OUT)
 
@@ -141,7 +141,7 @@ reproduce-quick: build
 PAPER_SUITE_NAMES := sharing,approaches,paper-lr,seeds-sharing,seeds-approaches,seeds-paper-lr
 plots: deps
 	PYTHONPATH=plots $(PYTHON) -m forage_report figures --root results --out plots/out --suites $(PAPER_SUITE_NAMES)
-	$(PYTHON) plots/claims.py --root results --out results/claims --suites $(PAPER_SUITE_NAMES)
+	PYTHONPATH=plots $(PYTHON) -m forage_report claims --root results --out results/claims --suites $(PAPER_SUITE_NAMES)
 	PYTHONPATH=plots $(PYTHON) -m forage_report pareto --root results --out plots/out --suites $(PAPER_SUITE_NAMES)
 	$(call compute_report,results)
 
@@ -175,7 +175,7 @@ READINGS_SOURCES := suites/paper/sharing.toml suites/paper/paper-lr.toml
 readings: build
 	@echo "== make readings: $$($(BUILD)/forage list $(READINGS_SUITES) --jobs $(JOBS) | tail -n 1)"
 	$(BUILD)/forage run $(READINGS_SOURCES) $(READINGS_SUITES) --root results --jobs $(JOBS)
-	$(PYTHON) plots/readings.py --root results --out results/readings --figure plots/out
+	PYTHONPATH=plots $(PYTHON) -m forage_report readings --root results --out results/readings --figure plots/out
 
 # Verdicts that decide (issue 14): the seeds the claims report says would decide b3, x1
 # and d2 (10 or fewer per cell), added to the paper suites' 0-4 (resumable). They are part
@@ -237,3 +237,18 @@ test-sanitize: deps
 fuzz: deps
 	@bash ci/deps.sh clang-14 libclang-rt-14-dev
 	bash ci/fuzz.sh $(FUZZ_SECONDS)
+
+# The confirmatory study (docs/confirmatory-plan.md): tuning, then the plan's seeds of every
+# primary cell, then the tuned cells, each stage from the plan's own commit (ci/study.sh
+# builds it in a worktree under BUILD). Resumable; the estimate is printed first.
+# `make confirmatory-timing` runs the timing rounds alone, on a quiet machine.
+.PHONY: confirmatory confirmatory-timing
+confirmatory: deps
+	bash ci/study.sh $(BUILD) $(JOBS) estimate
+	bash ci/study.sh $(BUILD) $(JOBS) tuning
+	PYTHONPATH=plots $(PYTHON) -m forage_report tuning --root results --out results/tuning.md
+	bash ci/study.sh $(BUILD) $(JOBS) primary
+	bash ci/study.sh $(BUILD) $(JOBS) tuned
+
+confirmatory-timing: deps
+	bash ci/study.sh $(BUILD) 1 timing

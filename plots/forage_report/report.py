@@ -88,13 +88,13 @@ CSV_FIELDS = ["id", "lr", "family", "claim", "measured", "n_seeds", "p_holds", "
               "p_holds_holm", "p_fails_holm", "verdict", "depends_on"]
 
 
-def pilot_timing(plan, res, lr, data):
+def pilot_timing(plan, res, lr, data, split=(10, 40)):
     """The pilot has no timing rounds: its timing cells are the CPU ms per training step
     of the approaches' runs made together (one CPU model, common seeds), exploratory."""
     groups = []
     for name in ("timing-sharing", "timing-marl", "timing-centralised"):
         a = plan.cells[name].approach
-        groups.append(res.get(a, lr, (10, 40) if a == "sharing" else None))
+        groups.append(res.get(a, lr, split if a == "sharing" else None))
     together = R.common_seeds(groups)
     for name, runs in zip(("timing-sharing", "timing-marl", "timing-centralised"), together):
         ms = [R.step_cpu_ms(r) for r in runs]
@@ -102,9 +102,12 @@ def pilot_timing(plan, res, lr, data):
     return data
 
 
-def pilot_results(plan, res, lr):
-    data, seeds = celldata.gather(plan, res.runs, lr, step="cpu")
-    data = pilot_timing(plan, res, lr, data)
+def pilot_results(plan, res, lr, split=(10, 40)):
+    """The primary family on the pilot's runs at lr; split stands for the plan's 10 x 40
+    (a smaller world's own split)."""
+    split = None if tuple(split) == (10, 40) else tuple(split)
+    data, seeds = celldata.gather(plan, res.runs, lr, step="cpu", split=split)
+    data = pilot_timing(plan, res, lr, data, split or (10, 40))
     return claims.evaluate_family(plan.family("primary"), data, 1 - plan.level), seeds, data
 
 
@@ -206,7 +209,7 @@ def rules_section(plan):
     return out + [""]
 
 
-def pilot_section(plan, res, lrs):
+def pilot_section(plan, res, lrs, split=(10, 40)):
     """The pilot's runs under the plan's rules, one Holm family per learning rate."""
     out = ["## Pilot (exploratory): the plan's rules on the runs of this root", "",
            "**Exploratory.** These runs sized the plan: their margins were first written after "
@@ -218,7 +221,7 @@ def pilot_section(plan, res, lrs):
     for lr in lrs:
         if not res.has_lr(lr):
             continue
-        results, seeds, _ = pilot_results(plan, res, lr)
+        results, seeds, _ = pilot_results(plan, res, lr, split)
         by_lr[lr] = results
         seeds_by["lr %g" % lr] = seeds
         out += ["### lr %g" % lr, "", verdict_table(results)]
@@ -276,7 +279,7 @@ def write(root, out_prefix, plan_path, split=(10, 40), lrs=PILOT_LRS, suites=PIL
          "Analysis environment: %s." % (now, root, environment()), ""]
     L += confirmatory_section(plan, state, results, seeds, dropped, commits)
     csv = [r for fam in results.values() for r in csv_rows(fam, "confirmatory")]
-    pilot, by_lr, pilot_csv = pilot_section(plan, res, lrs)
+    pilot, by_lr, pilot_csv = pilot_section(plan, res, lrs, split)
     L += pilot + [""]
     csv += pilot_csv
     for lr in lrs:

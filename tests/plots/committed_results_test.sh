@@ -11,7 +11,7 @@ cd "$repo"
 report() { PYTHONPATH=plots "$python" -m forage_report "$@"; }
 report figures --root results --out "$out/figures" > "$out/figures.log" 2>&1 ||
   { cat "$out/figures.log"; echo "0 passed, 1 failed"; exit 1; }
-"$python" plots/claims.py --root results --out "$out/claims" > "$out/claims.log" 2>&1 ||
+report claims --root results --out "$out/claims" > "$out/claims.log" 2>&1 ||
   { cat "$out/claims.log"; echo "1 passed, 1 failed"; exit 1; }
 n=$(ls "$out/figures"/*.png 2>/dev/null | wc -l)
 [ -s "$out/claims.md" ] && [ "$n" -gt 0 ] || { echo "1 passed, 1 failed"; exit 1; }

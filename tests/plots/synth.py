@@ -58,10 +58,11 @@ def _csv(path, header, rows):
 def write_run(root, suite, cell, approach, seed, *, lifetimes=10, epl=40, lr=0.001,
               team_eval, adv_eval, rewards=None, step_mean_s=0.002, step_var_s=1e-6,
               cost=None, status="complete", size=100, train_episodes=None, same_as=None,
-              extra_config=None):
+              extra_config=None, extra_manifest=None):
     """One run directory. team_eval / adv_eval: per evaluation episode team and adversary
     totals. rewards: 5 tuples (r_c, r_e, r_a) for leader, ally1..4. extra_config:
-    {table: {key: value}} set in the manifest's config. Returns its path."""
+    {table: {key: value}} set in the manifest's config; extra_manifest: keys set in the
+    manifest itself. Returns its path."""
     d = os.path.join(root, suite, cell, "seed-%d" % seed)
     os.makedirs(d, exist_ok=True)
     cfg = config(approach, lifetimes, epl, lr, seed, eval_episodes=len(team_eval), size=size)
@@ -77,6 +78,7 @@ def write_run(root, suite, cell, approach, seed, *, lifetimes=10, epl=40, lr=0.0
               "torch_version": "1.13.0", "blas": "libopenblas-test.so", "blas_core": "TestCore",
               "threads": 1, "openblas_coretype": "TestCore", "wall_s": 1.0, "cpu_s": 1.0,
               "config": cfg})
+    m.update(extra_manifest or {})
     with open(os.path.join(d, "manifest.json"), "w") as f:
         json.dump(m, f, indent=2)
     # eval.csv: the leader holds the whole team total, adv1 the adversaries' total.

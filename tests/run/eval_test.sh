@@ -77,6 +77,14 @@ check "another seed: another eval.csv" test "$(cat "$run/eval.csv")" != "$(head 
 check "--episodes 6: six rows" test "$(wc -l < "$work/seed7/eval.csv")" -eq 7
 check "another seed: recorded" grep -q '"seed": 7' "$work/seed7/eval.json"
 
+# The evaluation worlds are prefix-stable: more episodes at the run's seed begin with the
+# run's own (the confirmatory plan reads the paper's 50 of its 500 this way), every approach.
+for cell in sharing marl centralised shared-dqn; do
+  "$forage" eval "$work/runs/$cell/seed-0" --out "$work/prefix-$cell" --episodes 9 > /dev/null 2>&1
+  check "$cell: 9 episodes begin with the run's 4" \
+    test "$(cat "$work/runs/$cell/seed-0/eval.csv")" = "$(head -n 5 "$work/prefix-$cell/eval.csv")"
+done
+
 # Its own output is replaced; anything else is not.
 "$forage" eval "$run" --out "$work/seed7" > /dev/null 2>&1
 check "its own --out replaced: exit 0" test $? -eq 0
