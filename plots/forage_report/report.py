@@ -134,6 +134,11 @@ def confirmatory_state(plan, runs):
     data, seeds = celldata.gather(plan, keep, plan.learning_rate, tuned=tuned)
     want = {name: (plan.raw["timing"]["seeds"] if c.suite == "timing" else plan.seeds)
             for name, c in plan.cells.items()}
+    # A tuned cell is needed where tuning moved its approach off the primary rate.
+    want.update({name + planmod.TUNED: plan.seeds for name, c in plan.cells.items()
+                 if c.suite != "timing" and c.approach in tuned
+                 and not math.isclose(tuned[c.approach], plan.learning_rate)
+                 and any(name + planmod.TUNED in cl.cells() for cl in plan.family("tuned"))})
     short = [c for c, s in want.items() if sorted(seeds.get(c, [])) != sorted(s)]
     if short:
         return "in progress", {}, seeds, dropped, commits

@@ -198,6 +198,20 @@ class ConfirmatoryTest(TempDirTest):
         self.assertEqual(v["e1"], claims.HOLDS)       # 1.8 / 8.0 = 0.225
         self.assertEqual(v["e2"], claims.FAILS)       # sharing is faster than centralised
         self.assertNotIn("tuned", results)            # no tuning: the primary rate only
+        # Tuning moved MARL to 0.003 (tuned.toml beside a copy of the plan): the tuned cells
+        # are needed too, so the study is in progress until they exist.
+        shutil.copy(PLAN, os.path.join(self.tmp, "plan.toml"))
+        with open(os.path.join(self.tmp, "tuned.toml"), "w") as f:
+            f.write("[tuned]\n[tuned.rates]\nsharing = 0.001\nmarl = 0.003\n"
+                    "centralised = 0.001\nshared-dqn = 0.001\n")
+        primary_plan, self.plan = self.plan, planmod.load(os.path.join(self.tmp, "plan.toml"))
+        self.assertEqual(self.state()[0], "in progress")
+        for s in p.seeds:
+            conf_run(self.tmp, p, "confirmatory-tuned", "marl-tuned", "marl", s, 390, lr=0.003)
+        state, results, _, _, _ = self.state()
+        self.assertEqual(state, "complete")
+        self.assertIn("tuned", results)
+        self.plan = primary_plan
         # One run from another commit: no confirmatory verdicts.
         d = os.path.join(self.tmp, "confirmatory-sharing", "marl", "seed-%d" % p.seeds[0])
         shutil.rmtree(d)
