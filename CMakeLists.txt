@@ -198,6 +198,8 @@ add_test(NAME plots_committed COMMAND bash ${CMAKE_SOURCE_DIR}/tests/plots/commi
 add_test(NAME numerics COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/numerics_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 add_test(NAME verify COMMAND bash ${CMAKE_SOURCE_DIR}/tests/verify/verify_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 add_test(NAME trust COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/trust_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
+# run.plan: the analysis plan's sha256 in every manifest, and resumes refused when it changed.
+add_test(NAME plan COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/plan_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 add_test(NAME signal COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/signal_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 # forage_env from Python (pytest): the simulate trace step for step, PettingZoo's API rules.
 add_test(NAME python COMMAND ${FORAGE_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)

@@ -36,7 +36,13 @@ inline constexpr std::string_view kApproaches = "sharing|marl|centralised|shared
   X(bool, save_models, false, ParamCheck{}, "",                                              \
     "write the team's final networks beside the results (leader.pt and ally-K.pt, "          \
     "agent-K.pt, central.pt or shared.pt; LibTorch's format) for forage eval (output only: " \
-    "not part of config_sha256; named in config.toml and the manifest only when true)")
+    "not part of config_sha256; named in config.toml and the manifest only when true)")      \
+  X(std::string, plan, "", ParamCheck{}, "",                                                 \
+    "the analysis plan the runs answer to: a file, relative to the directory of the suite "  \
+    "file (or absolute), that must exist; each run's manifest records it as plan and the "   \
+    "sha256 of its bytes as plan_sha256, and forage run refuses to skip a complete run "     \
+    "made under another plan; \"\": no plan (output only: not part of config_sha256 nor "    \
+    "config.toml; set in [run], not a sweep axis)")
 
 #define FORAGE_NETWORK_PARAMS(X)                         \
   X(int, conv1_channels, 16, Range(1, 4096), "channels", \

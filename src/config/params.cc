@@ -99,6 +99,7 @@ std::string FormatCheck(const ParamSpec& spec) {
   const ParamCheck& c = spec.check;
   if (spec.kind == ParamKind::kBool) return "true or false";
   if (!c.choices.empty()) return std::string(c.choices);
+  if (spec.kind == ParamKind::kString) return "any string";
   const bool integral = spec.kind == ParamKind::kInt || spec.kind == ParamKind::kIntList;
   auto bound = [&](double v) {
     return integral ? std::to_string(static_cast<long long>(v)) : FormatDouble(v);
@@ -201,10 +202,16 @@ std::string CheckValue(const ParamSpec& spec, const ParamValue& value) {
 }
 
 bool OutputOnly(const ParamSpec& spec) {
-  return spec.table == "run" && (spec.key == "trace_eval" || spec.key == "save_models");
+  return spec.table == "run" &&
+         (spec.key == "trace_eval" || spec.key == "save_models" || spec.key == "plan");
 }
 
 bool Recorded(const ParamSpec& spec, const Config& config) {
+  // run.plan is a path relative to the suite file that sets it: config.toml (itself a
+  // suite, read from the run directory) could not resolve it, and the same plan written
+  // as another path would differ line for line. The manifest records it instead (plan,
+  // plan_sha256).
+  if (spec.table == "run" && spec.key == "plan") return false;
   // Added after the record of December 2026: run.save_models (issue 16) and the readings
   // of issue 14.
   static const std::vector<std::string> kLate = {"run.save_models", "env.move_order",

@@ -54,6 +54,10 @@ ordered_json ToJson(const Manifest& m) {
   j["seed"] = m.seed;
   if (!m.same_as.empty()) j["same_as"] = m.same_as;
   j["config_sha256"] = m.config_sha256;
+  if (!m.plan_sha256.empty()) {
+    j["plan"] = m.plan;
+    j["plan_sha256"] = m.plan_sha256;
+  }
   j["status"] = m.status;
   j["training_episodes"] = m.training_episodes;
   j["eval_episodes"] = m.eval_episodes;
@@ -116,13 +120,19 @@ std::string Layout(const ordered_json& j) {
 std::string ManifestText(const Manifest& m) { return Layout(ToJson(m)); }
 
 std::string CopiedManifestText(const Manifest& from, const std::string& suite,
-                               const std::string& cell, const std::string& from_id) {
+                               const std::string& cell, const std::string& from_id,
+                               const std::string& plan, const std::string& plan_sha256) {
   const ordered_json& source = from.json.empty() ? ToJson(from) : from.json;
   ordered_json out;
   for (const auto& [key, value] : source.items()) {
     if (key == "config_sha256") out["same_as"] = from_id;
-    if (key == "same_as") continue;
+    // The copy records the plan of its own suite, where ToJson puts it.
+    if (key == "same_as" || key == "plan" || key == "plan_sha256") continue;
     out[key] = key == "suite" ? ordered_json(suite) : key == "cell" ? ordered_json(cell) : value;
+    if (key == "config_sha256" && !plan_sha256.empty()) {
+      out["plan"] = plan;
+      out["plan_sha256"] = plan_sha256;
+    }
   }
   return Layout(out);
 }
@@ -146,6 +156,8 @@ Manifest ParseManifest(const std::string& text, const std::string& path) {
   m.eval_episodes = static_cast<int>(IntKey(j, "eval_episodes", path));
   m.eval_successes = static_cast<int>(IntKey(j, "eval_successes", path));
   m.same_as = OptionalString(j, "same_as", path);
+  m.plan = OptionalString(j, "plan", path);
+  m.plan_sha256 = OptionalString(j, "plan_sha256", path);
   std::string* facts[] = {
       &m.numerics,          &m.torch_version, &m.blas,           &m.openblas,   &m.blas_variant,
       &m.blas_core,         &m.openblas_core, &m.onednn_version, &m.onednn_isa, &m.aten_capability,

@@ -27,6 +27,9 @@ struct Manifest {
   // What the run is. A copy (same config as a run of another suite or cell) names the
   // run it is the same as.
   std::string suite, cell, approach, config_sha256, same_as;
+  // The analysis plan (run.plan) as the suite writes it and the sha256 of its bytes; both
+  // empty, and absent from the file, without a plan.
+  std::string plan, plan_sha256;
   std::string status = "complete";
   std::int64_t seed = 0;
   int training_episodes = 0, eval_episodes = 0, eval_successes = 0;
@@ -58,10 +61,12 @@ Manifest ParseManifest(const std::string& text, const std::string& path);
 // Reads and parses DIR/manifest.json's PATH. Throws ResultsError.
 Manifest ReadManifest(const std::string& path);
 
-// The manifest of a copy of FROM's run as suite SUITE, cell CELL: every other key as
-// FROM has it (unknown keys too), and same_as naming FROM_ID.
+// The manifest of a copy of FROM's run as suite SUITE, cell CELL under analysis plan PLAN
+// (sha256 PLAN_SHA256; both empty for none): every other key as FROM has it (unknown keys
+// too), and same_as naming FROM_ID.
 std::string CopiedManifestText(const Manifest& from, const std::string& suite,
-                               const std::string& cell, const std::string& from_id);
+                               const std::string& cell, const std::string& from_id,
+                               const std::string& plan, const std::string& plan_sha256);
 
 // The value of a manifest key as text ("" when absent): facts are compared as text.
 std::string KeyText(const Manifest& m, const std::string& key);

@@ -47,8 +47,10 @@ const std::vector<std::string>& MachineKeys() {
 
 const std::vector<std::string>& ProvenanceKeys() {
   // same_as: a copy names the run it copies; an executed run with the same bits does not.
+  // plan, plan_sha256: the analysis plan a run answers to (run.plan), only when it names one.
   static const std::vector<std::string> v = {"cpu_model",   "forage_version", "git_commit",
-                                             "started_utc", "finished_utc",   "same_as"};
+                                             "started_utc", "finished_utc",   "same_as",
+                                             "plan",        "plan_sha256"};
   return v;
 }
 
@@ -152,10 +154,21 @@ std::string SchemaMarkdown() {
          " | recorded, shown not to decide the bits (every OpenBLAS build gives the same bits on "
          "one thread) |\n";
   out += "| provenance | " + list(ProvenanceKeys()) +
-         " | when, with what build, on what CPU; `same_as` names the run a copy copies |\n";
+         " | when, with what build, on what CPU; `same_as` names the run a copy copies; `plan` "
+         "(the suite's `run.plan`, as written) and `plan_sha256` (the sha256 of the plan file's "
+         "bytes when the suite was loaded) only when the suite names an analysis plan |\n";
   out += "| timing | " + list(TimingKeys()) + " | wall and CPU seconds of the run |\n";
   out += std::string("| integrity | `") + kFilesKey +
          "` | size and sha256 of every file the run wrote |\n";
+  out +=
+      "\n## Analysis plan\n\nA suite that sets `run.plan` ties its runs to that file: the "
+      "suite's runs record `plan` and `plan_sha256` (one hash per invocation, read when the "
+      "suite is loaded; the key is output only, so `config_sha256`, `config.toml` and the "
+      "manifest's `config` do not change). `forage run` neither skips nor replaces a complete run "
+      "whose `plan_sha256` differs from the plan's sha256 now (or that has one while the suite "
+      "names none, or none while it names one): it names the run directory and both hashes and "
+      "exits 2 before it writes anything. A copy (`same_as`) is made only from a run of the same "
+      "plan.\n";
   out +=
       "\n## Timing\n\nColumns whose names end in `_s` (every CSV) and `cost.csv` metrics "
       "ending in `_cpu_s` are timing: they differ from run to run. Everything else is "

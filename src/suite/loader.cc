@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/sha256.h"
 #include "suite/loader_impl.h"
 #include "suite/names.h"
 
@@ -105,8 +106,42 @@ Suite Loader::Load(std::string_view text) {
       }
     }
   }
+  ReadPlan(config, suite);
   ExpandCells(axes, config, suite);
   return suite;
+}
+
+void Loader::ReadPlan(const Config& config, Suite& suite) const {
+  namespace fs = std::filesystem;
+  const std::string& plan = config.run.plan;
+  if (plan.empty()) return;
+  const bool relative = fs::path(plan).is_relative();
+  const fs::path file = relative ? fs::path(path_).parent_path() / plan : fs::path(plan);
+  suite.plan_file = file.lexically_normal().string();
+  const toml::source_region where = Where(where_, "run.plan");
+  auto fail = [&](const std::string& why) {
+    Fail(where, "run.plan", "the analysis plan '" + Shown(suite.plan_file) + "' " + why);
+  };
+  std::error_code ec;
+  const fs::file_status status = fs::status(file, ec);
+  if (!fs::exists(status)) {
+    fail(std::string("does not exist") +
+         (relative ? " (a relative run.plan is relative to the suite file's directory)" : ""));
+  }
+  if (fs::is_directory(status)) fail("is a directory, not a file");
+  if (!fs::is_regular_file(status)) fail("is not a regular file");
+  // A plan is a short text: a larger file is a wrong path (data, an image), and reading it
+  // whole would take the memory.
+  constexpr std::uintmax_t kMaxPlanBytes = std::uintmax_t{16} << 20;
+  if (const std::uintmax_t bytes = fs::file_size(file, ec); !ec && bytes > kMaxPlanBytes) {
+    fail("holds " + std::to_string(bytes) + " bytes; a plan is a text of at most 16 MiB");
+  }
+  std::ifstream in(file, std::ios::binary);
+  if (!in) fail("cannot be read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) fail("cannot be read");
+  suite.plan_sha256 = Sha256Hex(text.str());
 }
 
 void Loader::ReadSuiteTable(const toml::key& key, const toml::node& node, Suite& suite) {

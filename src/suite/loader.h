@@ -37,11 +37,17 @@ struct Suite {
   std::string path;
   std::string description;
   std::vector<Cell> cells;
+  // The analysis plan (run.plan, the same in every cell): its file as found from the suite
+  // file's directory, and the sha256 of its bytes, read once when the suite is loaded, so
+  // that every run of one invocation records the same plan. Both empty without a plan.
+  std::string plan_file;
+  std::string plan_sha256;
 };
 
 // Reads and validates a suite file. Throws SuiteError.
 Suite LoadSuite(const std::string& path);
-// The same from text; `path` is only used in messages and for the default name.
+// The same from text; `path` is used in messages, for the default name and to find
+// run.plan (relative to its directory).
 Suite ParseSuite(std::string_view text, const std::string& path);
 
 // The closest of `candidates` to `word` when it is a plausible misspelling, else "".

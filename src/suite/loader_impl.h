@@ -71,6 +71,9 @@ class Loader {
   static toml::source_region Where(const std::map<std::string, toml::source_region>& where,
                                    const std::string& path);
 
+  // Checks and hashes the file run.plan names (set in [run], so one for every cell).
+  void ReadPlan(const Config& config, Suite& suite) const;
+
   // Rules between keys.
   void Validate(Config& config, const std::map<std::string, toml::source_region>& where) const;
 

@@ -63,8 +63,12 @@ Config WithOverrides(const Config& base,
     if (!tables.count(table)) order.push_back(table);
     tables[table] += line;
   };
+  const bool plan_overridden = wanted.count("run.plan") > 0;
   for (const ParamSpec& p : AllParams()) {
     const auto it = wanted.find(p.path());
+    // The base's run.plan is relative to its own suite file, not to `label`: it is carried
+    // over below, not looked for again.
+    if (p.path() == "run.plan" && it == wanted.end()) continue;
     const std::string value = it != wanted.end() ? it->second : FormatValue(p.get(base));
     if (it != wanted.end()) wanted.erase(it);
     add(std::string(p.table), std::string(p.key) + " = " + value + "\n");
@@ -77,7 +81,9 @@ Config WithOverrides(const Config& base,
   for (const std::string& t : order) text += "[" + t + "]\n" + tables[t] + "\n";
   try {
     Suite s = ParseSuite(text, label);
-    return s.cells.front().config;
+    Config config = s.cells.front().config;
+    if (!plan_overridden) config.run.plan = base.run.plan;
+    return config;
   } catch (const SuiteError& e) {
     // The lines are of text made here, not the user's: name the key only.
     throw SuiteError(label, 0, 0, e.key(), e.message());

@@ -37,6 +37,10 @@ Loader::Axis Loader::ReadAxis(const toml::table& t) {
       if (spec->table == "run" && spec->key == "seeds") {
         Fail(k.source(), "sweep." + path, "seeds are not a sweep axis: list them in [run] seeds");
       }
+      if (spec->table == "run" && spec->key == "plan") {
+        Fail(k.source(), "sweep." + path,
+             "the analysis plan is one per suite file, not a sweep axis: set it in [run] plan");
+      }
       const toml::array* a = v.as_array();
       if (!a || a->empty())
         Fail(v.source(), "sweep." + path, "expected a non-empty list of values");

@@ -268,6 +268,9 @@ int ExecuteRunInTemp(const RunRequest& run, const std::function<void()>& on_epis
   m.approach = config.run.approach;
   m.seed = run.seed;
   m.config_sha256 = ConfigSha256(config, run.seed);
+  // Hashed once when the suite was loaded: every run of this invocation records one plan.
+  m.plan = config.run.plan;
+  m.plan_sha256 = run.suite->plan_sha256;
   m.training_episodes = config.run.training_episodes();
   m.eval_episodes = config.run.eval_episodes;
   m.eval_successes = successes;

@@ -26,6 +26,29 @@ bool CoversOutputs(const RunRequest& from, const RunRequest& to) {
   return a.trace_eval >= b.trace_eval && (a.save_models || !b.save_models);
 }
 
+// Whether TO may be a copy of FROM's results: FROM holds the outputs TO asks for, and was
+// made under the same analysis plan (a copy of a run made before the plan, or under
+// another, would record a plan that was not in force when it was trained).
+bool CanCopy(const RunRequest& from, const RunRequest& to) {
+  return CoversOutputs(from, to) && from.suite->plan_sha256 == to.suite->plan_sha256;
+}
+
+// Why the complete results in run.dir (CHECK) may not be skipped as this run's: they were
+// made under another analysis plan than the one the suite names now, or "".
+std::string PlanConflict(const RunRequest& run, const results::RunCheck& check) {
+  const std::string& there = check.manifest->plan_sha256;
+  const std::string& now = run.suite->plan_sha256;
+  if (there == now) return "";
+  const std::string made =
+      there.empty() ? "under no analysis plan" : "under the analysis plan with sha256 " + there;
+  const std::string named =
+      now.empty() ? "names no analysis plan (run.plan)"
+                  : "names the plan " + run.suite->plan_file + ", whose sha256 is now " + now;
+  return run.dir + " holds complete results made " + made + ", but suite " + run.suite->path + " " +
+         named + ": restore the plan they were made under, or move the directory away " +
+         "(it is left as it is)";
+}
+
 // Whether a complete run directory holds model files (run.save_models).
 bool HasModels(const results::RunCheck& check) {
   if (!check.manifest) return false;
@@ -44,7 +67,8 @@ void CopyRun(const RunRequest& from, const RunRequest& to) {
     std::string text = ReadFile(entry.path().string());
     if (name == results::kManifest) {
       text = results::CopiedManifestText(results::ParseManifest(text, entry.path().string()),
-                                         to.suite->name, to.cell->name, from.id);
+                                         to.suite->name, to.cell->name, from.id,
+                                         to.cell->config.run.plan, to.suite->plan_sha256);
     }
     files.emplace_back(name, text);
   }
@@ -150,6 +174,7 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
   std::vector<std::pair<size_t, RunRequest>> copies;  // (index in runs or SIZE_MAX, copy)
   std::vector<std::pair<std::string, RunRequest>> done_by_sha;
   std::vector<std::string> run_sha;
+  std::vector<std::string> plan_conflicts;
   int refused = 0;
   for (const RunRequest& r : ExpandRuns(suites, options)) {
     if (!options.only.empty() &&
@@ -160,6 +185,11 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
     // Each run directory is read and its files hashed once for both questions.
     const results::RunCheck check = results::InspectRun(r.dir);
     if (CompleteFor(check, r)) {
+      if (const std::string conflict = PlanConflict(r, check); !conflict.empty()) {
+        std::fprintf(stderr, "forage: run %s refused: %s\n", r.id.c_str(), conflict.c_str());
+        plan_conflicts.push_back(r.dir);
+        continue;
+      }
       std::fprintf(stderr, "skip %s: complete results exist\n", r.id.c_str());
       done_by_sha.emplace_back(sha, r);
       continue;
@@ -178,7 +208,7 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
     // extra output, not a different result), so a copy serves only a run that asks for no
     // more traces than its source, and for models only if its source has them.
     size_t same = 0;
-    while (same < runs.size() && !(run_sha[same] == sha && CoversOutputs(runs[same], r))) ++same;
+    while (same < runs.size() && !(run_sha[same] == sha && CanCopy(runs[same], r))) ++same;
     if (same < runs.size()) {
       copies.emplace_back(same, r);
       continue;
@@ -186,10 +216,19 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
     run_sha.push_back(sha);
     runs.push_back(r);
   }
+  // Results of another plan are neither skipped nor replaced: the invocation stops before
+  // it writes anything.
+  if (!plan_conflicts.empty()) {
+    throw results::ResultsError(std::to_string(plan_conflicts.size()) +
+                                " complete run(s) were made under another analysis plan than "
+                                "the suite names now (" +
+                                plan_conflicts.front() +
+                                (plan_conflicts.size() > 1 ? ", ..." : "") + "): nothing was run");
+  }
   // A run identical to one already complete elsewhere is copied, not rerun.
   for (size_t i = 0; i < runs.size();) {
     auto it = std::find_if(done_by_sha.begin(), done_by_sha.end(), [&](const auto& d) {
-      return d.first == run_sha[i] && CoversOutputs(d.second, runs[i]);
+      return d.first == run_sha[i] && CanCopy(d.second, runs[i]);
     });
     if (it == done_by_sha.end()) {
       ++i;

@@ -171,6 +171,8 @@ std::string DescribeFacts(const Manifest& m) {
   for (const char* k : {"blas_variant", "cpu_model", "forage_version"}) {
     out += std::string(";") + k + "=" + results::KeyText(m, k);
   }
+  // Only runs made under an analysis plan name one: the facts of the others read as before.
+  if (!m.plan_sha256.empty()) out += ";plan_sha256=" + m.plan_sha256;
   return out;
 }
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "config/config.h"
+#include "core/sha256.h"
 #include "suite/select.h"
 #include "support/test_files.h"
 
@@ -357,8 +358,9 @@ TEST_CASE("ResolvedToml includes every recorded key, and only known keys", "[loa
     CHECK(root.size() == AllTables().size());
     // Reading the text back gives the same config.
     CHECK(ResolvedToml(Parse(ResolvedToml(config))) == ResolvedToml(config));
-    if (!text.empty()) CHECK(recorded == AllParams().size());
-    if (text.empty()) CHECK(recorded == AllParams().size() - 6);
+    // run.plan never is: the manifest records the plan (plan, plan_sha256).
+    if (!text.empty()) CHECK(recorded == AllParams().size() - 1);
+    if (text.empty()) CHECK(recorded == AllParams().size() - 7);
   }
   // Registry sanity: the tables a suite file has.
   CHECK(AllTables() == std::vector<std::string_view>{"env", "reward", "run", "network", "dqn",
@@ -438,11 +440,24 @@ TEST_CASE("The shipped suites load", "[loader]") {
   CHECK(c.world.env.radius == 5);
   CHECK(c.world.env.spawn_sigma == 3.0);
   CHECK(c.dqn.warmup == 200);
+  // Every TOML file there is a suite, except the analysis plans suites name (run.plan).
+  namespace fs = std::filesystem;
+  std::vector<fs::path> suites, plans;
   for (const auto& entry :
-       std::filesystem::recursive_directory_iterator(std::string(FORAGE_SOURCE_DIR) + "/suites")) {
-    if (entry.path().extension() != ".toml") continue;
-    INFO(entry.path());
-    CHECK_NOTHROW(LoadSuite(entry.path().string()));
+       fs::recursive_directory_iterator(std::string(FORAGE_SOURCE_DIR) + "/suites")) {
+    if (entry.path().extension() == ".toml") suites.push_back(fs::canonical(entry.path()));
+  }
+  for (const fs::path& path : suites) {
+    try {
+      const Suite s = LoadSuite(path.string());
+      if (!s.plan_file.empty()) plans.push_back(fs::canonical(s.plan_file));
+    } catch (const SuiteError&) {
+    }
+  }
+  for (const fs::path& path : suites) {
+    if (std::find(plans.begin(), plans.end(), path) != plans.end()) continue;
+    INFO(path);
+    CHECK_NOTHROW(LoadSuite(path.string()));
   }
 }
 
@@ -801,4 +816,70 @@ TEST_CASE("The world cell: named, or the first when every cell plays one world",
   CHECK_THROWS_WITH(WorldCell(two, ""), Contains("play different worlds") && Contains("size=30"));
   CHECK_THROWS_WITH(WorldCell(two, "nope"),
                     Contains("no cell named 'nope'") && Contains("two.toml"));
+}
+
+TEST_CASE("run.plan: the plan file, found from the suite file's directory, and its sha256",
+          "[loader][plan]") {
+  TempDir dir("plan");
+  const std::string plan_text = "alpha = 0.05\n";
+  WriteText(dir / "study/plan.toml", plan_text);
+  WriteText(dir / "study/suite.toml",
+            "[run]\nplan = \"plan.toml\"\nseeds = [0, 1]\n[[sweep]]\n\"env.size\" = [14, 16]\n");
+  const Suite s = LoadSuite(dir / "study/suite.toml");
+  CHECK(s.plan_sha256 == Sha256Hex(plan_text));
+  CHECK(s.plan_file == dir / "study/plan.toml");
+  REQUIRE(s.cells.size() == 2);
+  for (const Cell& c : s.cells) CHECK(c.config.run.plan == "plan.toml");  // as written
+  // Output only, and never in the recorded config: config.toml and config_sha256's text
+  // are those of the same suite without a plan.
+  Config bare = s.cells[0].config;
+  bare.run.plan.clear();
+  CHECK(ResolvedToml(s.cells[0].config, 0) == ResolvedToml(bare, 0));
+  CHECK(ResolvedToml(s.cells[0].config, 0, true) == ResolvedToml(bare, 0, true));
+  CHECK(ResolvedToml(s.cells[0].config).find("plan") == std::string::npos);
+
+  // An absolute path is taken as it is; no plan, or "", is no plan.
+  WriteText(dir / "elsewhere.toml", "[run]\nplan = \"" + (dir / "study/plan.toml") + "\"\n");
+  CHECK(LoadSuite(dir / "elsewhere.toml").plan_sha256 == Sha256Hex(plan_text));
+  CHECK(ParseSuite("[run]\nplan = \"\"\n", dir / "x.toml").plan_sha256.empty());
+  CHECK(ParseSuite("[run]\nseeds = [0]\n", dir / "x.toml").plan_sha256.empty());
+}
+
+TEST_CASE("run.plan: a missing plan, a directory, another type or a sweep axis is an error",
+          "[loader][plan]") {
+  TempDir dir("plan-errors");
+  const std::string suite = dir / "s.toml";
+  auto error_of = [&](const std::string& text) -> SuiteError {
+    try {
+      ParseSuite(text, suite);
+    } catch (const SuiteError& e) {
+      return e;
+    }
+    FAIL("no SuiteError for:\n" << text);
+    throw std::logic_error("unreachable");
+  };
+  const SuiteError missing = error_of("[run]\nseeds = [0]\nplan = \"no-plan.toml\"\n");
+  CHECK(missing.line() == 3);
+  CHECK(missing.column() == 8);
+  CHECK(missing.key() == "run.plan");
+  CHECK_THAT(missing.what(), Contains(suite + ":3:8: run.plan: "));
+  CHECK_THAT(missing.what(), Contains(dir / "no-plan.toml"));
+  CHECK_THAT(missing.what(), Contains("does not exist"));
+  std::filesystem::create_directories(dir / "plan.d");
+  CHECK_THAT(error_of("[run]\nplan = \"plan.d\"\n").what(), Contains("is a directory"));
+  CHECK_THAT(error_of("[run]\nplan = \"/dev/null\"\n").what(), Contains("not a regular file"));
+  CHECK_THAT(error_of("[run]\nplan = 3\n").what(), Contains("expected string, got an integer"));
+  const SuiteError swept = error_of("[[sweep]]\n\"run.plan\" = [\"a.toml\", \"b.toml\"]\n");
+  CHECK(swept.key() == "sweep.run.plan");
+  CHECK_THAT(swept.what(), Contains("not a sweep axis"));
+}
+
+TEST_CASE("Overrides keep the base's plan without looking for it again", "[select][plan]") {
+  TempDir dir("plan-overrides");
+  WriteText(dir / "study/plan.toml", "x = 1\n");
+  WriteText(dir / "study/suite.toml", "[run]\nplan = \"plan.toml\"\n");
+  const Config base = LoadSuite(dir / "study/suite.toml").cells[0].config;
+  const Config c = WithOverrides(base, {{"env.size", "16"}}, "o.toml");
+  CHECK(c.run.plan == "plan.toml");
+  CHECK(c.world.env.size == 16);
 }
