@@ -5,7 +5,8 @@ change when they train longer?
 
 Reads the runs of the suite `budget` (suites/budget.toml: every approach at 400, 800 and
 1,600 training episodes, 40 episodes per lifetime, 3 seeds) and, per approach and budget,
-the evaluation wins (mean and bootstrap 95% CI over seeds) and the training CPU seconds.
+the evaluation wins (mean over seeds with its 95% t interval, forage_report.stats; none
+from fewer than 3 seeds) and the training CPU seconds; differences by Welch's t interval.
 Writes OUT.md (the table, each approach's difference from model sharing with its CI,
 the ranking by mean wins at each budget and the differences the seeds resolve, and
 whether either changes between budgets), OUT.csv (a row per approach and budget) and,
@@ -14,6 +15,7 @@ with --figure, wins against the budget per approach (budget.png and .pdf).
 
 import argparse
 import csv
+import io
 import math
 import os
 import sys
@@ -21,6 +23,9 @@ import sys
 import numpy as np
 
 import forage_results as R
+
+from . import render
+from . import stats as S
 
 SUITE = "budget"
 CSV_FIELDS = ("approach", "training_episodes", "seeds", "wins_mean", "wins_lo", "wins_hi",
@@ -60,9 +65,9 @@ def rows(root):
     out = []
     for (approach, budget), runs in by.items():
         w = wins_of(runs)
-        ci = R.mean_ci(w)
+        ci = S.mean_ci(w)
         ref = by.get(("sharing", budget))
-        diff = (R.diff_ci(w, wins_of(ref)) if ref and approach != "sharing" else None)
+        diff = (S.diff_ci(w, wins_of(ref)) if ref and approach != "sharing" else None)
         out.append({"approach": approach, "training_episodes": budget, "seeds": len(w),
                     "wins": ci, "diff": diff, "wins_mean": ci.est, "wins_lo": ci.lo,
                     "wins_hi": ci.hi,
@@ -132,7 +137,7 @@ def ranking_changes(rs):
 
 def resolved(rs):
     """[(budget, [(x, y, ci), ...])] for each budget: the pairs whose difference of mean
-    wins x - y (bootstrap 95% CI over seeds) lies above 0, in approach order."""
+    wins x - y (Welch's 95% t interval over seeds) lies above 0, in approach order."""
     cell = {(r["approach"], r["training_episodes"]): r for r in rs}
     budgets = sorted({r["training_episodes"] for r in rs})
     out = []
@@ -143,8 +148,8 @@ def resolved(rs):
             for y in here:
                 if x == y:
                     continue
-                ci = R.diff_ci(cell[x, b]["wins_values"], cell[y, b]["wins_values"])
-                if ci.lo > 0:
+                ci = S.diff_ci(cell[x, b]["wins_values"], cell[y, b]["wins_values"])
+                if ci.defined() and ci.lo > 0:
                     pairs.append((x, y, ci))
         out.append((b, pairs))
     return out
@@ -190,7 +195,7 @@ def report(rs):
     short = incomplete(rs)
     n_max, short_cells = max_seeds(rs), {(a, b) for a, b, _ in short}
     L = ["# The training budget (beyond the paper)", "",
-         "Evaluation wins of %d episodes (mean and bootstrap 95%% CI over seeds) of each "
+         "Evaluation wins of %d episodes (mean over seeds and its 95%% t interval) of each "
          "approach after %s training episodes (40 per lifetime for model sharing); "
          "`-` where no run of the cell is complete. Suite `budget`, suites/budget.toml."
          % (E, ", ".join("{:,}".format(b) for b in budgets)), ""]
@@ -207,7 +212,8 @@ def report(rs):
             "%s (%d seeds%s)" % (_fmt(cell[(a, b)]["wins"]), cell[(a, b)]["seeds"],
                                  ", incomplete" if (a, b) in short_cells else "")
             if (a, b) in cell else "-" for b in budgets) + " |")
-    L += ["", "## Difference from model sharing (wins, CI of the difference of means)", "",
+    L += ["", "## Difference from model sharing (wins, Welch's t interval of the difference "
+          "of means)", "",
           "| approach | " + " | ".join("{:,}".format(b) for b in budgets) + " |",
           "|---|" + "---|" * len(budgets)]
     for a in approaches:
@@ -244,8 +250,9 @@ def report(rs):
         L.append("By mean, no pair swaps order between consecutive budgets (among the "
                  "approaches run at both).")
     L += ["", "## Resolved differences (the 95% CI of the difference of mean wins excludes 0)",
-          "", "With %d seeds a cell, a percentile bootstrap interval is narrow: read these as "
-          "the differences the seeds resolve, not as tests." % n_max, ""]
+          "", "Welch's t intervals from %d seeds a cell, one per pair with no correction "
+          "for the number of pairs: read these as the differences the seeds resolve, not as "
+          "tests." % n_max, ""]
     res = resolved(rs)
     for b, pairs in res:
         L.append("- {:,} episodes: ".format(b) + ("; ".join(
@@ -268,33 +275,31 @@ def report(rs):
 
 
 def write_csv(path, rs):
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f, lineterminator="\n")
-        w.writerow(CSV_FIELDS)
-        for r in rs:
-            w.writerow([R.csv_cell(r[k]) for k in CSV_FIELDS])
-
-
-MARK = {"sharing": "o", "marl": "s", "centralised": "D", "shared-dqn": "^"}
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(CSV_FIELDS)
+    for r in rs:
+        w.writerow([R.csv_cell(r[k]) for k in CSV_FIELDS])
+    render.write_text(path, buf.getvalue())
 
 
 def draw(rs, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    plt.rcParams.update({"font.size": 9, "axes.spines.top": False,
-                         "axes.spines.right": False})
-    fig, ax = plt.subplots(figsize=(6.0, 3.8))
-    approaches = [a for a in R.APPROACH_ORDER if any(r["approach"] == a for r in rs)]
+    """budget.png and .pdf in out: wins against the training budget per approach, each
+    approach's seeds in the legend; returns the paths written."""
+    plt = render.pyplot()
+    fig, ax = plt.subplots(figsize=(7.0, 4.4))
+    approaches = _approaches(rs)
     budgets = sorted({r["training_episodes"] for r in rs})
     for i, a in enumerate(approaches):
         mine = [r for r in rs if r["approach"] == a]
         x = np.array([r["training_episodes"] for r in mine], dtype=float)
         x = x * (1.0 + 0.025 * (i - (len(approaches) - 1) / 2.0))  # dodge the error bars
-        y = [r["wins"].est for r in mine]
-        err = np.array([r["wins"].err() for r in mine]).T
-        ax.errorbar(x, y, yerr=err, marker=MARK.get(a, "o"), capsize=3, linewidth=1.2,
-                    markersize=5, label=R.APPROACH_LABEL.get(a, a))
+        c = render.APPROACH_COLOUR[a]
+        ax.plot(x, [r["wins"].est for r in mine], color=c, linewidth=1.2, zorder=3,
+                marker=render.APPROACH_MARKER[a], markersize=5, markerfacecolor="white",
+                label="%s (%s)" % (R.APPROACH_LABEL.get(a, a).replace("\n", " "),
+                                   render.seeds([r["seeds"] for r in mine])))
+        render.ci_bars(ax, x, [r["wins"] for r in mine], ecolor=c)
     E = max(r["eval_episodes"] for r in rs)
     ax.axhline(E / 2.0, color="black", linestyle="--", linewidth=0.8,
                label="half the episodes won")
@@ -303,20 +308,19 @@ def draw(rs, out):
     ax.set_xticklabels(["{:,}".format(b) for b in budgets])
     ax.minorticks_off()
     ax.set_xlabel("training episodes")
-    ax.set_ylabel("evaluation wins of %d (mean, 95%% CI)" % E)
-    ax.set_ylim(0, E)
-    ax.set_title("The training budget (beyond the paper): wins against episodes trained")
-    ax.grid(axis="y", color="0.85", linewidth=0.6)
-    ax.legend(frameon=False, fontsize=8, loc="lower right")
+    ax.set_ylabel("evaluation wins of %d (mean over seeds, 95%% t CI)" % E)
+    his = [r["wins"].hi for r in rs if r["wins"].defined()]
+    los = [r["wins"].lo for r in rs if r["wins"].defined()]
+    ax.set_ylim(min([0.0] + los) - 0.5, max([float(E)] + his) + 1.0)  # t intervals may pass 0..E
+    if his and max(his) > E:
+        ax.axhline(E, color="0.5", linestyle=":", linewidth=0.8,
+                   label="all %d episodes (a t interval may pass it)" % E)
+    ax.set_title("The training budget (beyond the paper): wins against episodes trained\n"
+                 "n = seeds per approach in the legend; no bar where a cell has too few seeds")
+    ax.grid(axis="y", **render.GRID)
+    ax.legend(loc="lower right", fontsize=7.5)
     fig.tight_layout()
-    written = []
-    for ext in ("png", "pdf"):
-        path = os.path.join(out, "budget." + ext)
-        fig.savefig(path, dpi=130, **({"metadata": {"CreationDate": None}}
-                                      if ext == "pdf" else {}))
-        written.append(path)
-    plt.close(fig)
-    return written
+    return render.save(fig, os.path.join(out, "budget"))
 
 
 def add_arguments(p):
@@ -336,11 +340,9 @@ def run(a):
         print("error: %s" % e, file=sys.stderr)
         return 1
     written = [a.out + ".md", a.out + ".csv"]
-    with open(written[0], "w") as f:
-        f.write(report(rs))
+    render.write_text(written[0], report(rs))
     write_csv(written[1], rs)
     if a.figure:
-        os.makedirs(a.figure, exist_ok=True)
         written += draw(rs, a.figure)
     for w in written:
         print(w)

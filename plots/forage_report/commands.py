@@ -67,7 +67,8 @@ COMMANDS = {
 
 # The figures and the reports beside the claims: each module's run(args) and add_arguments.
 COMMANDS.update({
-    "figures": (figures.run, "Figs. 1-6 of the paper and the learning curves",
+    "figures": (figures.run, "Figs. 1-6 of the paper, the learning curves and, per seed, the "
+                "strip of wins, the performance profiles and the aggregates (IQM, P(X > Y))",
                 figures.add_arguments),
     "pareto": (pareto.run, "success per unit of compute: wins against CPU and bytes, the "
                "Pareto frontier", pareto.add_arguments),

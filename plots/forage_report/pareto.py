@@ -7,10 +7,10 @@ frontier (beyond the paper; issue 15).
 The paper compares its approaches by wins alone; what each win costs is left out. Here
 every approach (model sharing at the comparison split, MARL, centralised DQN, parameter
 sharing where present) and every sharing split is one point: the team's evaluation wins
-(mean over seeds, 95% bootstrap CI) against
+(mean over seeds, 95% t interval, forage_report.stats) against
 
-  - the training CPU seconds of a run (cost.csv `train_cpu_s`, mean over seeds with its CI
-    as a horizontal bar), on a linear axis broken (//) where a wide gap separates the
+  - the training CPU seconds of a run (cost.csv `train_cpu_s`, mean over the seeds made
+    together with its t interval as a horizontal bar), on a linear axis broken (//) where a wide gap separates the
     points (MARL trains several times longer than the rest, which would otherwise squeeze
     the sharing splits into a corner), and
   - the bytes communicated in a training (cost.csv `bytes_shared + central_obs_bytes`, a
@@ -20,7 +20,9 @@ MARL and parameter sharing communicate nothing in the simulation, and 0 has no p
 log axis: they are drawn at a tick marked "0" left of a break (//) in the log axis, and the
 frontier starts from them. The Pareto frontier of each panel (the most wins at most that
 cost) is the dashed staircase; filled markers are on it, hollow ones are dominated (another
-point wins as many or more at no more cost, one of the two strictly).
+point wins as many or more at no more cost, one of the two strictly). The legend states
+each approach's seeds (n); an interval from fewer than stats.MIN_SEEDS seeds is not drawn ("no
+CI" in the label).
 
 Writes OUT/pareto.png and .pdf (the main learning rate; every other learning rate in the
 root gets pareto_lr<lr>.png/.pdf), OUT/pareto.csv (one row per point and learning rate) and
@@ -32,6 +34,7 @@ without complete runs is a one-line error (exit 1).
 
 import argparse
 import csv
+import io
 import math
 import os
 import sys
@@ -39,6 +42,9 @@ import sys
 import numpy as np
 
 import forage_results as R
+
+from . import render
+from . import stats as S
 
 MB = 1e6  # bytes in a megabyte (decimal) for wins per MB
 CSV_FIELDS = ("approach", "split", "lr", "seeds", "cpu_seeds", "wins_mean", "wins_lo", "wins_hi",
@@ -105,7 +111,7 @@ def points(res, lr, split, notes=None):
             b.append(c[1])
         if not used:
             continue
-        wc, cc = R.mean_ci(np.array(w)), R.mean_ci(np.array(cpu))
+        wc, cc = S.mean_ci(np.array(w)), S.mean_ci(np.array(cpu))
         nbytes = float(np.mean(b))
         key = used[0].key
         out.append({
@@ -142,11 +148,12 @@ def rows(res, lrs, split, notes=None):
 # ------------------------------------------------------------------------------ tables
 
 def write_csv(path, pts):
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(CSV_FIELDS)
-        for p in pts:
-            w.writerow([R.csv_cell(p.get(k)) for k in CSV_FIELDS])
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(CSV_FIELDS)
+    for p in pts:
+        w.writerow([R.csv_cell(p.get(k)) for k in CSV_FIELDS])
+    render.write_text(path, buf.getvalue())
 
 
 def _num(v, digits):
@@ -175,7 +182,8 @@ def table_lines(pts):
 
 
 EXPLAIN = ("Wins = the team's evaluation wins (episodes where it collects more than the "
-           "adversaries, of E), mean over seeds; training CPU s = cost.csv train_cpu_s, mean "
+           "adversaries, of E), mean over seeds; intervals: 95%% t intervals over seeds "
+           "(forage_report.stats; none from fewer than %d seeds); training CPU s = cost.csv train_cpu_s, mean "
            "over the runs made together (one CPU model, the seeds every point has on it; their "
            "count in brackets where it is fewer), since CPU time depends on the hardware; bytes "
            "communicated = bytes_shared + central_obs_bytes (the cost model's count, equal for "
@@ -184,7 +192,8 @@ EXPLAIN = ("Wins = the team's evaluation wins (episodes where it collects more t
            "communicated (MARL, parameter sharing). On the frontier: no other point at that "
            "learning rate wins as many or more at no more cost (CPU, or bytes), one of the "
            "two strictly (of exact ties, the first listed). CPU time depends on the "
-           "machine and its load; bytes do not. Figure: `pareto.png` (forage_report pareto).")
+           "machine and its load; bytes do not. Figure: `pareto.png` (forage_report pareto)."
+           % S.MIN_SEEDS)
 
 
 def report_section(res, lrs, split, heading="## Success per unit of compute (beyond the paper)"):
@@ -200,9 +209,6 @@ def report_section(res, lrs, split, heading="## Success per unit of compute (bey
 
 
 # ------------------------------------------------------------------------------ figure
-
-MARK = {"sharing": "o", "marl": "s", "centralised": "D", "shared-dqn": "^"}
-
 
 def _place_labels(ax, fig, xy, labels, boxes):
     """Label each point at the nearest of a ring of offsets whose text stays inside the axes
@@ -283,11 +289,13 @@ def _draw_points(ax, pts, xs, xerr, key):
                 linewidth=0.7, zorder=1, label="model sharing, splits in order of frequency")
     for i, p in enumerate(pts):
         on = p[key]
-        ax.errorbar(xs[i], p["wins_mean"], yerr=np.array([p["wins_ci"].err()]).T,
-                    xerr=None if xerr is None else np.array([xerr[i]]).T, fmt="none",
-                    ecolor="black", elinewidth=0.8, capsize=2.5, zorder=3)
-        ax.scatter([xs[i]], [p["wins_mean"]], marker=MARK.get(p["approach"], "o"), s=34,
-                   facecolors="black" if on else "white", edgecolors="black", linewidths=0.9,
+        bar = dict(ecolor="black", elinewidth=0.8, capsize=2.5, capthick=0.8, zorder=3)
+        render.ci_bars(ax, [xs[i]], [p["wins_ci"]], note=False, **bar)
+        if xerr is not None and p["cpu_ci"].defined():
+            ax.errorbar(xs[i], p["wins_mean"], xerr=np.array([xerr[i]]).T, fmt="none", **bar)
+        c = render.APPROACH_COLOUR[p["approach"]]
+        ax.scatter([xs[i]], [p["wins_mean"]], marker=render.APPROACH_MARKER[p["approach"]],
+                   s=36, facecolors=c if on else "white", edgecolors=c, linewidths=1.2,
                    zorder=5)
 
 
@@ -336,18 +344,12 @@ def _lims(lo, hi, frac, least):
 
 def draw(pts, out, name, title):
     """pareto.png/.pdf (name) of one learning rate's points; returns the files written."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = render.pyplot()
     from matplotlib.lines import Line2D
     from matplotlib.ticker import FixedLocator, NullLocator
 
-    plt.rcParams.update({
-        "font.size": 9, "axes.titlesize": 9, "axes.labelsize": 9, "legend.fontsize": 8,
-        "xtick.labelsize": 8, "ytick.labelsize": 8, "figure.titlesize": 10,
-        "axes.spines.top": False, "axes.spines.right": False, "savefig.dpi": 150})
     fig = plt.figure(figsize=(13.0, 5.8))
-    outer = fig.add_gridspec(1, 2, left=0.06, right=0.985, bottom=0.2, top=0.84, wspace=0.12)
+    outer = fig.add_gridspec(1, 2, left=0.06, right=0.985, bottom=0.22, top=0.84, wspace=0.12)
     wins = [p["wins_mean"] for p in pts]
     eps = sorted({p["eval_episodes"] for p in pts})
     ymin = min(p["wins_lo"] if p["wins_ci"].defined() else p["wins_mean"] for p in pts)
@@ -396,7 +398,8 @@ def draw(pts, out, name, title):
     # The label and title centred under and over both parts of a broken axis.
     p0, p1 = cpu_axes[0].get_position(), cpu_axes[-1].get_position()
     mid = ((p0.x0 + p1.x1) / 2 - p0.x0) / p0.width
-    a1.set_xlabel("training CPU seconds per run (cost.csv train_cpu_s; mean, 95% CI)" +
+    a1.set_xlabel("training CPU seconds per run (cost.csv train_cpu_s; mean, 95%% t CI, %s "
+                  "made together)" % render.seeds([p["cpu_seeds"] for p in pts]) +
                   ("\n// : the axis is broken between %.3g and %.3g s" % (
                       ranges[0][1], ranges[1][0]) if brk else ""))
     a1.xaxis.set_label_coords(mid, -0.07)
@@ -433,30 +436,28 @@ def draw(pts, out, name, title):
         ax.grid(color="0.9", linewidth=0.5, zorder=0)
         ax.set_axisbelow(True)
 
-    ns = sorted({p["seeds"] for p in pts})
-    seeds = ("%d seeds" % ns[0]) if len(ns) == 1 else ("%d-%d seeds" % (ns[0], ns[-1]))
-    fig.suptitle("%s\nmean over %s, 95%% bootstrap CIs; filled: on the Pareto frontier, hollow: "
-                 "dominated (another point wins as many or more at no more cost)" % (title, seeds))
-    handles = [Line2D([], [], marker=MARK[a], linestyle="none", markerfacecolor="white",
-                      markeredgecolor="black", label=R.APPROACH_SHORT[a])
-               for a in R.APPROACH_ORDER if any(p["approach"] == a for p in pts)]
+    fig.suptitle("%s\nwins: mean over seeds, 95%% t CI (n in the legend); filled: on the Pareto "
+                 "frontier, hollow: dominated (another point wins as many or more at no more "
+                 "cost)" % title)
+    present = [a for a in R.APPROACH_ORDER if any(p["approach"] == a for p in pts)]
+    present += sorted({p["approach"] for p in pts} - set(present))
+    handles = [Line2D([], [], marker=render.APPROACH_MARKER[a], linestyle="none",
+                      markerfacecolor="white", markeredgecolor=render.APPROACH_COLOUR[a],
+                      label="%s (%s)" % (R.APPROACH_SHORT.get(a, a), render.seeds(
+                          [p["seeds"] for p in pts if p["approach"] == a])))
+               for a in present]
     h, l = a1.get_legend_handles_labels()
     fig.legend(handles + h, [x.get_label() for x in handles] + l, loc="lower center",
-               ncol=len(handles) + len(h), frameon=False, bbox_to_anchor=(0.5, 0.0))
+               ncol=math.ceil((len(handles) + len(h)) / 2), bbox_to_anchor=(0.5, 0.0))
     # Labels last, when the layout is fixed; each part of a broken axis its own points.
+    labels = [p["label"] + ("" if p["wins_ci"].defined() else " (no CI)") for p in pts]
     boxes = _boxes(pts, xs, xlo, xhi)
     for ax, (r0, r1) in zip(cpu_axes, ranges):
         idx = [i for i in range(len(pts)) if r0 <= xs[i] <= r1]
-        _place_labels(ax, fig, [(xs[i], wins[i]) for i in idx], [pts[i]["label"] for i in idx],
+        _place_labels(ax, fig, [(xs[i], wins[i]) for i in idx], [labels[i] for i in idx],
                       boxes)
-    _place_labels(a2, fig, list(zip(xb, wins)), [p["label"] for p in pts], _boxes(pts, xb))
-    written = []
-    for ext in ("png", "pdf"):
-        path = os.path.join(out, name + "." + ext)
-        fig.savefig(path, metadata={"CreationDate": None} if ext == "pdf" else {})
-        written.append(path)
-    plt.close(fig)
-    return written
+    _place_labels(a2, fig, list(zip(xb, wins)), labels, _boxes(pts, xb))
+    return render.save(fig, os.path.join(out, name))
 
 
 # ------------------------------------------------------------------------------ driver
@@ -493,9 +494,8 @@ def make(root, out, lr=0.001, split=(10, 40), suites=None):
                         % ((this_lr,) + tuple(split)))
     write_csv(os.path.join(out, "pareto.csv"), pts)
     written.append(os.path.join(out, "pareto.csv"))
-    with open(os.path.join(out, "pareto.md"), "w") as f:
-        f.write("\n".join(report_section(res, order, split, heading="# Success per unit of "
-                                         "compute (beyond the paper)")))
+    render.write_text(os.path.join(out, "pareto.md"), "\n".join(report_section(
+        res, order, split, heading="# Success per unit of compute (beyond the paper)")))
     written.append(os.path.join(out, "pareto.md"))
     return written
 

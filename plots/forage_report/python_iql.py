@@ -7,16 +7,8 @@ world): team and adversary resources per training episode, with a 5-episode movi
 import argparse
 import csv
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-
-def moving_mean(x, k=5):
-    x = np.asarray(x, dtype=float)
-    return np.array([x[max(0, i - k + 1):i + 1].mean() for i in range(len(x))])
+from . import render
+from . import stats as S
 
 
 def add_arguments(p):
@@ -29,19 +21,22 @@ def run(a):
     with open(src) as f:
         rows = list(csv.DictReader(f))
     episode = [int(r["episode"]) for r in rows]
+    plt = render.pyplot()
     fig, ax = plt.subplots(figsize=(6, 3.4))
-    for key, label, colour in (("team_resources", "team (5 IQL learners)", "tab:blue"),
-                               ("adversary_resources", "greedy adversaries", "tab:red")):
+    for key, label, colour in (("team_resources", "team (5 IQL learners)", "#0072B2"),
+                               ("adversary_resources", "greedy adversaries", "#D55E00")):
         y = [int(r[key]) for r in rows]
         ax.plot(episode, y, color=colour, alpha=0.3, lw=1)
-        ax.plot(episode, moving_mean(y), color=colour, lw=2, label=label)
+        ax.plot(episode, S.moving_average(y, 5), color=colour, lw=2, label=label + " (mean of 5)")
     ax.set_xlabel("training episode")
     ax.set_ylabel("resources per episode")
-    ax.set_title("examples/python_iql.py on the quick world (30x30, 50 steps)", fontsize=9)
     ax.legend(fontsize=8)
+    ax.set_title("examples/python_iql.py on the quick world (30x30, 50 steps)\none run: "
+                 "no interval", fontsize=9)
     fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    print(f"wrote {out}")
+    base = out[:-len(".png")] if out.endswith(".png") else out
+    render.save(fig, base, formats=("png",), dpi=120)
+    print(f"wrote {base}.png")
     return 0
 
 

@@ -4,6 +4,7 @@ renamed), and the figure style."""
 import csv
 import io
 import os
+import zlib
 
 
 def md_escape(s):
@@ -35,3 +36,140 @@ def write_csv(path, fields, rows):
     for r in rows:
         w.writerow(r)
     write_text(path, buf.getvalue())
+
+
+# ---- figures ------------------------------------------------------------------------
+# Every figure module draws through these: one style, one way to save, one colour, marker
+# and hatch per approach, error bars that say why where an interval is undefined.
+
+class ByApproach(dict):
+    """{approach: value} that answers an approach it does not list with fallback(name), so
+    that a new approach never raises KeyError."""
+
+    def __init__(self, values, fallback):
+        super().__init__(values)
+        self._fallback = fallback
+
+    def __missing__(self, approach):
+        return self._fallback(str(approach))
+
+
+def _spare(options):
+    return lambda name: options[zlib.crc32(name.encode()) % len(options)]
+
+
+# Okabe-Ito colours (distinct in colour-blind vision); markers and hatches keep the
+# approaches apart in grey. An unknown approach gets a spare one, the same every time.
+APPROACH_COLOUR = ByApproach({"sharing": "#0072B2", "marl": "#E69F00", "centralised": "#009E73",
+                              "shared-dqn": "#CC79A7"},
+                             _spare(("#D55E00", "#56B4E9", "#F0E442", "#444444")))
+APPROACH_MARKER = ByApproach({"sharing": "o", "marl": "s", "centralised": "D", "shared-dqn": "^"},
+                             _spare(("v", "P", "X", "h")))
+APPROACH_HATCH = ByApproach({"sharing": "////", "marl": "....", "centralised": "xxxx",
+                             "shared-dqn": "\\\\\\\\"}, _spare(("++", "oo", "--", "||")))
+# The team and the greedy adversaries in the bar figures.
+TEAM = dict(facecolor="white", edgecolor="black", hatch="////", label="team (leader + allies)")
+ADV = dict(facecolor="0.65", edgecolor="black", hatch="....", label="adversaries (greedy)")
+ERR = dict(ecolor="black", capsize=3, elinewidth=0.9, capthick=0.9, zorder=5)
+SEED_MARK = dict(marker="o", s=10, facecolors="none", edgecolors="black", linewidths=0.6,
+                 zorder=4)
+GRID = dict(color="0.88", linewidth=0.6, zorder=0)
+
+
+def style():
+    """The one figure style (matplotlib rcParams)."""
+    import matplotlib
+    matplotlib.rcParams.update({
+        "font.size": 9, "axes.titlesize": 9, "axes.labelsize": 9, "legend.fontsize": 8,
+        "xtick.labelsize": 8, "ytick.labelsize": 8, "figure.titlesize": 10,
+        "hatch.linewidth": 0.6, "axes.spines.top": False, "axes.spines.right": False,
+        "legend.frameon": False, "savefig.dpi": 150, "figure.dpi": 100,
+        "pdf.fonttype": 42, "svg.hashsalt": "forage"})
+
+
+def pyplot():
+    """matplotlib.pyplot on the Agg backend, in the style."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    style()
+    return plt
+
+
+def save(fig, out_prefix, formats=("png", "pdf"), tight=False, dpi=None):
+    """OUT_PREFIX.png and .pdf, each written to a temporary file and renamed (a reader never
+    sees half a figure); the PDF without a creation date, so the bytes repeat. Closes fig;
+    returns the paths written."""
+    import matplotlib.pyplot as plt
+    d = os.path.dirname(os.path.abspath(out_prefix))
+    os.makedirs(d, exist_ok=True)
+    paths = []
+    for ext in formats:
+        path = out_prefix + "." + ext
+        tmp = os.path.join(d, "." + os.path.basename(path) + ".tmp")
+        kw = {"metadata": {"CreationDate": None}} if ext == "pdf" else {}
+        if tight:
+            kw["bbox_inches"] = "tight"
+        if dpi:
+            kw["dpi"] = dpi
+        fig.savefig(tmp, format=ext, **kw)
+        os.replace(tmp, path)
+        paths.append(path)
+    plt.close(fig)
+    return paths
+
+
+def seeds(n):
+    """'n = 10 seeds' ('n = 5-10 seeds' for a range; a sequence of counts or one count)."""
+    ns = sorted({int(x) for x in (n if hasattr(n, "__iter__") else [n])})
+    if not ns:
+        return "n = 0 seeds"
+    if len(ns) == 1:
+        return "n = %d seed%s" % (ns[0], "" if ns[0] == 1 else "s")
+    return "n = %d-%d seeds" % (ns[0], ns[-1])
+
+
+def why(ci, short=False):
+    """The reason an interval is not drawn ('too few seeds\n(n = 2, need 3)'; short: 'too
+    few seeds'), or '' when it is."""
+    if ci.defined() and not ci.why:
+        return ""
+    if short:
+        return "too few seeds" if ci.why.startswith("too few seeds") else (ci.why or "no CI")
+    if ci.why.startswith("too few seeds ("):  # "too few seeds (2, need 3)"
+        return "too few seeds\n(n = %s)" % ci.why[len("too few seeds ("):].rstrip(")")
+    if ci.why.startswith("too few seeds"):
+        return "too few seeds\n(n = %d)" % ci.n
+    return ci.why or "no CI"
+
+
+def ci_bars(ax, xs, cis, horizontal=False, note=True, fontsize=6.5, **kw):
+    """Error bars of the intervals that are defined. Where one is not, no bar but its reason
+    (too few seeds, unbounded), when note is set: upright at the foot of the axes under a
+    vertical bar, beside the estimate of a horizontal one."""
+    import matplotlib.transforms as mtransforms
+    style_ = dict(ERR, **kw)
+    for x, ci in zip(xs, cis):
+        if ci.defined() and all(map(_finite, (ci.lo, ci.hi))):
+            e = [[ci.est - ci.lo], [ci.hi - ci.est]]
+            if horizontal:
+                ax.errorbar(ci.est, x, xerr=e, fmt="none", **style_)
+            else:
+                ax.errorbar(x, ci.est, yerr=e, fmt="none", **style_)
+        if not note or not why(ci) or (ci.defined() and ci.why == "no spread"):
+            continue
+        box = dict(facecolor="white", edgecolor="none", alpha=0.85, pad=1.0)
+        if horizontal:
+            if _finite(ci.est):
+                ax.annotate(why(ci, short=True), (ci.est, x), xytext=(0, 5),
+                            textcoords="offset points", ha="center", va="bottom",
+                            fontsize=fontsize, color="0.25", zorder=6, bbox=box)
+        else:
+            t = mtransforms.blended_transform_factory(ax.transData, ax.transAxes)
+            ax.text(x, 0.02, why(ci, short=True), transform=t, rotation=90, ha="center",
+                    va="bottom", fontsize=fontsize, color="0.25", zorder=6, bbox=box)
+
+
+def _finite(v):
+    return v is not None and v == v and abs(v) != float("inf")
+

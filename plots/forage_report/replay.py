@@ -29,13 +29,11 @@ import sys
 
 import numpy as np
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
+import matplotlib.colors
 
 import forage_results as R
+
+from . import render
 from . import roles as roles_mod
 
 # Colour and marker per role (Okabe-Ito colours; markers keep the roles apart in grey).
@@ -206,6 +204,7 @@ def _axes(ax, size):
 
 
 def _legend(ax, with_resources=True):
+    from matplotlib.lines import Line2D
     h = []
     for role in ("leader", "ally", "adversary"):
         s = ROLE_STYLE[role]
@@ -224,6 +223,7 @@ def _marker_size(size):
 
 
 def render_png(ep, path, dpi=130):
+    plt = render.pyplot()
     size = ep.size
     fig, ax = plt.subplots(figsize=(7.0, 5.6))
     _axes(ax, size)
@@ -252,9 +252,8 @@ def render_png(ep, path, dpi=130):
                  % (ep.episode, last, team, adv, int(np.sum(~gone)), len(ep.res_xy),
                     "\n" + ep.roles_line if ep.roles_line else ""), fontsize=9)
     _legend(ax)
-    fig.savefig(path, dpi=dpi, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    base = path[:-len(".png")] if path.endswith(".png") else path
+    return render.save(fig, base, formats=("png",), tight=True, dpi=dpi)[0]
 
 
 def _palette():
@@ -312,6 +311,7 @@ def render_gif(ep, path, fps=8, max_frames=120, trail=8, dpi=80):
     frames = choose_frames(ep.steps, max_frames)
     stride = max(1, (ep.steps[-1] - ep.steps[0]) // max(1, len(frames) - 1)) if len(frames) > 1 else 1
     fade = FADE_FRAMES * stride  # steps over which a collected resource fades out
+    plt = render.pyplot()
     size = ep.size
     fig, ax = plt.subplots(figsize=(6.6, 5.0))
     fig.subplots_adjust(left=0.09, right=0.68, bottom=0.1, top=0.88)

@@ -30,7 +30,6 @@ import argparse
 import csv
 import math
 import os
-import sys
 
 import forage_results as R
 

@@ -34,18 +34,12 @@ import argparse
 import csv
 import math
 import os
-import sys
 
 import numpy as np
 
-import matplotlib  # noqa: E402
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.patches import Rectangle  # noqa: E402
-
 import forage_results as R
-from . import roles
+
+from . import render, roles
 
 DEFAULT_WE, DEFAULT_WA, DEFAULT_SIGMA = 0.5, 0.5, 0.01  # SPEC's defaults
 CMAP = "cividis"  # lightness rises monotonically: readable printed in grey
@@ -182,14 +176,7 @@ def sigma_line(cells, we=DEFAULT_WE, wa=DEFAULT_WA):
 # ----------------------------------------------------------------------------- figures
 
 def _save(fig, out, name):
-    os.makedirs(out, exist_ok=True)
-    paths = []
-    for ext in ("png", "pdf"):
-        p = os.path.join(out, "%s.%s" % (name, ext))
-        fig.savefig(p, dpi=130, bbox_inches="tight")
-        paths.append(p)
-    plt.close(fig)
-    return paths
+    return render.save(fig, os.path.join(out, name), tight=True, dpi=130)
 
 
 def _fmt_num(v, q):
@@ -200,6 +187,8 @@ def _fmt_num(v, q):
 
 def heatmap(wes, was, grid, q, title, out, name, phase):
     """One heatmap over (we, wa); returns the written paths."""
+    plt = render.pyplot()
+    from matplotlib.patches import Rectangle
     z = np.full((len(was), len(wes)), np.nan)
     for (i, j), c in grid.items():
         z[j, i] = c.mean(q)
@@ -257,6 +246,7 @@ def heatmap(wes, was, grid, q, title, out, name, phase):
 
 
 def sigma_plot(line, q, title, out, name):
+    plt = render.pyplot()
     fig, ax = plt.subplots(figsize=(5.6, 4.0))
     xs = [c.sigma for c in line]
     means = [c.mean(q) for c in line]

@@ -18,18 +18,15 @@ import argparse
 import os
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import numpy as np
 
 import forage_results as R
 from forage_results import APPROACH_ORDER, APPROACH_SHORT
 
+from . import render
+
 PHASES = ("observe", "act", "adversaries", "env", "learn", "share", "step")
-MARKERS = {"sharing": "o", "marl": "s", "centralised": "^"}
-LINES = {"sharing": "-", "marl": "--", "centralised": ":"}
+LINES = render.ByApproach({"sharing": "-", "marl": "--", "centralised": ":"}, lambda a: "-.")
 
 
 def runs(root):
@@ -49,10 +46,7 @@ def runs(root):
 
 
 def save(fig, out, name):
-    os.makedirs(out, exist_ok=True)
-    for ext in ("png", "pdf"):
-        fig.savefig(os.path.join(out, name + "." + ext), dpi=130, bbox_inches="tight")
-    plt.close(fig)
+    return render.save(fig, os.path.join(out, name), tight=True, dpi=130)
 
 
 def timing(root, out):
@@ -85,18 +79,18 @@ def timing(root, out):
     if "sharing" in step and "centralised" in step:
         lines.append("- centralised / single-agent step time: **%.3f** (the paper: centralised is "
                      "the fastest, i.e. below 1)" % (step["centralised"] / step["sharing"]))
-    os.makedirs(out, exist_ok=True)
-    with open(os.path.join(out, "timing.md"), "w") as f:
-        f.write("\n".join(lines) + "\n")
-    with open(os.path.join(out, "timing.csv"), "w") as f:
-        f.write("\n".join(",".join(r) for r in rows) + "\n")
+    render.write_text(os.path.join(out, "timing.md"), "\n".join(lines) + "\n")
+    render.write_text(os.path.join(out, "timing.csv"), "\n".join(",".join(r) for r in rows) + "\n")
+    plt = render.pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.6))
     x = np.arange(len(present))
     means = [rs[a]["phases"]["step"]["mean_s"] * 1e3 for a in present]
     sds = [np.sqrt(rs[a]["phases"]["step"]["var_s"]) * 1e3 for a in present]
     for i, a in enumerate(present):
-        a1.bar(x[i], means[i], color="white", edgecolor="black", hatch=["//", "..", "xx"][i])
-        a2.bar(x[i], sds[i] ** 2, color="white", edgecolor="black", hatch=["//", "..", "xx"][i])
+        bar = dict(color="white", edgecolor=render.APPROACH_COLOUR[a],
+                   hatch=render.APPROACH_HATCH[a], linewidth=1.2)
+        a1.bar(x[i], means[i], **bar)
+        a2.bar(x[i], sds[i] ** 2, **bar)
     for ax, lab in ((a1, "mean step time (ms)"), (a2, "variance of step time (ms$^2$)")):
         ax.set_xticks(x, [APPROACH_SHORT[a] for a in present])
         ax.set_ylabel(lab)
@@ -104,6 +98,8 @@ def timing(root, out):
     title = "Fig. 6: wall time of one training time step"
     if "sharing" in step and "marl" in step:
         title += " (single-agent / MARL = %.2f)" % (step["sharing"] / step["marl"])
+    title += ("\none run per approach (n = 1 run each, the steps of 20 training episodes): "
+              "no interval over seeds")
     fig.suptitle(title)
     save(fig, out, "fig6_timing_suite")
     print("\n".join(lines))
@@ -132,15 +128,14 @@ def scaling(root, out):
         per_ep = sent / max(1, r["episodes"])
         series.setdefault(r["approach"], []).append((r["team"], step_ms, cpu_ms, per_ep))
         table.append([r["approach"], str(r["team"]), "%.4g" % step_ms, "%.4g" % cpu_ms, "%.6g" % per_ep])
-    os.makedirs(out, exist_ok=True)
-    with open(os.path.join(out, "scaling.csv"), "w") as f:
-        f.write("\n".join(",".join(r) for r in table) + "\n")
+    render.write_text(os.path.join(out, "scaling.csv"), "\n".join(",".join(r) for r in table) + "\n")
     lines = ["# Scaling with the team size", "",
              "| approach | team agents | step (ms) | CPU per step (ms) | bytes sent per episode |",
              "|---|---|---|---|---|"]
     for row in table[1:]:
         lines.append("| %s | %s | %s | %s | %s |" % tuple(row))
     lines += ["", "Least-squares slopes against the number of team agents:", ""]
+    plt = render.pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8))
     for a in APPROACH_ORDER:
         if a not in series:
@@ -154,9 +149,11 @@ def scaling(root, out):
         lines.append("- %s: %.3g ms of CPU per step per added agent; %.4g bytes per episode per "
                      "added agent" % (APPROACH_SHORT[a], s_cpu, s_sent))
         lab = "%s (slope %.2g ms/agent)" % (APPROACH_SHORT[a], s_cpu)
-        a1.plot(n, cpu, LINES[a], marker=MARKERS[a], color="black", label=lab, mfc="white")
-        a2.plot(n, [max(v, 1) for v in sent], LINES[a], marker=MARKERS[a], color="black",
-                label="%s (slope %.3g B/agent)" % (APPROACH_SHORT[a], s_sent), mfc="white")
+        line = dict(linestyle=LINES[a], marker=render.APPROACH_MARKER[a],
+                    color=render.APPROACH_COLOUR[a], mfc="white")
+        a1.plot(n, cpu, label=lab, **line)
+        a2.plot(n, [max(v, 1) for v in sent],
+                label="%s (slope %.3g B/agent)" % (APPROACH_SHORT[a], s_sent), **line)
     a1.set_xlabel("team agents (as many adversaries)")
     a1.set_ylabel("CPU time per training step (ms)")
     a2.set_xlabel("team agents (as many adversaries)")
@@ -165,11 +162,11 @@ def scaling(root, out):
     for ax in (a1, a2):
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
-    fig.suptitle("Cost of the three approaches against the team size")
+    fig.suptitle("Cost of the approaches against the team size (one run per approach and "
+                 "size: no interval)")
     fig.subplots_adjust(wspace=0.4)
     save(fig, out, "scaling")
-    with open(os.path.join(out, "scaling.md"), "w") as f:
-        f.write("\n".join(lines) + "\n")
+    render.write_text(os.path.join(out, "scaling.md"), "\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
 

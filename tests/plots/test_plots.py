@@ -30,7 +30,8 @@ import synth  # noqa: E402
 
 FIXTURE = os.path.join(HERE, "fixtures", "root")
 FIGS = ["fig1_sharing_resources", "fig2_sharing_successes", "fig3_reward_breakdown",
-        "fig4_approach_resources", "fig5_approach_successes", "fig6_step_time", "learning_curves"]
+        "fig4_approach_resources", "fig5_approach_successes", "fig6_step_time", "learning_curves",
+        "strip_wins", "profiles", "aggregates"]
 
 
 # ---------------------------------------------------------------------------- statistics
@@ -231,6 +232,11 @@ class FiguresTest(synth.TempDirTest):
             self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
         with open(os.path.join(out, "fig6_step_time.pdf"), "rb") as f:
             self.assertEqual(f.read(5), b"%PDF-")
+        # Two seeds a cell: the aggregates are there, each interval undefined and saying why.
+        with open(os.path.join(out, "aggregates.csv"), newline="") as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual({r["lr"] for r in rows}, {"0.001", "0.01"})
+        self.assertTrue(rows and all(r["note"].startswith("too few seeds") for r in rows))
 
     def test_partial_root_skips_with_notes(self):
         root = os.path.join(self.tmp, "root")
@@ -242,8 +248,11 @@ class FiguresTest(synth.TempDirTest):
         with contextlib.redirect_stderr(err):
             written = figures.make_all(root, out, compare_split=(4, 6))
         names = {os.path.basename(w) for w in written}
-        self.assertEqual(names, {"learning_curves.png", "learning_curves.pdf"})
+        # One approach: its learning curves and its seeds (the strip); nothing that compares.
+        self.assertEqual(names, {"learning_curves.png", "learning_curves.pdf",
+                                 "strip_wins.png", "strip_wins.pdf"})
         self.assertIn("skipped", err.getvalue())
+        self.assertIn("profiles and aggregates", err.getvalue())
 
     def test_empty_root(self):
         with synth.quiet():
