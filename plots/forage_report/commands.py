@@ -3,7 +3,7 @@
 import forage_results as R
 
 from . import plan as planmod
-from . import power_report, report, tuning
+from . import power_report, readings, report, tuning
 from . import (budget, compute_floor, figures, pareto, python_iql, replay, roles, sensitivity,
                timing)
 
@@ -63,6 +63,8 @@ COMMANDS = {
                _claims_args),
     "power": (_power, "the plan's power analysis on the pilot (seeds per cell per test)",
               _power_args),
+    "readings": (readings.run, "the readings audit: the plan's claims under each reading "
+                 "of the paper's open points (exploratory)", readings.add_arguments),
 }
 
 # The figures and the reports beside the claims: each module's run(args) and add_arguments.
