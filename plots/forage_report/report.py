@@ -34,6 +34,48 @@ def environment():
         matplotlib.__version__)
 
 
+def _utc(t):
+    return t.strftime("%Y-%m-%d %H:%M UTC")
+
+
+def run_times(runs):
+    """When the runs were made, from the manifests' started_utc and finished_utc, never
+    from file times (a fresh clone would give the clone's time); '' without runs."""
+    if not runs:
+        return ""
+    first, last, missing = R.run_period(runs)
+    if first is None:
+        return " (when the runs were made is not recorded: none of the %d runs' manifests " \
+               "has started_utc and finished_utc)" % missing
+    said = " (runs made %s to %s, by their manifests" % (_utc(first), _utc(last))
+    if missing:
+        said += "; not recorded for %d of the %d runs" % (missing, len(runs))
+    return said + ")"
+
+
+# The machine facts the report shows (schema.json's bit-deciding, machine and provenance
+# keys), checked against the schema so a renamed key fails loudly.
+REPORTED_FACTS = ("torch_version", "blas", "blas_core", "threads", "openblas_coretype")
+REPORTED_PROVENANCE = ("cpu_model",)
+R.schema.SCHEMA.check_named([(k, ("bit_deciding_keys", "machine_keys")) for k in REPORTED_FACTS],
+                            "forage_report/report.py")
+R.schema.SCHEMA.check_named([(k, ("provenance_keys",)) for k in REPORTED_PROVENANCE],
+                            "forage_report/report.py")
+
+
+def machine_facts(runs):
+    """[(key, 'value (n runs), ...')] for the reported facts."""
+    facts = []
+    for key in REPORTED_FACTS + REPORTED_PROVENANCE:
+        vals = {}
+        for r in runs:
+            v = str(r.facts(("bit_deciding", "machine", "provenance")).get(key))
+            vals[v] = vals.get(v, 0) + 1
+        facts.append((key, ", ".join("%s (%d runs)" % (v, n) if len(vals) > 1 else v
+                                     for v, n in sorted(vals.items()))))
+    return facts
+
+
 def _cell_label(name):
     return name.replace("@tuned", " (tuned rate)")
 
@@ -76,15 +118,19 @@ def verdict_table(results):
 def csv_rows(results, label):
     out = []
     for r in results:
+        first = r.parts[0].ci if r.parts else None
         out.append({"id": r.claim.id, "lr": label, "family": r.claim.family,
                     "claim": r.claim.paper, "measured": measured(r), "n_seeds": r.seeds,
+                    "estimate": first.est if first else "", "ci_lo": first.lo if first else "",
+                    "ci_hi": first.hi if first else "",
                     "p_holds": r.p_holds, "p_fails": r.p_fails, "p_holds_holm": r.adj_holds,
                     "p_fails_holm": r.adj_fails, "verdict": r.verdict,
                     "depends_on": "timing" if r.claim.id.startswith("e") else "results"})
     return out
 
 
-CSV_FIELDS = ["id", "lr", "family", "claim", "measured", "n_seeds", "p_holds", "p_fails",
+CSV_FIELDS = ["id", "lr", "family", "claim", "measured", "n_seeds", "estimate", "ci_lo",
+              "ci_hi", "p_holds", "p_fails",
               "p_holds_holm", "p_fails_holm", "verdict", "depends_on"]
 
 
@@ -275,13 +321,19 @@ def write(root, out_prefix, plan_path, split=(10, 40), lrs=PILOT_LRS, suites=PIL
     """claims.md, claims.csv and cost.csv from a results root; returns the CSV rows."""
     from . import cost, pareto
     plan = planmod.load(plan_path)
-    res = R.load_root(root, quiet=True, suites=set(suites))
+    res = R.load_root(root, quiet=True, suites=set(suites) if suites else None)
     conf_runs, notes, _ = R.unique_runs(root, suites=set(CONFIRMATORY_SUITES))
     state, results, seeds, dropped, commits = confirmatory_state(plan, conf_runs)
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     L = ["# forage: the paper's claims, decided", "",
-         "Produced %s by `python3 -m forage_report claims` from the results root `%s`. "
-         "Analysis environment: %s." % (now, root, environment()), ""]
+         "Produced %s by `python3 -m forage_report claims` from the results root `%s`%s. "
+         "Analysis environment: %s." % (now, root, run_times(res.runs + conf_runs),
+                                        environment()), "",
+         "- Pilot runs: %d complete run directories of the pilot's suites, %d unique after "
+         "deduplicating copies (same config_sha256), %d used." % (
+             getattr(res, "n_found", len(res.runs)), getattr(res, "n_unique", len(res.runs)),
+             len(res.runs))]
+    L += ["- %s: %s" % kv for kv in machine_facts(res.runs)] + [""]
     L += confirmatory_section(plan, state, results, seeds, dropped, commits)
     csv = [r for fam in results.values() for r in csv_rows(fam, "confirmatory")]
     pilot, by_lr, pilot_csv = pilot_section(plan, res, lrs, split)

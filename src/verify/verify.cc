@@ -131,7 +131,7 @@ std::string Fmt(double v, int digits = 2) {
 
 std::string Parent(const std::string& rel) { return fs::path(rel).parent_path().string(); }
 
-// The claims' verdicts of a root (ROOT/claims.csv from plots/claims.py): (id, lr) ->
+// The claims' verdicts of a root (ROOT/claims.csv from python3 -m forage_report claims): (id, lr) ->
 // verdict, and whether it rests on measured time (depends_on = timing).
 struct Claim {
   std::string verdict;

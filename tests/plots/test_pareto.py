@@ -30,11 +30,12 @@ REPO = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(REPO, "plots"))
 sys.path.insert(0, HERE)
 
-import claims  # noqa: E402
 import forage_results as R  # noqa: E402
+from forage_report import report  # noqa: E402
 import synth  # noqa: E402
 from forage_report import pareto  # noqa: E402
 
+PLAN = os.path.join(REPO, "suites", "confirmatory", "plan.toml")
 # The subcommand as a user runs it, plots/ on PYTHONPATH.
 PARETO = [sys.executable, "-m", "forage_report", "pareto"]
 ENV = dict(os.environ, PYTHONPATH=os.path.join(REPO, "plots"))
@@ -220,7 +221,7 @@ class ClaimsSectionTest(synth.TempDirTest):
         write_root(root)
         out = os.path.join(self.tmp, "out", "claims")
         with synth.quiet(), contextlib.redirect_stdout(io.StringIO()):
-            claims.run(root, out)
+            report.write(root, out, PLAN, suites=None)
         with open(out + ".md") as f:
             md = f.read()
         heads = [line for line in md.splitlines() if line.startswith("## ")]
@@ -230,13 +231,13 @@ class ClaimsSectionTest(synth.TempDirTest):
         # claims.csv is unchanged: only the claims, no rows of the new section.
         with open(out + ".csv", newline="") as f:
             rows = list(csv.DictReader(f))
-        self.assertEqual(tuple(rows[0].keys()), claims.CSV_FIELDS)
+        self.assertEqual(list(rows[0].keys()), report.CSV_FIELDS)
         self.assertFalse([r for r in rows if "per unit" in r["claim"]])
 
     def test_claims_report_without_runs_says_no_data(self):
         out = os.path.join(self.tmp, "out", "claims")
         with synth.quiet(), contextlib.redirect_stdout(io.StringIO()):
-            claims.run(os.path.join(self.tmp, "empty"), out)
+            report.write(os.path.join(self.tmp, "empty"), out, PLAN)
         with open(out + ".md") as f:
             md = f.read()
         self.assertIn("## Success per unit of compute (beyond the paper)", md)

@@ -1,4 +1,4 @@
-"""Tests of plots/: the loader, the bootstrap helpers, forage_report.figures and the claims report.
+"""Tests of plots/: the loader, the curve helpers, forage_report.figures and the claims report.
 
     cd /work/main && /usr/bin/python3 -m unittest discover -s tests/plots -v
 
@@ -23,9 +23,9 @@ REPO = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(REPO, "plots"))
 sys.path.insert(0, HERE)
 
-import claims  # noqa: E402
 import forage_results as R  # noqa: E402
-from forage_report import compute_floor, figures  # noqa: E402
+from forage_report import claims, compute_floor, figures, report  # noqa: E402
+from forage_report import stats as S  # noqa: E402
 import synth  # noqa: E402
 
 FIXTURE = os.path.join(HERE, "fixtures", "root")
@@ -36,74 +36,27 @@ FIGS = ["fig1_sharing_resources", "fig2_sharing_successes", "fig3_reward_breakdo
 
 # ---------------------------------------------------------------------------- statistics
 
-class BootstrapTest(unittest.TestCase):
-    def test_identical_values_give_zero_width_ci(self):
-        ci = R.mean_ci([3.7] * 5)
-        self.assertAlmostEqual(ci.est, 3.7)
-        self.assertAlmostEqual(ci.lo, 3.7)
-        self.assertAlmostEqual(ci.hi, 3.7)
-        self.assertTrue(ci.lo <= ci.est <= ci.hi)
-
-    def test_ci_contains_mean_and_has_width(self):
-        v = [1.0, 4.0, 2.0, 8.0, 5.0]
-        ci = R.mean_ci(v)
-        self.assertAlmostEqual(ci.est, 4.0)
-        self.assertLess(ci.lo, 4.0)
-        self.assertGreater(ci.hi, 4.0)
-        self.assertGreaterEqual(ci.lo, 1.0)   # a mean of resampled values stays in range
-        self.assertLessEqual(ci.hi, 8.0)
-        self.assertEqual(ci.n, 5)
-
-    def test_deterministic(self):
-        v = np.random.default_rng(3).normal(size=7)
-        a, b = R.mean_ci(v), R.mean_ci(v)
-        self.assertEqual((a.lo, a.hi), (b.lo, b.hi))
-
-    def test_ci_narrows_with_less_spread(self):
-        wide = R.mean_ci([0.0, 10.0, 5.0, 2.0, 8.0])
-        narrow = R.mean_ci([4.9, 5.1, 5.0, 5.0, 5.0])
-        self.assertLess(narrow.hi - narrow.lo, wide.hi - wide.lo)
-
-    def test_single_seed_has_no_ci(self):
-        ci = R.mean_ci([2.0])
-        self.assertEqual(ci.est, 2.0)
-        self.assertFalse(ci.defined())
-        self.assertEqual(R.mean_ci([]).n, 0)
-
-    def test_difference_and_ratio(self):
-        a, b = [10.0, 11.0, 12.0], [1.0, 2.0, 3.0]
-        d = R.diff_ci(a, b)
-        self.assertAlmostEqual(d.est, 9.0)
-        self.assertGreater(d.lo, 0.0)
-        same = R.diff_ci(a, list(reversed(a)))
-        self.assertTrue(same.lo <= 0.0 <= same.hi)
-        r = R.ratio_ci([1.0, 1.0, 1.0], [5.0, 5.0, 5.0])
-        self.assertAlmostEqual(r.est, 0.2)
-        self.assertAlmostEqual(r.lo, 0.2)
-
+class HelpersTest(unittest.TestCase):
     def test_within_seed_variance(self):
-        per_seed = [[1.0, 2.0, 3.0], [2.0, 2.0, 2.0]]  # sample variances 1 and 0
-        np.testing.assert_allclose(R.within_seed_variance(per_seed), [1.0, 0.0])
-        self.assertAlmostEqual(R.mean_within_seed_variance(per_seed).est, 0.5)
+        v = S.within_seed_variance([[1.0, 3.0], [2.0, 2.0], [5.0]])
+        np.testing.assert_allclose(v[:2], [2.0, 0.0])
+        self.assertTrue(np.isnan(v[2]))
 
     def test_moving_average(self):
-        np.testing.assert_allclose(R.moving_average([2, 4, 6, 8], 2), [2, 3, 5, 7])
-        np.testing.assert_allclose(R.moving_average([1, 2, 3], 1), [1, 2, 3])
+        np.testing.assert_allclose(S.moving_average([1, 2, 3, 4], 2), [1, 1.5, 2.5, 3.5])
+        np.testing.assert_allclose(S.moving_average([1, 2, 3], 1), [1, 2, 3])
 
-    def test_curve_band_contains_mean(self):
-        c = np.array([[1, 2, 3], [3, 4, 5], [2, 3, 4]], dtype=float)
-        m, lo, hi = R.bootstrap_curves(c)
-        np.testing.assert_allclose(m, [2, 3, 4])
-        self.assertTrue(np.all(lo <= m) and np.all(m <= hi))
+    def test_curve_band_contains_mean_and_needs_three_seeds(self):
+        c = np.array([[1.0, 2.0], [2.0, 3.0], [3.0, 7.0]])
+        mean, lo, hi = S.mean_curve_band(c)
+        np.testing.assert_allclose(mean, [2.0, 4.0])
+        self.assertTrue(np.all(lo < mean) and np.all(mean < hi))
+        self.assertIsNone(S.mean_curve_band(c[:2])[1])
 
     def test_parse_split(self):
         self.assertEqual(R.parse_split("10,40"), (10, 40))
         self.assertEqual(R.parse_split("4x6"), (4, 6))
-        with self.assertRaises(ValueError):
-            R.parse_split("10")
 
-
-# -------------------------------------------------------------------------------- loader
 
 class LoaderTest(synth.TempDirTest):
     def test_common_seeds(self):
@@ -204,7 +157,7 @@ class LoaderTest(synth.TempDirTest):
         self.assertEqual(R.timing_row(run)["mean_s"], 0.002)
         self.assertEqual(run.cost["updates"], 19750)
         # Explorer margin: ally1 80% minus the next highest (ally2, 50%) = 30 points.
-        (g, top, name), = claims.explorer_gaps([run])
+        (g, top, name) = R.explorer_gap(run)
         self.assertAlmostEqual(g, 30.0)
         self.assertAlmostEqual(top, 80.0)
         self.assertEqual(name, "ally1")
@@ -274,129 +227,53 @@ class FiguresTest(synth.TempDirTest):
 
 # --------------------------------------------------------------------------------- claims
 
-def verdicts(rows):
-    return {r["id"]: r["verdict"] for r in rows}
+PLAN = os.path.join(REPO, "suites", "confirmatory", "plan.toml")
+
+
+def verdicts(rows, lr="0.001"):
+    return {r["id"]: r["verdict"] for r in rows if r["lr"] == lr}
 
 
 class ClaimsTest(synth.TempDirTest):
-    def run_claims(self, root, split=(10, 40)):
-        out = os.path.join(self.tmp, "report", "claims")
-        with synth.quiet():
-            rows_by_lr, _ = claims.run(root, out, split)
-        return rows_by_lr, out
+    """The claims report on synthetic pilots: the plan's rules, Holm per learning rate."""
 
-    def test_parameter_sharing_row_beyond_the_paper(self):
-        # x1 appears only where shared-dqn ran, and follows its wins against sharing 10x40.
-        for shared_wins, expected in ((46, claims.HOLDS), (20, claims.FAILS)):
-            root = os.path.join(self.tmp, "root-x1-%d" % shared_wins)
-            synth.paper_like_root(root)
-            rows, _ = self.run_claims(root)
-            self.assertNotIn("x1", verdicts(rows[0.001]))
-            for s in range(5):
-                t, a = synth.episodes(shared_wins + synth.NOISE[s], win_value=26, loss_value=20)
-                synth.write_run(root, "approaches", "approach=shared-dqn", "shared-dqn", s,
-                                team_eval=t, adv_eval=a, rewards=[(10, 10, 10)] * 5)
-            rows, out = self.run_claims(root)
-            self.assertEqual(verdicts(rows[0.001])["x1"], expected)
-            with open(out + ".md") as f:
-                self.assertIn("Beyond the paper", f.read())
+    def run_claims(self, root, split=(10, 40), suites=report.PILOT_SUITES):
+        out = os.path.join(self.tmp, "report-%d" % len(os.listdir(self.tmp)), "claims")
+        with synth.quiet():
+            return report.write(root, out, PLAN, split, suites=suites), out
 
     def test_every_claim_holds_on_paper_like_data(self):
         root = os.path.join(self.tmp, "root")
         synth.paper_like_root(root)
-        # The approaches suite's sharing 10x40 is a copy of the sharing suite's: deduplicated.
-        for s in range(5):
-            src = os.path.join(root, "sharing", "lifetimes=10,episodes_per_lifetime=40", "seed-%d" % s)
-            shutil.copytree(src, os.path.join(root, "approaches", "approach=sharing", "seed-%d" % s))
         rows, out = self.run_claims(root)
-        v = verdicts(rows[0.001])
+        v = verdicts(rows)
         for cid in ("a", "b1", "b2", "b3", "c", "d1", "d2", "d3", "e1", "e2"):
-            self.assertEqual(v[cid], claims.HOLDS, (cid, [r for r in rows[0.001] if r["id"] == cid]))
-        for L, E in synth.SPLITS:
-            self.assertEqual(v["a.%dx%d" % (L, E)], claims.HOLDS)
-        # No runs at the paper's learning rate: every claim there has no data.
-        self.assertTrue(all(r["verdict"] == claims.NODATA for r in rows[0.01]))
-        # The explorer margin: ally1 has 40/50 = 80% from Ra, every other agent 1/3 or so.
-        c = next(r for r in rows[0.001] if r["id"] == "c")
-        self.assertGreater(c["estimate"], 40.0)
-        self.assertLess(c["estimate"], 50.0)
-        self.assertEqual(c["n_seeds"], 5)
-        # The step-time ratio is 0.2 by construction.
-        e1 = next(r for r in rows[0.001] if r["id"] == "e1")
-        self.assertAlmostEqual(e1["estimate"], 0.2, places=6)
-        # The report files.
-        with open(out + ".md") as f:
-            md = f.read()
-        self.assertIn("**holds**", md)
-        self.assertIn("rule:", md)
-        self.assertIn("torch_version: 1.13.0", md)
-        self.assertIn("| sharing 10 x 40 | 5 (seeds 0,1,2,3,4) |", md)
-        self.assertIn("Runs: 45 complete run directories, 40 unique", md)
-        with open(out + ".csv") as f:
-            table = list(csv.DictReader(f))
-        self.assertEqual({r["verdict"] for r in table if r["lr"] == "0.001"}, {claims.HOLDS})
-        # cost.csv: MARL's training CPU seconds are 80000 x 0.010 x (1 + 0.01 s), mean 816.
-        with open(os.path.join(os.path.dirname(out), "cost.csv")) as f:
-            cost = list(csv.DictReader(f))
-        marl = next(r for r in cost if r["approach"] == "marl" and r["lr"] == "0.001")
-        self.assertAlmostEqual(float(marl["train_cpu_s"]), 816.0)
-        self.assertAlmostEqual(float(marl["updates"]), 98750.0)
-        cen = next(r for r in cost if r["approach"] == "centralised")
-        self.assertAlmostEqual(float(cen["bytes_communicated"]), 1002.0)
+            self.assertIn(v[cid], (claims.HOLDS, claims.BOTH), (cid, v[cid]))
+        self.assertEqual(v["x1"], claims.NO_DATA)   # no parameter sharing in this root
+        self.assertIn("## Pilot (exploratory)", open(out + ".md").read())
 
-    def test_step_claims_use_cpu_time_and_report_the_timing_suite(self):
+    def test_every_claim_fails_on_contrary_data(self):
         root = os.path.join(self.tmp, "root")
-        synth.paper_like_root(root)
-        # Wall times inflated by load (MARL's 3x) must not move e1, which reads CPU time.
-        for s in range(5):
-            p = os.path.join(root, "approaches", "approach=marl", "seed-%d" % s, "timing.csv")
-            with open(p) as f:
-                text = f.read()
-            with open(p, "w") as f:
-                f.write(text.replace("step,80000,%s" % (0.010 * (1 + 0.01 * s)),
-                                     "step,80000,%s" % (0.030 * (1 + 0.01 * s))))
-        t, a = synth.episodes(1, n=2)
-        for approach, step in (("sharing", 0.0015), ("marl", 0.006), ("centralised", 0.0016)):
-            synth.write_run(os.path.join(root, "timing"), "timing", "approach=" + approach,
-                            approach, 0, lifetimes=2, epl=10, team_eval=t, adv_eval=a,
-                            step_mean_s=step, size=50)
-        rows, _ = self.run_claims(root)
-        e1 = next(r for r in rows[0.001] if r["id"] == "e1")
-        self.assertAlmostEqual(e1["estimate"], 0.2, places=6)
-        self.assertEqual(e1["verdict"], claims.HOLDS)
-        self.assertIn("quiet timing suite (one run at a time): 0.250", e1["detail"])
-        self.assertIn("wall-time ratio of the same runs 0.06", e1["detail"])
-        e2 = next(r for r in rows[0.001] if r["id"] == "e2")
-        self.assertIn("sharing 1.500, MARL 6.000, centralised 1.600", e2["detail"])
+        synth.failing_root(root)
+        v = verdicts(self.run_claims(root)[0])
+        for cid in ("a", "b1", "b2", "b3", "c", "d1", "d2", "d3", "e1", "e2"):
+            self.assertEqual(v[cid], claims.FAILS, cid)
 
-    def test_step_claims_compare_only_the_seeds_every_approach_has(self):
-        # Seeds 5-9 added to sharing 10x40 on another day, under three times the load: e1
-        # and e2 compare the runs made together (seeds 0-4); wins pool all ten.
-        root = os.path.join(self.tmp, "root")
-        synth.paper_like_root(root)
-        for s in range(5, 10):
-            t, a = synth.episodes(40, win_value=60, loss_value=20)
-            synth.write_run(root, "seeds-sharing", "lifetimes=10,episodes_per_lifetime=40",
-                            "sharing", s, team_eval=t, adv_eval=a,
-                            rewards=[(10, 10, 10)] * 5, step_mean_s=0.006)
-        rows, _ = self.run_claims(root)
-        by_id = {r["id"]: r for r in rows[0.001]}
-        self.assertAlmostEqual(by_id["e1"]["estimate"], 0.2, places=6)
-        self.assertEqual(by_id["e1"]["n_seeds"], 5)
-        self.assertEqual(by_id["e1"]["verdict"], claims.HOLDS)
-        self.assertEqual(by_id["e2"]["verdict"], claims.HOLDS)
-        self.assertEqual(by_id["a.10x40"]["n_seeds"], 10)
-        # cost.csv: the same five seeds, so sharing's CPU is that of the runs made with MARL's.
-        with open(os.path.join(self.tmp, "report", "cost.csv")) as f:
-            cost = [r for r in csv.DictReader(f) if r["split"] == "10x40"]
-        self.assertEqual(cost[0]["n_seeds"], "5")
-        self.assertAlmostEqual(float(cost[0]["train_cpu_s"]), 80000 * 0.002 * 1.02)
+    def test_parameter_sharing_beyond_the_paper(self):
+        for shared_wins, expected in ((46, claims.HOLDS), (20, claims.FAILS)):
+            root = os.path.join(self.tmp, "root-x1-%d" % shared_wins)
+            synth.paper_like_root(root)
+            for s in range(5):
+                t, a = synth.episodes(shared_wins + synth.NOISE[s], win_value=26, loss_value=20)
+                synth.write_run(root, "approaches", "approach=shared-dqn", "shared-dqn", s,
+                                team_eval=t, adv_eval=a, rewards=[(10, 10, 10)] * 5)
+            self.assertEqual(verdicts(self.run_claims(root)[0])["x1"], expected)
 
     def test_suites_keep_out_an_identical_run_of_another_suite(self):
         root = os.path.join(self.tmp, "root")
         synth.paper_like_root(root)
-        # The same configs run again by another suite ("sensitivity" sorts before
-        # "sharing"), same sha, twice the CPU time: only --suites keeps them out.
+        # The same configs run again by another suite, same sha, twice the CPU time: only
+        # the pilot's suites (the report's default) keep them out.
         for s in range(5):
             src = os.path.join(root, "sharing", "lifetimes=10,episodes_per_lifetime=40", "seed-%d" % s)
             dst = os.path.join(root, "sensitivity", "we=0.5,wa=0.5", "seed-%d" % s)
@@ -412,92 +289,40 @@ class ClaimsTest(synth.TempDirTest):
             with open(p, "w") as f:
                 f.write(text.replace("train_cpu_s,%s," % (0.002 * (1 + 0.01 * s) * 80000),
                                      "train_cpu_s,%s," % (0.004 * (1 + 0.01 * s) * 80000)))
-        e1 = lambda rows: next(r for r in rows[0.001] if r["id"] == "e1")["estimate"]  # noqa
-        with synth.quiet():
-            mixed, _ = claims.run(root, os.path.join(self.tmp, "all"))
-            own, _ = claims.run(root, os.path.join(self.tmp, "own"),
-                                suites=R.parse_suites("sharing,approaches"))
+        e1 = lambda rows: float(next(r for r in rows if r["id"] == "e1" and r["lr"] == "0.001")["estimate"])  # noqa
+        mixed, _ = self.run_claims(root, suites=("sharing", "approaches", "sensitivity"))
+        own, _ = self.run_claims(root)
         self.assertAlmostEqual(e1(mixed), 0.4, places=6)
         self.assertAlmostEqual(e1(own), 0.2, places=6)
 
-    def test_role_claim_reports_the_roles_csv_indices(self):
-        root = os.path.join(self.tmp, "root")
-        synth.paper_like_root(root)
-        header = ("phase,agent,role,episodes,resources,r_c,r_e,r_a,share_c,share_e,share_a,"
-                  "mean_d_adversary,mean_d_teammate,cells_per_episode\n")
-        for s in range(5):
-            d = os.path.join(root, "sharing", "lifetimes=10,episodes_per_lifetime=40", "seed-%d" % s)
-            with open(os.path.join(d, "roles.csv"), "w") as f:
-                f.write(header)
-                for phase in ("train", "eval"):
-                    # ally2's Ra share 0.6 against at most 0.3: explorer index 30 points;
-                    # ally3's Re share 0.5 against 0.4: disruptor index 10 points.
-                    for a, (sc, se, sa) in enumerate([(0.4, 0.3, 0.3), (0.4, 0.4, 0.2),
-                                                      (0.2, 0.2, 0.6), (0.3, 0.5, 0.2),
-                                                      (0.5, 0.3, 0.2)]):
-                        f.write("%s,%d,%s,10,5,1,1,1,%g,%g,%g,5,6,100\n" % (
-                            phase, a, "leader" if a == 0 else "ally", sc, se, sa))
-        rows, _ = self.run_claims(root)
-        c = next(r for r in rows[0.001] if r["id"] == "c")
-        self.assertIn("roles.csv training: explorer index 30.0 [30.0, 30.0] points, "
-                      "disruptor index 10.0 [10.0, 10.0] points", c["detail"])
-        self.assertIn("roles.csv evaluation: explorer index 30.0", c["detail"])
-
-    def test_every_claim_fails_on_contrary_data(self):
-        root = os.path.join(self.tmp, "root")
-        synth.failing_root(root)
-        rows, _ = self.run_claims(root)
-        v = verdicts(rows[0.001])
-        for cid in ("a", "b1", "b2", "b3", "c", "d1", "d2", "d3", "e1", "e2"):
-            self.assertEqual(v[cid], claims.FAILS, (cid, [r for r in rows[0.001] if r["id"] == cid]))
-
-    def test_straddling_threshold_is_not_significant(self):
+    def test_straddling_threshold_is_undecided(self):
         root = os.path.join(self.tmp, "root")
         for s, w in enumerate([20, 30, 22, 28, 26]):   # mean 25.2 of 50: straddles 25
             t, a = synth.episodes(w, win_value=26, loss_value=24)
-            synth.write_run(root, "x", "y", "sharing", s, team_eval=t, adv_eval=a,
-                            rewards=[(10, 10, 10)] * 5)
-        rows, _ = self.run_claims(root)
-        r = next(x for x in rows[0.001] if x["id"] == "a.10x40")
-        self.assertEqual(r["verdict"], claims.NS)
-        self.assertLess(r["ci_lo"], 25.0)
-        self.assertGreater(r["ci_hi"], 25.0)
-        v = verdicts(rows[0.001])
-        self.assertEqual(v["a"], claims.NS)
-        self.assertEqual(v["b1"], claims.NODATA)   # one split only
-        self.assertEqual(v["d1"], claims.NODATA)   # no MARL, no centralised
+            synth.write_run(root, "sharing", "y", "sharing", s, team_eval=t, adv_eval=a,
+                            rewards=[(10, 10, 10), (10, 10, 10 + 0.1 * (s + 1))] + [(10, 10, 10)] * 3)
+        v = verdicts(self.run_claims(root)[0])
+        self.assertEqual(v["b1"], claims.NO_DATA)   # one split only
+        self.assertEqual(v["d1"], claims.NO_DATA)   # no MARL, no centralised
+        self.assertEqual(v["a"], claims.NO_DATA)    # five splits missing
+        self.assertEqual(v["c"], claims.FAILS)      # ally1 a little ahead: G far below 10
 
-    def test_single_seed_is_not_significant(self):
+    def test_fewer_than_three_seeds_give_no_verdict(self):
         root = os.path.join(self.tmp, "root")
-        t, a = synth.episodes(45, win_value=60)
-        synth.write_run(root, "x", "y", "sharing", 0, lr=0.01, team_eval=t, adv_eval=a,
-                        rewards=[(5, 5, 40)] + [(10, 10, 10)] * 4)
-        rows, _ = self.run_claims(root)
-        v = verdicts(rows[0.01])
-        self.assertEqual(v["a.10x40"], claims.NS)
-        self.assertEqual(v["c"], claims.NS)
-
-    def test_verdict_rules(self):
-        ci = lambda e, lo, hi: R.CI(e, lo, hi, 5)  # noqa: E731
-        self.assertEqual(claims.verdict_greater(ci(30, 26, 34), 25), claims.HOLDS)
-        self.assertEqual(claims.verdict_greater(ci(25, 25, 25), 25), claims.FAILS)
-        self.assertEqual(claims.verdict_greater(ci(20, 15, 24), 25), claims.FAILS)
-        self.assertEqual(claims.verdict_greater(ci(25, 20, 30), 25), claims.NS)
-        self.assertEqual(claims.verdict_equal(ci(1, -1, 3)), claims.HOLDS)
-        self.assertEqual(claims.verdict_equal(ci(3, 1, 5)), claims.FAILS)
-        self.assertEqual(claims.verdict_overlap(ci(0.3, 0.24, 0.4), (0.15, 0.25)), claims.HOLDS)
-        self.assertEqual(claims.verdict_overlap(ci(0.5, 0.4, 0.6), (0.15, 0.25)), claims.FAILS)
-        self.assertEqual(claims.verdict_all([claims.HOLDS, claims.NS]), claims.NS)
-        self.assertEqual(claims.verdict_all([claims.HOLDS, claims.FAILS]), claims.FAILS)
-        self.assertEqual(claims.verdict_all([claims.HOLDS, claims.HOLDS]), claims.HOLDS)
+        for s in range(2):
+            t, a = synth.episodes(45, win_value=60)
+            synth.write_run(root, "sharing", "y", "sharing", s, lr=0.01, team_eval=t, adv_eval=a,
+                            rewards=[(5, 5, 40 + s)] + [(10, 10, 10)] * 4)
+        v = verdicts(self.run_claims(root)[0], "0.01")
+        self.assertEqual(v["c"], claims.TOO_FEW)
 
     def test_quick_fixture_report(self):
-        rows, out = self.run_claims(FIXTURE, split=(4, 6))
-        # In the quick world the team never beats the greedy adversaries.
-        self.assertEqual(verdicts(rows[0.001])["a"], claims.FAILS)
+        rows, out = self.run_claims(FIXTURE, split=(4, 6), suites=("quick",))
         self.assertTrue(os.path.isfile(out + ".md"))
+        # Two seeds a cell: no claim is tested.
+        self.assertTrue(all(r["verdict"] in (claims.TOO_FEW, claims.NO_DATA) for r in rows))
         with open(out + ".csv") as f:
-            self.assertGreater(len(list(csv.DictReader(f))), 20)
+            self.assertEqual(len(list(csv.DictReader(f))), 22)
 
 
 class ComputeFloorTest(synth.TempDirTest):

@@ -21,8 +21,8 @@ SCHEMA_JSON = os.path.join(PLOTS, "schema.json")
 sys.path.insert(0, PLOTS)
 sys.path.insert(0, HERE)
 
-import claims  # noqa: E402
 import forage_results as R  # noqa: E402
+from forage_report import report  # noqa: E402
 import synth  # noqa: E402
 
 
@@ -146,7 +146,8 @@ class RunTimesTest(ReaderTestCase):
     def report(self, root):
         out = os.path.join(self.tmp, "out", "claims")
         with synth.quiet():
-            claims.run(root, out)
+            report.write(root, out, os.path.join(REPO, "suites", "confirmatory", "plan.toml"),
+                         suites=("s",))
         with open(out + ".md") as f:
             return f.read().splitlines()[2]
 
