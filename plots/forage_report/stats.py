@@ -1,18 +1,23 @@
 """Statistics over seeds as short pure functions on arrays (in the manner of rliable's
 metrics.py). Seeds are the unit of replication; cells are independent samples.
 
-Intervals hold their stated level (at least 93% for 95%) at 3 to 10 seeds, checked by Monte
-Carlo in tests/plots/test_coverage.py, except where its KNOWN_SHORT says (t intervals on
-skewed wins near the bound, 89-92%; 3 seeds against 10):
-    mean_ci, contrast_ci, diff_ci   t intervals, Welch-Satterthwaite degrees of freedom
-    ratio_ci                        Fieller's interval with Welch degrees of freedom
+Intervals hold their stated level (at least 93% for 95%) at 3 to 18 seeds, checked by Monte
+Carlo in tests/plots/test_coverage.py (normal data; wins of 50 episodes, per-seed rate ~ Beta
+with mean 0.7 or 0.93 and SD 0.06; 3/5/10/18 seeds; 3 and 5 vs 10; SD 1 vs 3):
+    mean_ci, contrast_ci, diff_ci   t intervals, Welch-Satterthwaite df; Hsu's, min(n) - 1, when
+                                    the counts weighed are HSU_RATIO apart (Welch: 92% at 3 vs 10)
+    mean_ci(x, bounds=(lo, hi))     a bounded score (win rate): Wilson with the seeds' design effect
+                                    and t(n - 1) (Korn & Graubard 1998; t: 89%); see _bounded_ci
+    ratio_ci                        Fieller's interval, Welch df at the estimate (Hsu's as above)
     iqm_ci                          IQM -/+ t(h - 1) bootstrap SEs, h the seeds it keeps, n >=
                                     IQM_MIN_SEEDS (BCa, Yuen's winsorized SE: 70-92% with ties)
     poi_ci                          Wilson interval on var <= p(1 - p) / min(m, n), any X, Y
                                     (Birnbaum & Klose 1957)
     profile_band                    Clopper-Pearson band of a performance profile
-Tests: one-sided and two one-sided (TOST) Welch t tests on any linear contrast of cell
-means, and Holm's step-down adjustment (statsmodels).
+Tests: one-sided and two one-sided (TOST) t tests on any linear contrast of cell means with the
+df of the intervals above (a test at level a rejects exactly when the 1 - 2a interval excludes
+the threshold; with bounds, the score test the bounded interval inverts), and Holm's step-down
+adjustment (statsmodels).
 """
 
 import math
@@ -26,6 +31,9 @@ LEVEL = 0.95
 MIN_SEEDS = 3
 # The IQM's interval needs more: at 4 seeds it keeps 2 (1 df), at 3 it is the plain mean.
 IQM_MIN_SEEDS = 5
+# Seed counts this many times apart or more (the largest over the smallest in a contrast) take
+# Hsu's df, min(n) - 1, for Welch's: 3 vs 5 and 3 vs 10 do, 3 vs 4 and any equal counts do not.
+HSU_RATIO = 1.5
 N_BOOT = 10000
 BOOT_SEED = 20240501
 
@@ -68,9 +76,24 @@ def _too_few(est, n, need=MIN_SEEDS):
     return CI(est, math.nan, math.nan, n, why="too few seeds (%d, need %d)" % (n, need))
 
 
+def hsu(counts):
+    """Whether seed counts (of the cells a contrast weighs) take Hsu's df: they differ by
+    HSU_RATIO or more. Decided from the design alone."""
+    return len(counts) > 1 and max(counts) >= HSU_RATIO * min(counts)
+
+
+def _df(se2, terms, nu, counts):
+    """Welch-Satterthwaite df of se2 = sum(terms), terms[i] with nu[i] df, or Hsu's min(n) - 1
+    over the counts of the cells weighed (hsu())."""
+    if hsu(counts):
+        return float(min(counts) - 1)
+    return se2 * se2 / float(np.sum(terms * terms / nu))
+
+
 def contrast(groups, weights):
-    """Estimate, standard error and Welch-Satterthwaite df of sum_i w_i mean(groups[i]),
-    the groups independent. df is inf when every group is constant (se 0)."""
+    """Estimate, standard error and df of sum_i w_i mean(groups[i]), the groups independent:
+    Welch-Satterthwaite df, or Hsu's when the counts of the cells with w_i != 0 differ by
+    HSU_RATIO or more (hsu()). df is inf when every group is constant (se 0)."""
     groups = [_clean(g) for g in groups]
     w = np.asarray(weights, dtype=float)
     est = float(sum(wi * g.mean() for wi, g in zip(w, groups)))
@@ -79,8 +102,8 @@ def contrast(groups, weights):
     nu = np.array([len(g) - 1 for g in groups], dtype=float)
     if se2 <= 0:
         return est, 0.0, math.inf
-    df = se2 * se2 / float(np.sum(terms * terms / nu))
-    return est, math.sqrt(se2), df
+    counts = [len(g) for wi, g in zip(w, groups) if wi != 0]
+    return est, math.sqrt(se2), _df(se2, terms, nu, counts)
 
 
 def _min_n(groups):
@@ -88,7 +111,8 @@ def _min_n(groups):
 
 
 def contrast_ci(groups, weights, level=LEVEL):
-    """t interval of a linear contrast of independent cell means (Welch)."""
+    """t interval of a linear contrast of independent cell means (Welch; Hsu's df when the
+    counts differ, contrast())."""
     n = _min_n(groups)
     if n == 0:
         return CI(math.nan, math.nan, math.nan, 0, why="no data")
@@ -99,13 +123,54 @@ def contrast_ci(groups, weights, level=LEVEL):
     return CI(est, est - q * se, est + q * se, n, se, df)
 
 
-def mean_ci(x, level=LEVEL):
-    """Mean over seeds with its t interval."""
+def _unit(x, bounds):
+    """x on the unit scale of bounds = (lo, hi), and the width hi - lo."""
+    lo, hi = bounds
+    if not hi > lo:
+        raise ValueError("bounds %r: need lo < hi" % (bounds,))
+    u = (x - lo) / (hi - lo)
+    if np.any((u < 0) | (u > 1)):
+        raise ValueError("values outside bounds %r" % (bounds,))
+    return u, hi - lo
+
+
+def _bounded_parts(x, bounds):
+    """Mean u, its variance v = var(u) / n and the width, on the unit scale of bounds."""
+    u, width = _unit(_clean(x), bounds)
+    return float(u.mean()), float(u.var(ddof=1)) / len(u), width
+
+
+def _bounded_ci(x, bounds, level):
+    """The Wilson interval with the seeds' design effect: the means m with
+    (u - m)^2 <= q^2 v m (1 - m) / (u (1 - u)), q = t(n - 1); none when u (1 - u) = 0 (every
+    seed at one bound: no spread to estimate). It holds while the seeds' rates are not piled
+    at the bound (Beta shape b >= 1, e.g. mean 0.93 with SD <= 0.06); not for seeds that
+    mostly win every episode and sometimes collapse, where no interval from 3-18 seeds does."""
+    x = _clean(x)
+    n = len(x)
+    if n < MIN_SEEDS:
+        return _too_few(x.mean(), n) if n else CI(math.nan, math.nan, math.nan, 0, why="no data")
+    u, v, width = _bounded_parts(x, bounds)
+    if u * (1 - u) == 0:
+        return CI(x.mean(), math.nan, math.nan, n, df=n - 1, why="all seeds at a bound")
+    q = sps.t.ppf(0.5 + level / 2, n - 1)
+    k = q * q * v / (u * (1 - u))
+    mid, half = (u + k / 2) / (1 + k), math.sqrt(q * q * v + k * k / 4) / (1 + k)
+    lo = bounds[0]
+    return CI(x.mean(), lo + width * (mid - half), lo + width * (mid + half), n,
+              width * math.sqrt(v), n - 1)
+
+
+def mean_ci(x, level=LEVEL, bounds=None):
+    """Mean over seeds with its t interval; with bounds = (lo, hi) that every score lies in
+    (a win rate: (0, 100)), the design-effect Wilson interval (_bounded_ci)."""
+    if bounds is not None:
+        return _bounded_ci(x, bounds, level)
     return contrast_ci([x], [1.0], level)
 
 
 def diff_ci(a, b, level=LEVEL):
-    """mean(a) - mean(b) with its Welch t interval."""
+    """mean(a) - mean(b) with its Welch t interval (Hsu's df when the counts differ)."""
     return contrast_ci([a, b], [1.0, -1.0], level)
 
 
@@ -122,7 +187,8 @@ def slope_ci(xs, groups, level=LEVEL):
 
 
 def ratio_ci(a, b, level=LEVEL):
-    """mean(a) / mean(b) with Fieller's interval (Welch df), for positive denominators.
+    """mean(a) / mean(b) with Fieller's interval (Welch df of a - r b at r = the estimate;
+    Hsu's, min(m, n) - 1, when the counts differ, hsu()), for positive denominators.
     Unbounded when the denominator's mean is not significantly away from 0."""
     a, b = _clean(a), _clean(b)
     n = min(len(a), len(b))
@@ -136,6 +202,8 @@ def ratio_ci(a, b, level=LEVEL):
     t2a, t2b = va, est * est * vb
     df = (t2a + t2b) ** 2 / (t2a ** 2 / (len(a) - 1) + t2b ** 2 / (len(b) - 1)) \
         if t2a + t2b > 0 else math.inf
+    if math.isfinite(df) and hsu([len(a), len(b)]):
+        df = float(n - 1)
     q = sps.t.ppf(0.5 + level / 2, df) if math.isfinite(df) else sps.norm.ppf(0.5 + level / 2)
     ma, mb = a.mean(), b.mean()
     # (ma - r mb)^2 <= q^2 (va + r^2 vb): A r^2 - 2 B r + C <= 0.
@@ -158,32 +226,56 @@ def log_ratio_ci(a, b, level=LEVEL):
 
 # ---- tests --------------------------------------------------------------------------
 
-def p_greater(groups, weights, threshold=0.0):
-    """One-sided Welch t p-value of H1: contrast > threshold."""
-    est, se, df = contrast(groups, weights)
+def _test_parts(groups, weights, threshold, bounds):
+    """Estimate, the SE the test at threshold uses, and df: contrast()'s; with bounds (one
+    cell, weight 1), the SE of the score test that _bounded_ci inverts, NaN when every seed
+    is at one bound."""
+    if bounds is None:
+        return contrast(groups, weights)
+    if len(groups) != 1 or list(weights) != [1.0]:
+        raise ValueError("bounds: one cell with weight 1")
+    x = _clean(groups[0])
+    u, v, width = _bounded_parts(x, bounds)
+    if u * (1 - u) == 0:
+        return float(x.mean()), math.nan, len(x) - 1
+    m = (threshold - bounds[0]) / width
+    return float(x.mean()), width * math.sqrt(v * max(m * (1 - m), 0.0) / (u * (1 - u))), \
+        len(x) - 1
+
+
+def p_greater(groups, weights, threshold=0.0, bounds=None):
+    """One-sided t p-value of H1: contrast > threshold (df as contrast(); bounds as
+    mean_ci, for one cell)."""
+    est, se, df = _test_parts(groups, weights, threshold, bounds)
+    if math.isnan(se):
+        return math.nan
     if se == 0:
         return 0.0 if est > threshold else 1.0
     return float(sps.t.sf((est - threshold) / se, df))
 
 
-def p_less(groups, weights, threshold=0.0):
-    """One-sided Welch t p-value of H1: contrast < threshold."""
-    est, se, df = contrast(groups, weights)
+def p_less(groups, weights, threshold=0.0, bounds=None):
+    """One-sided t p-value of H1: contrast < threshold (df as contrast(); bounds as
+    mean_ci, for one cell)."""
+    est, se, df = _test_parts(groups, weights, threshold, bounds)
+    if math.isnan(se):
+        return math.nan
     if se == 0:
         return 0.0 if est < threshold else 1.0
     return float(sps.t.cdf((est - threshold) / se, df))
 
 
-def p_tost(groups, weights, delta):
+def p_tost(groups, weights, delta, bounds=None):
     """Two one-sided tests of H1: -delta < contrast < delta (equivalence); the p-value is
     the larger of the two one-sided ones."""
-    return max(p_greater(groups, weights, -delta), p_less(groups, weights, delta))
+    return max(p_greater(groups, weights, -delta, bounds), p_less(groups, weights, delta, bounds))
 
 
-def p_outside(groups, weights, delta):
+def p_outside(groups, weights, delta, bounds=None):
     """H1: |contrast| > delta, as the better of two one-sided tests at half the level each
     (Bonferroni over the two directions)."""
-    return min(1.0, 2 * min(p_greater(groups, weights, delta), p_less(groups, weights, -delta)))
+    p = 2 * min(p_greater(groups, weights, delta, bounds), p_less(groups, weights, -delta, bounds))
+    return p if bounds is not None and math.isnan(p) else min(1.0, p)
 
 
 def holm(pvalues, alpha=1 - LEVEL):

@@ -1,11 +1,17 @@
 """Monte Carlo coverage of every interval in plots/forage_report/stats.py at its nominal
 95%: each must cover its true value in at least 93% (FLOOR) of the replications, over
 normal data, wins out of 50 (per-seed p ~ Beta with mean 0.7, or 0.93 near the bound, and
-SD 0.06; wins ~ Binomial(50, p)), 3, 5 and 10 seeds (iqm_ci: IQM_MIN_SEEDS and up, none
-below), unequal counts (3 and 5 vs 10) and unequal SDs (1 vs 3). KNOWN_SHORT lists where a
-t-based interval does not reach FLOOR and the lower floor it is held to. The percentile
-bootstrap the reports used before runs through the same harness and must fail (below
-FLOOR at 3 and 5 seeds): the harness can tell.
+SD 0.06; wins ~ Binomial(50, p)), 3, 5, 10 and 18 seeds (the confirmatory plan's count;
+iqm_ci: IQM_MIN_SEEDS and up, none below), unequal counts (3 and 5 vs 10) and unequal SDs
+(1 vs 3). No scenario is held to a lower floor, and the check is decisive: a coverage must
+clear FLOOR by 3 binomial SEs (the SE at FLOOR); the closed-form intervals run REPS
+replications, SE 0.0011 <= MAX_SE (the bootstrap runs fewer and clears FLOOR by more). The
+mean of wins is taken with the scores' bounds (mean_ci(x, bounds=(0, 50))); a sample with
+every seed at one bound gets no interval and counts as not covering. Intervals the project
+no longer uses run through the same harness and must fail, decisively (below FLOOR by 3
+SEs): the percentile bootstrap the reports used before (at 3 and 5 seeds), the t interval
+without the bounds on wins near the bound, and Welch's df where the counts take Hsu's (3 vs
+10, wins near the bound): the harness can tell.
 
 The formulas run on arrays of replications x seeds at once (stats.py takes one sample at a
 time); each vectorised form is checked against its function on the first CHECKED
@@ -28,28 +34,14 @@ sys.path.insert(0, os.path.join(REPO, "plots"))
 from forage_report import stats as S  # noqa: E402
 
 REPS = 50000        # closed-form intervals: binomial SE of a coverage near 0.93, 0.0011
-REPS_BOOT = 4000     # iqm_ci (covers 0.97-0.99 here: SE 0.003, far from 0.93)
+REPS_BOOT = 4000     # iqm_ci (covers 0.97-0.99 here: SE 0.004, 10 SEs above 0.93)
 REPS_OLD = 1000      # the old percentile bootstrap (0.80-0.89 at 3 and 5 seeds: SE 0.01)
 FLOOR = 0.93
+MAX_SE = 0.002       # the largest binomial SE at FLOOR of the closed-form intervals' check
 CHECKED = 3          # replications of each scenario also run through the function itself
 CHUNK = 500          # replications per block in the bootstrap simulations (memory)
 Q = 0.5 + S.LEVEL / 2
-TABLE = {}           # (method, scenario) -> coverage, for the printed table
-
-# Where a t-based interval falls short of FLOOR (measured with 200,000 replications), and
-# the floor it is held to instead. Wins near the bound are strongly skewed (p ~ Beta(15.9,
-# 1.2)): the samples that happen to sit near 50 give short intervals above the mean. With
-# 3 seeds against 10 the 3 dominate the SE, Welch's df is near 2 and slightly liberal
-# (diff_ci: 0.931 with normal data, SD 3 vs 1, at the floor but above it).
-KNOWN_SHORT = {
-    ("mean_ci", "wins p=0.93, 3 seeds"): 0.88,                  # 0.895
-    ("mean_ci", "wins p=0.93, 5 seeds"): 0.88,                  # 0.896
-    ("mean_ci", "wins p=0.93, 10 seeds"): 0.90,                 # 0.916 (0.929 at 20)
-    ("diff_ci", "wins p=0.93 vs 0.88, 3 vs 10"): 0.91,          # 0.924
-    ("ratio_ci", "wins p=0.93 vs 0.88, 3 vs 10"): 0.92,         # 0.929
-    ("log_ratio_ci", "wins p=0.93 vs 0.88, 3 vs 10"): 0.92,     # 0.929
-    ("ratio_ci", "normal 3 vs 10, SD 3 vs 1"): 0.92,            # 0.929
-}
+TABLE = {}           # (method, scenario) -> (coverage, replications), for the printed table
 
 
 QUANTILES = (0.1, 0.25, 0.5, 0.75, 0.9)  # the taus of profile_band's test
@@ -65,6 +57,7 @@ class Normal:
     def __init__(self, mu, sd):
         self.mu, self.sd, self.name = mu, sd, "normal"
         self.mean = self.iqm = mu
+        self.bounds = None
         self.key = (type(self).__name__, mu, sd)
 
     def sample(self, rng, shape):
@@ -95,6 +88,7 @@ class Wins:
         s = mean * (1 - mean) / (sd * sd) - 1
         self.a, self.b, self.episodes = mean * s, (1 - mean) * s, episodes
         self.name, self.key = "wins p=%.2f" % mean, ("wins", mean, sd, episodes)
+        self.bounds = (0, episodes)
         k = np.arange(episodes + 1)
         self.k, self.pmf = k, sps.betabinom.pmf(k, episodes, self.a, self.b)
         self.mean = float((k * self.pmf).sum())
@@ -125,14 +119,29 @@ def poi_truth(x, y):
 
 # ---- the interval formulas on arrays (REPS x seeds) ------------------------------------
 
-def welch_parts(groups, weights):
-    """Estimate, SE and Welch df of a contrast for each replication (df inf when SE 0)."""
+def hsu(groups, weights):
+    """Hsu's df, min(n) - 1, when the counts of the cells weighed differ by HSU_RATIO or more
+    (decided by the design: the same for every replication), else None."""
+    ns = [g.shape[1] for w, g in zip(weights, groups) if w != 0]
+    return min(ns) - 1 if max(ns) >= S.HSU_RATIO * min(ns) else None
+
+
+def welch_parts(groups, weights, rule=hsu):
+    """Estimate, SE and df of a contrast for each replication: Welch's, or Hsu's by rule
+    (df inf when SE 0)."""
     est = sum(w * g.mean(axis=1) for w, g in zip(weights, groups))
     terms = [w * w * g.var(axis=1, ddof=1) / g.shape[1] for w, g in zip(weights, groups)]
     se2 = sum(terms)
     with np.errstate(divide="ignore", invalid="ignore"):
         df = se2 * se2 / sum(t * t / (g.shape[1] - 1) for t, g in zip(terms, groups))
+    fixed = rule(groups, weights)
+    if fixed is not None:
+        df = np.full_like(se2, float(fixed))
     return est, np.sqrt(se2), np.where(se2 > 0, df, np.inf)
+
+
+def welch_only(groups, weights):
+    return None
 
 
 def t_covers(d, se, df):
@@ -149,9 +158,22 @@ def welch(groups, weights):
     return est - half, est + half
 
 
-def welch_covers(groups, weights, truth):
-    est, se, df = welch_parts(groups, weights)
+def welch_covers(groups, weights, truth, rule=hsu):
+    est, se, df = welch_parts(groups, weights, rule)
     return t_covers(est - truth, se, df)
+
+
+def bounded_mean(x, bounds):
+    """mean_ci(x, bounds=bounds) on arrays: the design-effect Wilson interval, NaN where every
+    seed is at one bound."""
+    lo, width = bounds[0], bounds[1] - bounds[0]
+    u = (x - lo) / width
+    n, m = u.shape[1], u.mean(axis=1)
+    v, q = u.var(axis=1, ddof=1) / n, sps.t.ppf(Q, u.shape[1] - 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = np.where(m * (1 - m) > 0, q * q * v / (m * (1 - m)), np.nan)
+    mid, half = (m + k / 2) / (1 + k), np.sqrt(q * q * v + k * k / 4) / (1 + k)
+    return lo + width * (mid - half), lo + width * (mid + half)
 
 
 def fieller_parts(a, b):
@@ -160,6 +182,9 @@ def fieller_parts(a, b):
     t2a, t2b = va, (ma / mb) ** 2 * vb
     with np.errstate(divide="ignore", invalid="ignore"):
         df = (t2a + t2b) ** 2 / (t2a ** 2 / (a.shape[1] - 1) + t2b ** 2 / (b.shape[1] - 1))
+    fixed = hsu([a, b], [1, 1])
+    if fixed is not None:
+        df = np.full_like(df, float(fixed))
     return ma, mb, va, vb, np.where(t2a + t2b > 0, df, np.inf)
 
 
@@ -250,7 +275,7 @@ def sample(pop, reps, n, tag, keep=True):
     return x
 
 
-NS = (3, 5, 10)
+NS = (3, 5, 10, 18)
 # Two samples: (m, n, SD factor of X, of Y); the SD factors apply to the normal data.
 PAIRS_NORMAL = [(n, n, 1, 1) for n in NS] + [(3, 10, 1, 1), (5, 10, 1, 1)] + \
     [(n, n, 1, 3) for n in NS] + [(3, 10, 3, 1), (5, 10, 3, 1), (3, 10, 1, 3)]
@@ -301,33 +326,49 @@ def in_interval(lo, hi, truth):
 
 class CoverageTest(unittest.TestCase):
     def record(self, method, label, covered, below=False):
-        cov = float(np.mean(covered))
-        TABLE[(method, label)] = cov
-        floor = KNOWN_SHORT.get((method, label), FLOOR)
+        """Coverage >= FLOOR (below: < FLOOR), by 3 binomial SEs at FLOOR."""
+        cov, reps = float(np.mean(covered)), np.size(covered)
+        TABLE[(method, label)] = (cov, reps)
+        se = math.sqrt(FLOOR * (1 - FLOOR) / reps)
+        margin = 3 * se
+        msg = "%s covers %.4f (SE %.4f, %d replications): %s" % (method, cov, se, reps, label)
         with self.subTest(method=method, scenario=label):
             if below:
-                self.assertLess(cov, FLOOR, "%s covers %.3f: %s" % (method, cov, label))
+                self.assertLess(cov + margin, FLOOR, msg)
             else:
-                self.assertGreaterEqual(cov, floor, "%s covers %.3f: %s" % (method, cov, label))
+                self.assertGreaterEqual(cov - margin, FLOOR, msg)
 
     def same(self, ci, lo, hi):
         for want, got in ((ci.lo, lo), (ci.hi, hi)):
-            if math.isinf(want):
+            if math.isnan(want):
+                self.assertTrue(math.isnan(got))
+            elif math.isinf(want):
                 self.assertEqual(want, got)
             else:
                 self.assertAlmostEqual(want, got, delta=1e-9 * max(1.0, abs(want)))
 
+    def test_replications_are_decisive(self):
+        self.assertLessEqual(math.sqrt(FLOOR * (1 - FLOOR) / REPS), MAX_SE)
+
     # -- one sample --
 
     def test_mean_ci(self):
+        """The t interval on normal data; on wins, with their bounds (0, 50)."""
         for pop in ONE:
             for n in NS:
                 label = "%s, %d seeds" % (pop.name, n)
                 x = sample(pop, REPS, n, "one")
-                lo, hi = welch([x[:CHECKED]], [1.0])
+                if pop.bounds is None:
+                    lo, hi = welch([x], [1.0])
+                else:
+                    lo, hi = bounded_mean(x, pop.bounds)
+                    at = np.flatnonzero(np.isnan(lo))   # every seed at one bound
+                    for i in at[:CHECKED]:
+                        ci = S.mean_ci(x[i], bounds=pop.bounds)
+                        self.assertEqual((ci.defined(), ci.why), (False, "all seeds at a bound"))
                 for i in range(CHECKED):
-                    self.same(S.mean_ci(x[i]), lo[i], hi[i])
-                self.record("mean_ci", label, welch_covers([x], [1.0], pop.mean))
+                    self.same(S.mean_ci(x[i], bounds=pop.bounds), lo[i], hi[i])
+                self.record("mean_ci", label, in_interval(lo, hi, pop.mean))
 
     def test_iqm_ci(self):
         for pop in ONE:
@@ -415,16 +456,12 @@ class CoverageTest(unittest.TestCase):
         a, b = np.array([1.0, 2.0]), np.array([3.0, 4.5, 5.0])
         for ci in (S.mean_ci(a), S.diff_ci(a, b), S.diff_ci(b, a), S.ratio_ci(a, b),
                    S.log_ratio_ci(a, b), S.poi_ci(a, b), S.poi_ci(b, a), S.iqm_ci(a),
-                   S.slope_ci(XS, [a, b, b, b, b, b]), S.contrast_ci([b, a], [1, -1])):
+                   S.slope_ci(XS, [a, b, b, b, b, b]), S.contrast_ci([b, a], [1, -1]),
+                   S.mean_ci(a, bounds=(0, 50))):
             self.assertFalse(ci.defined())
             self.assertTrue(ci.why.startswith("too few seeds (2, need"), ci.why)
 
-    def test_known_short_are_scenarios(self):
-        labels = {(m, s[0]) for m in NORMAL_PAIR for s in two_sample_scenarios(m)}
-        labels |= {("mean_ci", "%s, %d seeds" % (p.name, n)) for p in ONE for n in NS}
-        self.assertLessEqual(set(KNOWN_SHORT), labels)
-
-    # -- the harness can fail: the percentile bootstrap does not hold its level --
+    # -- the harness can fail: intervals no longer used do not hold their level --
 
     def test_percentile_bootstrap_fails(self):
         for px, py in [(Normal(1, 1), Normal(0, 1))] + WINS_PAIRS:
@@ -440,17 +477,36 @@ class CoverageTest(unittest.TestCase):
                 if n < 10:
                     self.record("percentile_bootstrap_diff", label, covered, below=True)
                 else:
-                    TABLE[("percentile_bootstrap_diff", label)] = float(np.mean(covered))
+                    TABLE[("percentile_bootstrap_diff", label)] = (float(np.mean(covered)),
+                                                                   REPS_OLD)
+
+    def test_t_fails_near_the_bound(self):
+        """Without the bounds, the t interval on wins near the bound falls short."""
+        pop = ONE[-1]
+        for n in (3, 5, 10):
+            x = sample(pop, REPS, n, "one")
+            self.record("t without bounds", "%s, %d seeds" % (pop.name, n),
+                        welch_covers([x], [1.0], pop.mean), below=True)
+
+    def test_welch_df_fails_where_hsu_applies(self):
+        """Welch's df at 3 vs 10 seeds, wins near the bound: short of FLOOR."""
+        label, px, py, m, n = [s for s in two_sample_scenarios("diff_ci")
+                               if s[0] == "wins p=0.93 vs 0.88, 3 vs 10"][0]
+        self.assertIsNotNone(hsu([np.zeros((1, m)), np.zeros((1, n))], [1, -1]))
+        x, y = sample(px, REPS, m, "x " + label), sample(py, REPS, n, "y " + label)
+        self.record("Welch df, no Hsu", label, welch_covers([x, y], [1.0, -1.0],
+                                                            px.mean - py.mean, welch_only),
+                    below=True)
 
     @classmethod
     def tearDownClass(cls):
         SAMPLES.clear()
         if os.environ.get("COVERAGE_TABLE"):
             width = max(len(s) for _, s in TABLE)
-            for (method, label), cov in TABLE.items():
-                mark = " (held to %.2f)" % KNOWN_SHORT[(method, label)] \
-                    if (method, label) in KNOWN_SHORT else ""
-                sys.stderr.write("%-26s %-*s %.3f%s\n" % (method, width, label, cov, mark))
+            for (method, label), (cov, reps) in TABLE.items():
+                se = math.sqrt(cov * (1 - cov) / reps)
+                sys.stderr.write("%-26s %-*s %.4f  SE %.4f  %6d\n" % (method, width, label, cov,
+                                                                     se, reps))
 
 
 if __name__ == "__main__":

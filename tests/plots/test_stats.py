@@ -104,11 +104,12 @@ class IntervalsTest(unittest.TestCase):
         # means 2, 4, 11.5; var 2, 4, 5/3: terms 0.25 * 2/2, 0.25 * 4/3, 5/12.
         terms = [0.25, 1 / 3, 5 / 12]
         se2 = sum(terms)
-        df = se2 ** 2 / (terms[0] ** 2 / 1 + terms[1] ** 2 / 2 + terms[2] ** 2 / 3)
         est, se, d = S.contrast(g, w)
         self.assertAlmostEqual(est, 3 - 11.5)
         self.assertAlmostEqual(se, math.sqrt(se2))
-        self.assertAlmostEqual(d, df)
+        self.assertEqual(d, 1)          # 2 vs 4 seeds: Hsu's df, min(n) - 1
+        self.assertAlmostEqual(S.contrast(g[1:], w[1:])[2],     # 3 vs 4: Welch
+                               sum(terms[1:]) ** 2 / (terms[1] ** 2 / 2 + terms[2] ** 2 / 3))
         ci = S.contrast_ci(g, w)
         self.assertTrue(ci.why.startswith("too few seeds (2, need 3)"))  # one cell has 2
         g[0].append(2)                  # now mean 2, var 1: term 0.25 / 3
@@ -163,6 +164,157 @@ class IntervalsTest(unittest.TestCase):
         self.assertAlmostEqual(ci.df, 4)
         self.assertAlmostEqual(ci.lo, math.exp(1 - t975(4) * math.sqrt(2 / 3)))
         self.assertAlmostEqual(ci.hi, math.exp(1 + t975(4) * math.sqrt(2 / 3)))
+
+
+class HsuTest(unittest.TestCase):
+    """Seed counts HSU_RATIO or more apart take Hsu's df, min(n) - 1; others keep Welch's."""
+
+    def test_rule(self):
+        self.assertEqual(S.HSU_RATIO, 1.5)
+        for counts, want in (([3, 10], True), ([3, 5], True), ([10, 5, 3], True), ([5, 10], True),
+                             ([3, 4], False), ([18, 17], False), ([18] * 6, False), ([3], False)):
+            self.assertEqual(S.hsu(counts), want, counts)
+
+    def test_diff_and_contrast(self):
+        a, b = [1, 2, 4], [2, 4, 6, 1, 3, 5, 7, 2, 2, 9]
+        ci = S.diff_ci(a, b)
+        se = math.sqrt(np.var(a, ddof=1) / 3 + np.var(b, ddof=1) / 10)
+        self.assertEqual(ci.df, 2)
+        self.assertAlmostEqual(ci.se, se)
+        self.assertAlmostEqual(ci.hi - ci.est, t975(2) * se)
+        # A cell with weight 0 does not count: 3 vs 4 seeds, Welch.
+        c = [4, 5, 7, 9]
+        d = S.contrast([a, c, b], [1, -1, 0])[2]
+        ta, tc = np.var(a, ddof=1) / 3, np.var(c, ddof=1) / 4
+        self.assertAlmostEqual(d, (ta + tc) ** 2 / (ta * ta / 2 + tc * tc / 3))
+        self.assertEqual(S.log_ratio_ci(np.exp(a), np.exp(b)).df, 2)
+
+    def test_ratio(self):
+        a, b = [9, 10, 12], [4, 5, 6, 5, 4.5]
+        ci = S.ratio_ci(a, b)
+        self.assertEqual(ci.df, 2)
+        q2 = t975(2) ** 2
+        for end in (ci.lo, ci.hi):   # at each end the t statistic of a - r b is t(2)
+            self.assertAlmostEqual((np.mean(a) - end * np.mean(b)) ** 2,
+                                   q2 * (np.var(a, ddof=1) / 3 + end * end * np.var(b, ddof=1) / 5))
+
+
+class BoundedMeanTest(unittest.TestCase):
+    def test_wilson_with_design_effect(self):
+        # Wins of 50: u = 0.8, 0.9, 1.0; mean 0.9, var 0.01, v = 0.01 / 3, q = t(2).
+        q, v = t975(2), 0.01 / 3
+        k = q * q * v / 0.09
+        mid, half = (0.9 + k / 2) / (1 + k), math.sqrt(q * q * v + k * k / 4) / (1 + k)
+        ci = S.mean_ci([40, 45, 50], bounds=(0, 50))
+        self.assertAlmostEqual(ci.est, 45)
+        self.assertAlmostEqual(ci.lo, 50 * (mid - half))
+        self.assertAlmostEqual(ci.hi, 50 * (mid + half))
+        self.assertEqual(ci.df, 2)
+        self.assertLess(ci.hi, 50)                   # inside the bounds, unlike the t
+        self.assertGreater(S.mean_ci([40, 45, 50]).hi, 50)
+        self.assertLess(ci.lo, S.mean_ci([40, 45, 50]).lo)   # longer towards the middle
+        # The same on another scale (percent) and with the bounds shifted.
+        pc = S.mean_ci([80, 90, 100], bounds=(0, 100))
+        self.assertAlmostEqual(pc.lo, 2 * ci.lo)
+        sh = S.mean_ci([-10, -5, 0], bounds=(-50, 0))
+        self.assertAlmostEqual(sh.lo, ci.lo - 50)
+
+    def test_no_interval(self):
+        for x in ([50, 50, 50], [0, 0, 0, 0]):
+            ci = S.mean_ci(x, bounds=(0, 50))
+            self.assertFalse(ci.defined())
+            self.assertEqual(ci.why, "all seeds at a bound")
+            self.assertTrue(math.isnan(S.p_greater([x], [1.0], 25, bounds=(0, 50))))
+        c = S.mean_ci([30, 30, 30], bounds=(0, 50))      # no spread inside: as the t
+        self.assertEqual((c.lo, c.hi), (30, 30))
+        self.assertEqual(S.mean_ci([1, 2], bounds=(0, 50)).why, "too few seeds (2, need 3)")
+        self.assertRaises(ValueError, S.mean_ci, [1, 2, 51], bounds=(0, 50))
+        self.assertRaises(ValueError, S.p_greater, [[1, 2, 3], [1, 2, 3]], [1, -1], 0, (0, 50))
+
+
+class ConsistencyTest(unittest.TestCase):
+    """A one-sided test at level a rejects exactly when the 1 - 2a interval excludes the
+    threshold: at the interval's ends the p-value is a, inside it more, outside less."""
+
+    @staticmethod
+    def samples():
+        """(groups, weights): Welch (4 vs 5, one cell), Hsu (3 vs 10, 3 vs 5, six cells
+        3/10/5)."""
+        rng = np.random.default_rng(7)
+        return [([rng.normal(5, 1, 4), rng.normal(3, 2, 5)], [1.0, -1.0]),
+                ([rng.normal(5, 3, 3), rng.normal(3, 1, 10)], [1.0, -1.0]),
+                ([rng.normal(5, 1, 3), rng.normal(3, 1, 5)], [1.0, -1.0]),
+                ([rng.normal(i, 1, n) for i, n in enumerate([3, 10, 5] * 2)],
+                 S.slope_weights(range(6))),
+                ([rng.normal(2, 1, 18)], [1.0])]
+
+    def check(self, p_greater, p_less, ci, a):
+        for end, p in ((ci.lo, p_greater), (ci.hi, p_less)):
+            self.assertAlmostEqual(p(end), a, delta=1e-9)
+        eps = 1e-6 * (ci.hi - ci.lo)
+        self.assertTrue(p_greater(ci.lo - eps) < a < p_greater(ci.lo + eps))
+        self.assertTrue(p_less(ci.hi + eps) < a < p_less(ci.hi - eps))
+
+    def test_contrasts(self):
+        for g, w in self.samples():
+            for a in (0.01, 0.025, 0.05, 0.1):
+                ci = S.contrast_ci(g, w, level=1 - 2 * a)
+                self.assertEqual(ci.df, S.contrast(g, w)[2])
+                self.check(lambda t: S.p_greater(g, w, t), lambda t: S.p_less(g, w, t), ci, a)
+
+    def test_bounded_mean(self):
+        for x in ([40, 45, 50], [48, 50, 50, 49, 50], [30, 41, 35, 44]):
+            b = (0, 50)
+            for a in (0.01, 0.025, 0.05, 0.1):
+                ci = S.mean_ci(x, level=1 - 2 * a, bounds=b)
+                self.check(lambda t: S.p_greater([x], [1.0], t, b),
+                           lambda t: S.p_less([x], [1.0], t, b), ci, a)
+            self.assertEqual(S.p_greater([x], [1.0], 0, b), 0.0)       # at the bound
+            self.assertEqual(S.p_less([x], [1.0], 50.5, b), 0.0)       # beyond it
+
+    def test_ratio_with_hsu(self):
+        """Fieller's set is {r: the t test of a - r b does not reject}: with Hsu's df (fixed),
+        the ends are where p_less / p_greater of the contrast (1, -r) equal a."""
+        rng = np.random.default_rng(8)
+        a, b = rng.normal(12, 3, 3), rng.normal(10, 1, 10)
+        for alpha in (0.025, 0.05):
+            ci = S.ratio_ci(a, b, level=1 - 2 * alpha)
+            self.assertEqual(ci.df, 2)
+            self.assertAlmostEqual(S.p_greater([a, b], [1, -ci.lo]), alpha, delta=1e-9)
+            self.assertAlmostEqual(S.p_less([a, b], [1, -ci.hi]), alpha, delta=1e-9)
+
+
+class ConfirmatoryDesignTest(unittest.TestCase):
+    """suites/confirmatory/plan.toml: one-sided Welch t tests of linear contrasts, 18 seeds a
+    cell. At equal counts neither Hsu's df nor the bounded interval applies: contrast(), the
+    p-values and the intervals are Welch's, checked against scipy and the formula."""
+
+    def test_equal_18(self):
+        rng = np.random.default_rng(18)
+        for _ in range(20):
+            sd = rng.uniform(0.5, 20, 6)
+            g = [rng.normal(rng.uniform(0, 100), s, 18) for s in sd]
+            for w in ([1.0], [1.0, -1.0], S.slope_weights([1, 2, 2.32, 3, 3.32]),
+                      [1.0, -0.2], np.r_[np.ones(3), -np.ones(3)] / 3):
+                gg = g[:len(w)]
+                terms = np.array([wi * wi * np.var(x, ddof=1) / 18 for wi, x in zip(w, gg)])
+                df = terms.sum() ** 2 / np.sum(terms ** 2 / 17)
+                est, se, d = S.contrast(gg, w)
+                self.assertAlmostEqual(d, df, delta=1e-9 * df)
+                self.assertAlmostEqual(se, math.sqrt(terms.sum()), delta=1e-12 * se)
+                ci = S.contrast_ci(gg, w)
+                self.assertAlmostEqual(ci.hi - ci.est, t975(df) * se, delta=1e-9 * se)
+                for thr in (est - se, est + 2 * se):
+                    p = sps.t.sf((est - thr) / se, df)
+                    self.assertAlmostEqual(S.p_greater(gg, w, thr), p, delta=1e-12)
+                    self.assertAlmostEqual(S.p_less(gg, w, thr), 1 - p, delta=1e-12)
+            ref = sps.ttest_ind(g[0], g[1], equal_var=False, alternative="greater")
+            self.assertAlmostEqual(S.p_greater(g[:2], [1, -1]), ref.pvalue, delta=1e-12)
+            # Fieller with Welch df of a - r b at the estimate.
+            a, b = g[0], g[1] + 300
+            r = a.mean() / b.mean()
+            ta, tb = np.var(a, ddof=1) / 18, r * r * np.var(b, ddof=1) / 18
+            self.assertAlmostEqual(S.ratio_ci(a, b).df, (ta + tb) ** 2 / (ta ** 2 + tb ** 2) * 17)
 
 
 class TestsTest(unittest.TestCase):
