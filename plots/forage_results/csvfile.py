@@ -3,7 +3,8 @@
 The runner writes every number as a number; the columns that hold text are listed here by
 file. A run's file that does not read as the runner writes it (not UTF-8, a field that is
 not a number, a row of the wrong length) raises ResultsError naming the file, line and
-column.
+column. A run's file is parsed from the bytes checked against its manifest as they were read
+(integrity.read_listed), so what is parsed is what was checked.
 """
 
 import csv
@@ -13,7 +14,7 @@ import os
 
 import numpy as np
 
-from . import schema
+from . import integrity, schema
 from .errors import ResultsError
 
 # The files the reader opens by name; check() ties each to schema.json's lists.
@@ -43,7 +44,10 @@ def in_run_dir(path):
     return os.path.exists(os.path.join(os.path.dirname(path), schema.SCHEMA.manifest))
 
 
-def read_csv(path, text_columns=None):
+_BESIDE = object()  # read_csv's files default: the map of the manifest beside the file
+
+
+def read_csv(path, text_columns=None, files=_BESIDE):
     """Parse a CSV file into {column: array}; None when the file does not exist.
 
     For the runner's files in a run directory (TEXT_COLUMNS, by file name, beside a
@@ -52,17 +56,28 @@ def read_csv(path, text_columns=None):
     fields are NaN); anything else raises ResultsError naming the file, line and column.
     Text columns are arrays of strings. Other files are read leniently: a column with a
     non-numeric field stays strings. A file that is not UTF-8 text, or cannot be read,
-    raises ResultsError."""
-    if text_columns is None and in_run_dir(path):
+    raises ResultsError.
+
+    A file in a run directory is checked against its manifest's files map before it is
+    parsed (integrity.read_listed): the bytes parsed are the bytes whose size and sha256
+    were compared, and a file there unlisted, or not as listed, raises ResultsError. files:
+    that map (Run passes its manifest's, read once), None for no check; by default the map
+    of the manifest beside the file, if any. Only regular files are opened (a FIFO in a
+    file's place is a ResultsError, not a hang)."""
+    run_file = in_run_dir(path)
+    if text_columns is None and run_file:
         text_columns = TEXT_COLUMNS.get(os.path.basename(path))  # a run directory's file
-    strict = text_columns is not None
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except FileNotFoundError:
+    if files is _BESIDE:
+        files = integrity.files_beside(path) if run_file else None
+    data = integrity.read_listed(path, files)
+    if data is None:
         return None
-    except OSError as e:
-        raise ResultsError("%s: cannot be read (%s)" % (path, e.strerror or e)) from None
+    return parse_csv(path, data, text_columns)
+
+
+def parse_csv(path, data, text_columns=None):
+    """The bytes of a CSV file (named path in errors) parsed as read_csv says."""
+    strict = text_columns is not None
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:

@@ -10,7 +10,7 @@ import json
 import math
 import os
 
-from . import schema
+from . import integrity, schema
 from .errors import ResultsError
 
 COMPLETE = "complete"  # manifest "status" of a finished run (the runner writes it last)
@@ -37,10 +37,15 @@ def path_in(run_dir):
 
 
 def read(run_dir):
-    """(the parsed manifest, None), or (None, why) when it cannot be read as JSON."""
+    """(the parsed manifest, None), or (None, why) when it cannot be read as JSON (or is
+    not a regular file: a FIFO there is refused unopened, integrity.read_bytes)."""
     try:
-        with open(path_in(run_dir)) as f:
-            return json.load(f), None
+        data = integrity.read_bytes(path_in(run_dir))
+        if data is None:
+            raise FileNotFoundError("no %s" % schema.SCHEMA.manifest)
+        return json.loads(data.decode("utf-8")), None
+    except ResultsError as e:
+        return None, "unreadable manifest (%s)" % str(e).split(": ", 1)[-1]
     except (OSError, ValueError) as e:
         return None, "unreadable manifest (%s)" % e
 

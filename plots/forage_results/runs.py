@@ -1,18 +1,24 @@
 """Finding, deduplicating and grouping the complete runs of a results root.
 
 A results root holds ``<suite>/<cell>/seed-<k>/`` run directories written by the C++
-runner (``forage run``). A run counts only if its manifest says it is complete; hidden
-directories are skipped; copies (same ``config_sha256``) count once, the original (no
-``same_as``) preferred. Runs are grouped by what the manifest's config says they are --
-approach, lifetime split and learning rate -- never by suite or cell names, so the same
-code reads the paper root and the quick root.
+runner (``forage run``). A run counts only if its manifest says it is complete and its
+files check out against the manifest's files map (integrity.run_problem: every listed file
+a regular file of its size and sha256, eval.csv listed when the run evaluates, no file the
+reader opens there unlisted); a run that does not is left out with a note naming it and
+why. Symlinks are followed, one rule for run and cell directories alike: a directory
+reached twice (two links, or a link and its target) is read once, by its first path with
+the fewest links; a dangling symlink is a note. Hidden directories are skipped; copies
+(same ``config_sha256``) count once, the original (no ``same_as``) preferred. Runs are
+grouped by what the manifest's config says they are -- approach, lifetime split and
+learning rate -- never by suite or cell names, so the same code reads the paper root and
+the quick root.
 """
 
 import json
 import math
 import os
 
-from . import csvfile, manifest, schema
+from . import csvfile, integrity, manifest, schema
 from .errors import note
 
 # Every approach, in the figures' order; the paper's three are the ones its claims name.
@@ -77,7 +83,8 @@ class Key:
 
 
 class Run:
-    """One complete run directory; its CSV files are parsed on first use."""
+    """One complete run directory; its CSV files are parsed on first use, from bytes
+    checked against the manifest's files map as they are read (csvfile.read_csv)."""
 
     def __init__(self, path, manifest_):
         self.path = path
@@ -106,7 +113,8 @@ class Run:
         """One of the run's CSV files (csvfile's names), parsed once; None when absent."""
         if name not in self._cache:
             self._cache[name] = csvfile.read_csv(os.path.join(self.path, name),
-                                                 csvfile.TEXT_COLUMNS.get(name))
+                                                 csvfile.TEXT_COLUMNS.get(name),
+                                                 files=integrity.files_of(self.manifest))
         return self._cache[name]
 
     @property
@@ -247,19 +255,65 @@ class Results:
 
 # ------------------------------------------------------------------------- the loaders
 
-def find_run_dirs(root):
-    """Directories under root holding a manifest; hidden directories are skipped."""
-    found = []
+def _walk(root):
+    """(run directories, notes): the directories under root holding a manifest, in
+    directory order, hidden directories skipped. Symlinked directories are followed, each
+    directory read once by its real path (os.path.realpath), so a link loop ends and two
+    names of one run count once: the tree without links first, then what the links reach,
+    level by level (a directory is known by its first path with the fewest links). A
+    dangling symlink outside a run directory is a note (one inside is the integrity
+    check's: a listed file missing)."""
     name = schema.SCHEMA.manifest
-    for dirpath, dirnames, filenames in os.walk(root):
-        dirnames[:] = sorted(d for d in dirnames if not d.startswith("."))
-        if name in filenames:
-            found.append(dirpath)
-    return found
+    found, notes, seen = [], [], set()
+    pending = [root]
+    while pending:
+        links = []
+        for top in pending:
+            if os.path.realpath(top) in seen:
+                continue
+            for dirpath, dirnames, filenames in os.walk(top):
+                real = os.path.realpath(dirpath)
+                if real in seen:
+                    dirnames[:] = []
+                    continue
+                seen.add(real)
+                keep = []
+                for d in sorted(dirnames):
+                    if d.startswith("."):
+                        continue
+                    if os.path.islink(os.path.join(dirpath, d)):
+                        links.append(os.path.join(dirpath, d))  # followed on the next level
+                    else:
+                        keep.append(d)
+                dirnames[:] = keep
+                if name in filenames:
+                    found.append(dirpath)
+                    continue
+                for f in sorted(filenames):
+                    p = os.path.join(dirpath, f)
+                    if not f.startswith(".") and os.path.islink(p) and not os.path.exists(p):
+                        try:
+                            target = os.readlink(p)
+                        except OSError:
+                            target = "?"
+                        notes.append("%s: a dangling symlink (to %s), skipped" % (p, target))
+        pending = links
+    # Directory order whatever the links: by path components (the order of a walk that
+    # visits each directory's entries sorted).
+    found.sort(key=lambda d: os.path.relpath(d, root).split(os.sep))
+    return found, sorted(notes)
 
 
-def _read_run(d, need_config):
-    """(Run, None) for a complete run directory, else (None, the note saying why not)."""
+def find_run_dirs(root):
+    """Directories under root holding a manifest, in directory order; hidden directories
+    are skipped, symlinked ones followed (each directory once, _walk)."""
+    return _walk(root)[0]
+
+
+def _read_run(d, need_config, suites=None):
+    """(Run, None) for a complete run directory whose files check out, else (None, the
+    note saying why not). suites: the manifest's suite must be one of them, else
+    (None, None) before any file is checked."""
     m, why = manifest.read(d)
     if why:
         return None, "%s: %s, skipped" % (d, why)
@@ -268,15 +322,30 @@ def _read_run(d, need_config):
         return None, "%s: status %r, skipped" % (d, status)
     if need_config and not m.get("config"):
         return None, "%s: manifest without config, skipped" % d
+    if suites is not None and m.get("suite") not in suites:
+        return None, None
+    why = integrity.run_problem(d, m)
+    if why:
+        return None, "dropped %s: %s" % (d, why)
     return Run(d, m), None
+
+
+def _run_dirs(root, notes):
+    if not os.path.isdir(root):
+        return []
+    dirs, walk_notes = _walk(root)
+    notes.extend(walk_notes)
+    return dirs
 
 
 def complete_runs(root, need_config=False):
     """(runs, notes): a Run for every directory under root whose manifest says it is
-    complete, in directory order, copies included. notes say which were skipped and why
-    (an unreadable manifest, another status, no config when need_config)."""
+    complete and whose files check out (integrity.run_problem), in directory order,
+    copies included. notes say which were skipped and why (an unreadable manifest, another
+    status, no config when need_config, a file not as the manifest lists it, a dangling
+    symlink)."""
     runs, notes = [], []
-    for d in find_run_dirs(root) if os.path.isdir(root) else []:
+    for d in _run_dirs(root, notes):
         run, why = _read_run(d, need_config)
         if why:
             notes.append(why)
@@ -296,9 +365,10 @@ def dedupe(runs):
 
 
 def unique_runs(root, suites=None, need_eval=False):
-    """(runs, notes, n_found): every complete run under root (of `suites` only, when
-    given, by manifest "suite"), deduplicated by config_sha256 preferring the original (no
-    same_as), then the first path; n_found counts the complete runs before deduplication.
+    """(runs, notes, n_found): every complete run under root whose files check out (of
+    `suites` only, when given, by manifest "suite": the others' files are not checked),
+    deduplicated by config_sha256 preferring the original (no same_as), then the first
+    path; n_found counts the complete runs before deduplication.
     need_eval: drop (with a note saying why) the runs whose evaluation cannot be used
     (eval_problem), before deduplication, so an intact copy stands in for a damaged one."""
     notes = []
@@ -306,12 +376,12 @@ def unique_runs(root, suites=None, need_eval=False):
     other_suites = 0
     if not os.path.isdir(root):
         notes.append("results root %s does not exist" % root)
-    for d in find_run_dirs(root) if os.path.isdir(root) else []:
-        run, why = _read_run(d, need_config=True)
+    for d in _run_dirs(root, notes):
+        run, why = _read_run(d, need_config=True, suites=suites)
         if why:
             notes.append(why)
             continue
-        if suites is not None and run.manifest.get("suite") not in suites:
+        if run is None:
             other_suites += 1
             continue
         why = eval_problem(run) if need_eval else None

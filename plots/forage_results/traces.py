@@ -8,7 +8,8 @@ import math
 import os
 import re
 
-from .csvfile import CONFIG, RESOURCES, TRACE, read_file, rows_of
+from . import integrity
+from .csvfile import CONFIG, RESOURCES, TRACE, in_run_dir, read_file, rows_of
 
 _INTS = ("episode", "step", "agent", "x", "y")
 _PARTS = ("r_c", "r_e", "r_a", "reward")
@@ -53,12 +54,12 @@ def read_resources(path):
 
 
 def config_size(trace_dir):
-    """``size`` under ``[env]`` in trace_dir/config.toml, or None."""
+    """``size`` under ``[env]`` in trace_dir/config.toml, or None (no such file)."""
     path = os.path.join(trace_dir, CONFIG)
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError:
+    # In a run directory, checked against its manifest as the CSV files are; a FIFO or a
+    # directory in its place is a ResultsError, never opened.
+    data = integrity.read_listed(path, integrity.files_beside(path) if in_run_dir(path) else None)
+    if data is None:
         return None
     try:
         import tomllib

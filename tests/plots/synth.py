@@ -3,6 +3,11 @@ written from Python with exactly the layout the C++ runner writes (manifest.json
 train.csv, rewards.csv, timing.csv, cost.csv), with numbers chosen by the test so the
 expected verdicts are known; and the fixtures every test file shares: a temporary directory
 per test (TempDirTest) and a silenced stderr (quiet).
+
+Like the runner, write_run writes the manifest last, with its "files" map: the size and
+sha256 of every file it wrote. A test that changes a run's files afterwards as if the runner
+had written them so (a roles.csv added, a CSV rewritten) calls sign(run_dir) to record them
+again; without it the reader rightly finds the run damaged.
 """
 
 import contextlib
@@ -48,6 +53,32 @@ def config(approach, lifetimes, epl, lr, seed, eval_episodes=50, size=100):
     }
 
 
+def files_map(run_dir):
+    """{name: {"bytes", "sha256"}} of every file of a run directory but its manifest (and
+    hidden files), as the runner's manifest lists them."""
+    out = {}
+    for name in sorted(os.listdir(run_dir)):
+        p = os.path.join(run_dir, name)
+        if name == "manifest.json" or name.startswith(".") or not os.path.isfile(p):
+            continue
+        with open(p, "rb") as f:
+            data = f.read()
+        out[name] = {"bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
+    return out
+
+
+def sign(run_dir):
+    """Record the run directory's files as they are now in its manifest's "files" (after a
+    test changed them as if the runner had written them so). Returns the manifest's path."""
+    path = os.path.join(run_dir, "manifest.json")
+    with open(path) as f:
+        m = json.load(f)
+    m["files"] = files_map(run_dir)
+    with open(path, "w") as f:
+        json.dump(m, f, indent=2)
+    return path
+
+
 def _csv(path, header, rows):
     with open(path, "w") as f:
         f.write(",".join(header) + "\n")
@@ -62,7 +93,9 @@ def write_run(root, suite, cell, approach, seed, *, lifetimes=10, epl=40, lr=0.0
     """One run directory. team_eval / adv_eval: per evaluation episode team and adversary
     totals. rewards: 5 tuples (r_c, r_e, r_a) for leader, ally1..4. extra_config:
     {table: {key: value}} set in the manifest's config; extra_manifest: keys set in the
-    manifest itself. Returns its path."""
+    manifest itself ("files" among them replaces the map of the files written; None there
+    leaves the key out). The manifest is written last, with the size and sha256 of every
+    file written. Returns its path."""
     d = os.path.join(root, suite, cell, "seed-%d" % seed)
     os.makedirs(d, exist_ok=True)
     cfg = config(approach, lifetimes, epl, lr, seed, eval_episodes=len(team_eval), size=size)
@@ -79,8 +112,6 @@ def write_run(root, suite, cell, approach, seed, *, lifetimes=10, epl=40, lr=0.0
               "threads": 1, "openblas_coretype": "TestCore", "wall_s": 1.0, "cpu_s": 1.0,
               "config": cfg})
     m.update(extra_manifest or {})
-    with open(os.path.join(d, "manifest.json"), "w") as f:
-        json.dump(m, f, indent=2)
     # eval.csv: the leader holds the whole team total, adv1 the adversaries' total.
     header = ["episode", "team_resources", "adversary_resources", "success"]
     header += [a + "_resources" for a in TEAM + ADVS]
@@ -116,6 +147,13 @@ def write_run(root, suite, cell, approach, seed, *, lifetimes=10, epl=40, lr=0.0
          "train_cpu_s": step_mean_s * 80000, "total_cpu_s": step_mean_s * 80000 + 10.0}
     c.update(cost or {})
     _csv(os.path.join(d, "cost.csv"), ["metric", "value", "unit"], [[k, v, "x"] for k, v in c.items()])
+    # The manifest last, as the runner writes it: with the size and sha256 of every file.
+    if "files" not in (extra_manifest or {}):
+        m["files"] = files_map(d)
+    elif m["files"] is None:
+        del m["files"]
+    with open(os.path.join(d, "manifest.json"), "w") as f:
+        json.dump(m, f, indent=2)
     return d
 
 

@@ -1,6 +1,11 @@
 """Damaged results roots: each is a one-line error naming the file and the problem (exit 1),
 or a run dropped with the reason on stderr, never a traceback or a silent drop.
 
+The files damaged here are recorded in their manifests (synth.sign), as if the runner had
+written them so: what is tested is the parsing of bytes the manifest vouches for. A file
+changed behind its manifest's back is a run dropped before anything parses it
+(test_trust.py).
+
     cd /work/main && /usr/bin/python3 -m unittest discover -s tests/plots -v
 """
 
@@ -47,11 +52,13 @@ class DamagedRootTest(synth.TempDirTest):
         return rc, out.getvalue(), err.getvalue()
 
     def edit(self, approach, seed, name, change):
+        """Change a run's file and record it in the manifest, as if the runner wrote it so."""
         path = os.path.join(self.dirs[approach, seed], name)
         with open(path, "rb") as f:
             data = f.read()
         with open(path, "wb") as f:
             f.write(change(data))
+        synth.sign(self.dirs[approach, seed])
         return path
 
     def assert_one_line_error(self, rc, err, *parts):
@@ -105,7 +112,13 @@ class DamagedRootTest(synth.TempDirTest):
         os.remove(os.path.join(self.dirs["marl", 1], "eval.csv"))
         rc, out, err = self.main()
         self.assertEqual(rc, 0, err)
-        self.assertIn("dropped %s: eval.csv is missing" % self.dirs["marl", 1], err)
+        self.assertIn("dropped %s: eval.csv: missing" % self.dirs["marl", 1], err)
+        self.assertNotIn("Traceback", err)
+        # Its manifest rewritten without it: a run with evaluation episodes must list one.
+        synth.sign(self.dirs["marl", 1])
+        rc, out, err = self.main()
+        self.assertEqual(rc, 0, err)
+        self.assertIn("dropped %s: manifest does not list eval.csv" % self.dirs["marl", 1], err)
         self.assertNotIn("Traceback", err)
         with contextlib.redirect_stderr(io.StringIO()):
             res = R.load_root(self.root)

@@ -1,7 +1,9 @@
 """Tests of plots/forage_results, the one reader of run directories: its lists come from
 plots/schema.json (and follow an edited copy), a key it reads by name that the schema does
-not have fails in one line, and claims.md says when the runs were made from the manifests'
-started_utc / finished_utc, or that it is not recorded, never from file times.
+not have fails in one line, symlinked run and cell directories are followed and read once,
+and claims.md says when the runs were made from the manifests' started_utc /
+finished_utc, or that it is not recorded, never from file times. (Its integrity checks:
+test_trust.py.)
 
     cd /work/main && /usr/bin/python3 -m unittest discover -s tests/plots -v
 """
@@ -140,6 +142,81 @@ class SchemaTest(ReaderTestCase):
                             r"from results\b"):
                 self.assertIsNone(re.search(pattern, text), (path, pattern))
         self.assertFalse(os.path.exists(os.path.join(PLOTS, "results.py")))
+
+
+class SymlinkTest(ReaderTestCase):
+    """One rule for symlinks in the one reader (issue 26, item 10): run and cell
+    directories that are symlinks are followed, each directory is read once however many
+    names it has (a loop ends), and a dangling symlink is a note."""
+
+    def setUp(self):
+        super().setUp()
+        self.root = os.path.join(self.tmp, "root")
+        self.store = os.path.join(self.tmp, "store")  # outside the root
+
+    def load(self):
+        with synth.quiet():
+            runs, notes, n_found = R.unique_runs(self.root, need_eval=True)
+            res = R.load_root(self.root)
+        self.assertEqual(len(runs), n_found)
+        return res, notes, n_found
+
+    def test_a_symlinked_run_directory_is_read(self):
+        self.run_dir(1)
+        real = self.run_dir(0, root=self.store)  # store/s/c/seed-0
+        link = os.path.join(self.root, "s", "c", "seed-0")
+        os.symlink(real, link)
+        res, notes, n = self.load()
+        self.assertEqual(n, 2, notes)
+        self.assertEqual(sorted(r.path for r in res.runs),
+                         [link, os.path.join(self.root, "s", "c", "seed-1")])
+        self.assertEqual(R.find_run_dirs(self.root),
+                         [link, os.path.join(self.root, "s", "c", "seed-1")])
+        runs, _ = R.complete_runs(self.root)
+        self.assertEqual(len(runs), 2)
+        # A second name for the same run (a link beside it) counts it once, by the name
+        # with the fewest links.
+        os.symlink(link, os.path.join(self.root, "s", "c", "seed-9"))
+        os.symlink(os.path.join(self.root, "s", "c", "seed-1"),
+                   os.path.join(self.root, "s", "c", "seed-8"))
+        res, notes, n = self.load()
+        self.assertEqual(n, 2, notes)
+        self.assertEqual(sorted(r.path for r in res.runs),
+                         [link, os.path.join(self.root, "s", "c", "seed-1")])
+
+    def test_a_symlinked_cell_directory_is_read_once(self):
+        for s in range(3):
+            self.run_dir(s, root=self.store)
+        os.makedirs(os.path.join(self.root, "s"))
+        cell = os.path.join(self.root, "s", "c")
+        os.symlink(os.path.join(self.store, "s", "c"), cell)
+        # Another name of the same cell, and a link back up to the root (a loop).
+        os.symlink(cell, os.path.join(self.root, "s", "c-again"))
+        os.symlink(self.root, os.path.join(self.store, "s", "c", "seed-0", "loop"))
+        res, notes, n = self.load()
+        self.assertEqual(n, 3, notes)
+        self.assertEqual([r.path for r in res.runs],
+                         [os.path.join(cell, "seed-%d" % s) for s in range(3)])
+        self.assertEqual(res.notes, [])
+
+    def test_the_root_itself_may_be_a_symlink(self):
+        self.run_dir(0, root=self.store)
+        os.symlink(self.store, self.root)
+        res, notes, n = self.load()
+        self.assertEqual([r.path for r in res.runs], [os.path.join(self.root, "s", "c", "seed-0")])
+
+    def test_a_dangling_symlink_is_a_note(self):
+        self.run_dir(0)
+        gone = os.path.join(self.tmp, "gone")
+        dangling = os.path.join(self.root, "s", "c", "seed-1")
+        os.symlink(gone, dangling)
+        res, notes, n = self.load()
+        self.assertEqual(n, 1)
+        self.assertTrue(any(dangling in x and "dangling symlink" in x and gone in x
+                            for x in res.notes), res.notes)
+        runs, notes = R.complete_runs(self.root)
+        self.assertEqual(len(runs), 1)
+        self.assertTrue(any(dangling in x and "dangling symlink" in x for x in notes), notes)
 
 
 class RunTimesTest(ReaderTestCase):
