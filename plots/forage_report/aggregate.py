@@ -49,11 +49,11 @@ def strip_rows(split_groups, approach_groups, split):
     for lab, runs in split_groups:
         v = win_rates(runs)
         rows.append({"panel": "splits", "label": lab.replace(" x ", "x"), "approach": "sharing",
-                     "values": v, "ci": S.mean_ci(v)})
+                     "values": v, "ci": S.mean_ci(v, bounds=(0, 100))})
     for a, runs in approach_groups:
         v = win_rates(runs)
         rows.append({"panel": "approaches", "label": label(a, split), "approach": a,
-                     "values": v, "ci": S.mean_ci(v)})
+                     "values": v, "ci": S.mean_ci(v, bounds=(0, 100))})
     return rows
 
 

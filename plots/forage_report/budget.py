@@ -65,7 +65,7 @@ def rows(root):
     out = []
     for (approach, budget), runs in by.items():
         w = wins_of(runs)
-        ci = S.mean_ci(w)
+        ci = S.mean_ci(w, bounds=(0, max((r.eval_episodes for r in runs), default=0)))
         ref = by.get(("sharing", budget))
         diff = (S.diff_ci(w, wins_of(ref)) if ref and approach != "sharing" else None)
         out.append({"approach": approach, "training_episodes": budget, "seeds": len(w),

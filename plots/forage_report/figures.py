@@ -40,11 +40,12 @@ PAPER_RA_SHARE = 78.64  # the paper's Ra share of ally 1 (its reward breakdown, 
 # ------------------------------------------------------------------------------ analyses
 # Each returns rows (dicts of per-seed arrays and their intervals); nothing here draws.
 
-def cell(values):
-    """{"values": per-seed array, "ci": its mean with the t interval}."""
+def cell(values, bounds=None):
+    """{"values": per-seed array, "ci": its mean with the t interval}; bounds: the range of
+    a bounded score (wins of E), for the interval that holds its level near a bound."""
     v = np.asarray(values, dtype=float)
     v = v[~np.isnan(v)]
-    return {"values": v, "ci": S.mean_ci(v)}
+    return {"values": v, "ci": S.mean_ci(v, bounds=bounds)}
 
 
 def resources_rows(groups):
@@ -68,9 +69,10 @@ def successes_rows(groups):
     rows = []
     for label, runs in groups:
         w = [x for x in (R.eval_wins(r) for r in runs) if x is not None]
+        e = max((x[2] for x in w), default=0)
         rows.append({"label": label, "n": len(w),
                      "eval_episodes": sorted({r.eval_episodes for r in runs}),
-                     "team": cell([x[0] for x in w]), "adv": cell([x[1] for x in w])})
+                     "team": cell([x[0] for x in w], (0, e)), "adv": cell([x[1] for x in w], (0, e))})
     return rows
 
 
@@ -86,8 +88,8 @@ def reward_rows(runs):
     for a in agents:
         sh = 100 * np.array([p.get(a, (math.nan,) * 3) for p in per], dtype=float)  # seeds x 3
         rows.append({"agent": a, "n": int(np.sum(~np.isnan(sh[:, 2]))),
-                     "parts": [cell(sh[:, c]) for c in range(3)],
-                     "shaping_ra": cell([100 * s[a] for s in shaping if a in s])})
+                     "parts": [cell(sh[:, c], (0, 100)) for c in range(3)],
+                     "shaping_ra": cell([100 * s[a] for s in shaping if a in s], (0, 100))})
     return rows
 
 

@@ -102,7 +102,7 @@ def audit(root, plan):
         wins = s.get("win_rate", np.array([]))
         gaps = s.get("explorer_gap", np.array([]))
         rows.append({"reading": name, "changes": what, "lr": lr, "n": len(wins),
-                     "wins": stats.mean_ci(wins), "gap": stats.mean_ci(gaps), "claims": got,
+                     "wins": stats.mean_ci(wins, bounds=(0, 100)), "gap": stats.mean_ci(gaps), "claims": got,
                      "seeds": s})
     return rows
 

@@ -93,7 +93,10 @@ def part_text(pr, claim):
     else:
         what = _cell_label(p.cells[0])
     digits = 3 if p.measure == "step_ms" else 1 if p.measure == "win_rate" else 2
-    return "%s %s: %s%s" % (p.measure, what, pr.ci.fmt(digits), UNITS[p.measure])
+    unit = UNITS[p.measure]
+    if p.measure == "win_rate" and len(p.cells) > 1:
+        unit = " points" + (" per doubling" if "slope" in what else "")
+    return "%s %s: %s%s" % (p.measure, what, pr.ci.fmt(digits), unit)
 
 
 def measured(r):
@@ -289,8 +292,8 @@ def explorer_detail(res, lr):
     if len(shares) < stats.MIN_SEEDS:
         return []
     gaps = [R.explorer_gap(r) for r in runs]
-    top = stats.mean_ci([g[1] for g in gaps if g])
-    leader = stats.mean_ci([100 * s["leader"][2] for s in shares])
+    top = stats.mean_ci([g[1] for g in gaps if g], bounds=(0, 100))
+    leader = stats.mean_ci([100 * s["leader"][2] for s in shares], bounds=(0, 100))
     n_expl = sum(1 for g in gaps if g and g[0] > 10)
     return ["- Claim c at lr %g (sharing 10 x 40, %d seeds): the top ally takes %s%% of its "
             "training reward from Ra and the leader %s%%, against the paper's %.2f%% for "

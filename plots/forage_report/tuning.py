@@ -51,7 +51,7 @@ def report(plan, wins, chosen):
     lrs = t["learning_rates"]
     rows = []
     for name, by_lr in wins.items():
-        cells = [stats.mean_ci(by_lr[lr]).fmt(1) + " (n = %d)" % len(by_lr[lr]) for lr in lrs]
+        cells = [stats.mean_ci(by_lr[lr], bounds=(0, 100)).fmt(1) + " (n = %d)" % len(by_lr[lr]) for lr in lrs]
         rows.append([name] + cells + ["%g" % chosen[name] if name in chosen else "-"])
     return "\n".join([
         "# Tuning for the confirmatory study", "",

@@ -44,6 +44,17 @@ def t_interval(x):
     return x.mean() - h, x.mean() + h
 
 
+def bounded_interval(x, lo, hi):
+    """The design-effect Wilson interval of a bounded mean, computed here without
+    forage_report.stats: the m in [0, 1] with (u - m)^2 <= q^2 v m (1 - m) / (u (1 - u)), u the
+    mean on the unit scale, v its variance s^2 / n, q = t(n - 1), solved as a quadratic."""
+    u = (np.asarray(x, dtype=float) - lo) / (hi - lo)
+    n, m = len(u), u.mean()
+    c = sps.t.ppf(0.975, n - 1) ** 2 * (u.var(ddof=1) / n) / (m * (1 - m))
+    roots = np.sort(np.roots([1 + c, -(2 * m + c), m * m]).real)
+    return lo + (hi - lo) * roots[0], lo + (hi - lo) * roots[1]
+
+
 def pairs_beat(x, y):
     """P(X > Y) + P(X = Y) / 2 by counting every pair."""
     return sum(1.0 if a > b else 0.5 if a == b else 0.0 for a in x for b in y) / (len(x) * len(y))
@@ -74,7 +85,7 @@ class PaperLikeTest(synth.TempDirTest):
             self.res = R.load_root(self.root)
         self.ag = self.res.approach_groups(0.001, (10, 40))
 
-    def test_strip_rows_are_the_seeds_with_t_intervals(self):
+    def test_strip_rows_are_the_seeds_with_bounded_intervals(self):
         splits = [("%d x %d" % (k.lifetimes, k.epl), self.res.groups[k])
                   for k in self.res.sharing_splits(0.001)]
         rows = aggregate.strip_rows(splits, self.ag, (10, 40))
@@ -83,7 +94,7 @@ class PaperLikeTest(synth.TempDirTest):
         for label, wins in (("sharing 10x40", SHARING), ("MARL", MARL), ("centralised", CENTRAL)):
             want = np.array(wins) * 2.0  # % of 50 episodes
             np.testing.assert_allclose(np.sort(got[label]["values"]), np.sort(want))
-            lo, hi = t_interval(want)
+            lo, hi = bounded_interval(want, 0, 100)
             self.assertAlmostEqual(got[label]["ci"].lo, lo)
             self.assertAlmostEqual(got[label]["ci"].hi, hi)
 
@@ -210,7 +221,7 @@ class FewSeedsTest(synth.TempDirTest):
                                        res.approach_groups(0.001, (10, 40))])
         for r in rows:
             self.assertTrue(r["team"]["ci"].defined())
-            lo, hi = t_interval(r["team"]["values"])
+            lo, hi = bounded_interval(r["team"]["values"], 0, 50)
             self.assertAlmostEqual(r["team"]["ci"].lo, lo)
 
 
@@ -279,7 +290,7 @@ class OtherFiguresTest(synth.TempDirTest):
             budget.draw(rs, self.tmp)
         self.assertTrue(any(t.endswith("(n = 3 seeds)") for t in cap.texts("budget")))
         ci = rs[0]["wins"]
-        lo, hi = t_interval(ci_values := np.array([30.0, 31.0, 32.0]))
+        lo, hi = bounded_interval(ci_values := np.array([30.0, 31.0, 32.0]), 0, 50)
         self.assertAlmostEqual(ci.lo, lo)
         self.assertAlmostEqual(ci.hi, hi)
         self.assertAlmostEqual(ci.est, ci_values.mean())

@@ -289,6 +289,7 @@ class ClaimsTest(synth.TempDirTest):
             with open(p, "w") as f:
                 f.write(text.replace("train_cpu_s,%s," % (0.002 * (1 + 0.01 * s) * 80000),
                                      "train_cpu_s,%s," % (0.004 * (1 + 0.01 * s) * 80000)))
+            synth.sign(dst)
         e1 = lambda rows: float(next(r for r in rows if r["id"] == "e1" and r["lr"] == "0.001")["estimate"])  # noqa
         mixed, _ = self.run_claims(root, suites=("sharing", "approaches", "sensitivity"))
         own, _ = self.run_claims(root)

@@ -169,8 +169,9 @@ class TraceBehaviourTest(unittest.TestCase):
 def _write_manifest(d, suite, cell, seed, config, status="complete", same_as=None):
     os.makedirs(d, exist_ok=True)
     sha = hashlib.sha256((json.dumps(config, sort_keys=True) + str(seed)).encode()).hexdigest()
+    # No evaluation: the roles index reads roles.csv alone.
     m = {"suite": suite, "cell": cell, "approach": config["run"]["approach"], "seed": seed,
-         "config_sha256": sha, "status": status, "eval_episodes": config["run"]["eval_episodes"],
+         "config_sha256": sha, "status": status, "eval_episodes": 0,
          "config": config}
     if same_as:
         m["same_as"] = same_as
@@ -185,6 +186,7 @@ class IndexCliTest(synth.TempDirTest):
             d = os.path.join(self.tmp, "sens", "we=1", "seed-%d" % seed)
             _write_manifest(d, "sens", "we=1", seed, cfg)
             shutil.copy(os.path.join(FIX, fx, "roles.csv"), d)
+            synth.sign(d)
         d = os.path.join(self.tmp, "sens", "we=1", "seed-2")  # unfinished: skipped
         _write_manifest(d, "sens", "we=1", 2, cfg, status="running")
         shutil.copy(os.path.join(FIX, "explorer", "roles.csv"), d)
@@ -357,6 +359,7 @@ def sens_run(root, suite, cell, seed, we, wa, sigma, index_pts, wins, *, lifetim
             for i, s in enumerate(share_a):
                 f.write("%s,%d,%s,40,10,1,1,1,%g,%g,%g,5,5,30\n" % (
                     ph, i, "leader" if i == 0 else "ally", (1 - s) / 2, (1 - s) / 2, s))
+    synth.sign(d)  # the manifest names its files as the runner's would
     return d
 
 
