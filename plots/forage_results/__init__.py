@@ -1,6 +1,6 @@
-"""The one reader of forage run directories, and the statistics over them.
+"""The one reader of forage run directories.
 
-Every plots script reads a results root (``<suite>/<cell>/seed-<k>/``, written by
+Every analysis module reads a results root (``<suite>/<cell>/seed-<k>/``, written by
 ``forage run``) through this package and nothing else: it finds the complete runs whose
 files check out against their manifests (size, then sha256, of every file listed), parses
 their manifests and CSV files (results and traces), deduplicates copies (same
@@ -17,7 +17,6 @@ are timing -- comes from plots/schema.json, the output of ``forage schema --json
     runs       Run, Key, Results; find (symlinks followed, each directory once), dedupe,
                group, load_root; when the runs were made
     measures   per-run numbers: evaluation wins and collection, reward shares, timing
-    stats      the seeded bootstrap over seeds and the within-seed variance
 
 A results file that cannot be read as the runner writes it (not UTF-8, a field that is
 not a number, a row of the wrong length) raises ResultsError, whose message is one line
@@ -29,7 +28,7 @@ which the reports print ("Notes from loading"). A run's file parsed is read once
 as it is read and compared with the manifest: a file changed after its run was checked is
 a ResultsError, never unchecked data.
 
-Only numpy and the standard library are used.
+The statistics over these runs live in forage_report.stats.
 """
 
 from . import csvfile, integrity, manifest, schema
@@ -42,9 +41,6 @@ from .runs import (APPROACH_LABEL, APPROACH_ORDER, APPROACH_SHORT, PAPER_APPROAC
                    Key, Results, Run, common_seeds, complete_runs, dedupe, eval_problem, find_run_dirs,
                    largest_family, load_root, parse_split, parse_suites, run_period,
                    unique_runs)
-from .stats import (BOOT_SEED, CI, LEVEL, N_BOOT, bootstrap, bootstrap_curves,
-                    diff_ci, mean_ci, mean_within_seed_variance, moving_average, ratio_ci,
-                    within_seed_variance)
 from .traces import config_size, has_trace, read_resources, read_trace
 
 __all__ = [
@@ -55,7 +51,5 @@ __all__ = [
     "APPROACH_LABEL", "APPROACH_ORDER", "APPROACH_SHORT", "PAPER_APPROACHES", "VARIED_KEYS", "Key", "Results", "Run",
     "common_seeds", "complete_runs", "dedupe", "eval_problem", "find_run_dirs", "largest_family", "load_root",
     "parse_split", "parse_suites", "run_period", "unique_runs",
-    "BOOT_SEED", "CI", "LEVEL", "N_BOOT", "bootstrap", "bootstrap_curves", "diff_ci", "mean_ci",
-    "mean_within_seed_variance", "moving_average", "ratio_ci", "within_seed_variance",
     "config_size", "has_trace", "read_resources", "read_trace",
 ]
