@@ -51,7 +51,7 @@ class ListCommand : public Command {
     c.add_option("suites", files_, "suite files")->required();
     c.add_flag("--csv", csv_,
                "print CSV (suite,cell,approach,runs,estimated_s,peak_bytes): the per-run floor "
-               "that plots/compute_floor.py compares measured CPU time against");
+               "that forage_report compute-floor compares measured CPU time against");
     c.add_option("--seeds", seeds_, "count only the runs of these seeds, as forage run --seeds")
         ->delimiter(',');
     c.add_option("-j,--jobs", jobs_,
