@@ -197,6 +197,15 @@ def confirmatory_state(plan, runs):
     results = {"primary": claims.evaluate_family(plan.family("primary"), data, alpha)}
     if tuned and any(not math.isclose(r, plan.learning_rate) for r in tuned.values()):
         results["tuned"] = claims.evaluate_family(plan.family("tuned"), data, alpha)
+    # The paper's protocol from the first episodes of each run (the worlds are
+    # prefix-stable): exploratory, beside the plan's own.
+    first = int(plan.raw["evaluation"]["paper_episodes"])
+    short_data, _ = celldata.gather(plan, keep, plan.learning_rate, episodes=first)
+    for name, cell in plan.cells.items():
+        if cell.suite == "timing" and name in data:
+            short_data[name] = data[name]
+    results["paper protocol (first %d episodes, exploratory)" % first] = \
+        claims.evaluate_family(plan.family("primary"), short_data, alpha)
     return "complete", results, seeds, dropped, commits
 
 
@@ -338,7 +347,8 @@ def write(root, out_prefix, plan_path, split=(10, 40), lrs=PILOT_LRS, suites=PIL
              len(res.runs))]
     L += ["- %s: %s" % kv for kv in machine_facts(res.runs)] + [""]
     L += confirmatory_section(plan, state, results, seeds, dropped, commits)
-    csv = [r for fam in results.values() for r in csv_rows(fam, "confirmatory")]
+    csv = [r for name, fam in results.items() if "exploratory" not in name
+           for r in csv_rows(fam, "confirmatory")]
     pilot, by_lr, pilot_csv = pilot_section(plan, res, lrs, split)
     L += pilot + [""]
     csv += pilot_csv

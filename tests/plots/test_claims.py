@@ -198,6 +198,11 @@ class ConfirmatoryTest(TempDirTest):
         self.assertEqual(v["e1"], claims.HOLDS)       # 1.8 / 8.0 = 0.225
         self.assertEqual(v["e2"], claims.FAILS)       # sharing is faster than centralised
         self.assertNotIn("tuned", results)            # no tuning: the primary rate only
+        paper = next(v for k, v in results.items() if k.startswith("paper protocol"))
+        # Every synthetic run wins its first episodes (episodes() puts the wins first), so the
+        # first 50 alone leave no spread between seeds: they alone were read.
+        self.assertEqual(next(r for r in paper if r.claim.id == "d1").verdict, claims.NO_SPREAD)
+        self.assertEqual(next(r for r in paper if r.claim.id == "e1").verdict, claims.HOLDS)
         # Tuning moved MARL to 0.003 (tuned.toml beside a copy of the plan): the tuned cells
         # are needed too, so the study is in progress until they exist.
         shutil.copy(PLAN, os.path.join(self.tmp, "plan.toml"))
