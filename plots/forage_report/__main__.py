@@ -3,7 +3,10 @@
 import argparse
 import sys
 
+import forage_results as R
+
 from . import commands
+from .plan import PlanError
 
 
 def main(argv=None):
@@ -14,7 +17,12 @@ def main(argv=None):
         add_args(p)
         p.set_defaults(fn=fn)
     args = ap.parse_args(argv)
-    return args.fn(args)
+    try:
+        return args.fn(args)
+    except (R.ResultsError, PlanError) as e:
+        # Bad input (a root, a plan): one line naming it, exit 2, nothing written.
+        print("forage_report %s: error: %s" % (args.command, e), file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

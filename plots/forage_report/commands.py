@@ -17,6 +17,7 @@ def _power_args(p):
 
 
 def _power(args):
+    R.check_root(args.root)
     res = R.load_root(args.root, quiet=True, suites=R.parse_suites(args.suites))
     plan = planmod.load(args.plan)
     power_report.write(plan, res, args.out)
@@ -37,6 +38,7 @@ def _claims_args(p):
 
 
 def _claims(args):
+    R.check_root(args.root)
     rows = report.write(args.root, args.out, args.plan, R.parse_split(args.compare_split),
                         tuple(float(x) for x in args.lrs.split(",")),
                         tuple(R.parse_suites(args.suites)))
@@ -53,6 +55,7 @@ def _tuning_args(p):
 
 
 def _tuning(args):
+    R.check_root(args.root)
     return tuning.write(args.root, args.plan, args.out)
 
 

@@ -141,6 +141,15 @@ def load(path):
         raw = tomllib.loads(data.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise PlanError("%s: %s" % (path, e)) from None
+    try:
+        return _build(path, data, raw)
+    except (KeyError, TypeError, ValueError, AttributeError) as e:
+        if isinstance(e, PlanError):
+            raise
+        raise PlanError("%s: a table or key is missing or malformed: %s" % (path, e)) from None
+
+
+def _build(path, data, raw):
     _unknown(path, "top level", raw, _TOP)
     _unknown(path, "[plan]", raw["plan"], _PLAN_KEYS)
     cells = {}

@@ -225,6 +225,27 @@ class ConfirmatoryTest(TempDirTest):
         self.assertEqual(self.state()[0], "mixed commits")
 
 
+class CommandLineTest(TempDirTest):
+    def run_cli(self, *args):
+        import subprocess
+        env = dict(os.environ, PYTHONPATH=os.path.join(REPO, "plots"))
+        return subprocess.run([sys.executable, "-m", "forage_report", *args], cwd=REPO, env=env,
+                              capture_output=True, text=True)
+
+    def test_a_missing_root_or_a_bad_plan_is_exit_2_and_nothing_written(self):
+        out = os.path.join(self.tmp, "out", "claims")
+        p = self.run_cli("claims", "--root", os.path.join(self.tmp, "nope"), "--out", out)
+        self.assertEqual(p.returncode, 2, p.stderr)
+        self.assertIn("does not exist", p.stderr)
+        bad = os.path.join(self.tmp, "plan.toml")
+        with open(bad, "w") as f:
+            f.write("[plan]\nseedz = 1\n")
+        p = self.run_cli("claims", "--root", self.tmp, "--out", out, "--plan", bad)
+        self.assertEqual(p.returncode, 2, p.stderr)
+        self.assertEqual(len(p.stderr.strip().splitlines()), 1, p.stderr)
+        self.assertFalse(os.path.exists(os.path.dirname(out)))
+
+
 class TuningRuleTest(unittest.TestCase):
     def test_highest_mean_then_the_primary_rate_then_the_lower(self):
         self.assertEqual(tuning.choose({0.0003: [50, 52], 0.001: [50, 51], 0.003: [60, 61]}, 0.001), 0.003)
