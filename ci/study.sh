@@ -18,6 +18,13 @@ if ! git diff --quiet "$commit" -- "$plan"; then
   echo "study: $plan differs from its commit $commit: a changed plan is a new plan" >&2
   exit 2
 fi
+# The plan's suites are part of it: the report checks every run's config against them.
+for f in sharing approaches timing tuning; do
+  if ! git diff --quiet "$commit" -- "suites/confirmatory/$f.toml"; then
+    echo "study: suites/confirmatory/$f.toml differs from the plan's commit $commit" >&2
+    exit 2
+  fi
+done
 
 tree=$build/study-$commit
 if [ ! -x "$tree/build/forage" ]; then

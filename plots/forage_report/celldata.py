@@ -1,9 +1,8 @@
 """Runs to the plan's cells and per-seed measures: {cell: {measure: array over seeds}}.
 
 A run belongs to a plan cell by its manifest's config (approach, lifetime split, learning
-rate, training episodes), never by suite or cell names. Confirmatory runs must also carry
-the plan's sha256, a seed the plan names, the plan's evaluation episodes, the portable
-numerics and a clean commit; the runs that do not are listed with the reason."""
+rate) and training episodes, never by suite or cell names. Which runs count in the
+confirmatory study is forage_report.confirmatory's question."""
 
 import math
 
@@ -26,8 +25,9 @@ def matches(cell, run, lr, split=None):
     if run.approach != cell.approach or not _close(run.lr, lr):
         return False
     episodes = run.manifest.get("training_episodes")
-    timing = cell.suite == "timing"
-    if episodes is not None and int(episodes) != (TIMING_EPISODES if timing else MAIN_EPISODES) \
+    if not isinstance(episodes, int) or isinstance(episodes, bool):
+        return False  # unknown training: neither a main cell nor a timing round
+    if episodes != (TIMING_EPISODES if cell.suite == "timing" else MAIN_EPISODES) \
             and split is None:
         return False
     if cell.approach == "sharing":
@@ -58,9 +58,12 @@ def run_measures(run, episodes=None, step="wall"):
     return out
 
 
-def gather(plan, runs, lr, episodes=None, step="wall", split=None, tuned=None):
+def gather(plan, runs, lr, episodes=None, step="wall", split=None, tuned=None, need=None,
+           skipped=None):
     """{cell: {measure: array over seeds (sorted by seed)}} and {cell: [seeds]} for the
-    plan's cells (and cell@tuned at tuned[approach], when given) from runs."""
+    plan's cells (and cell@tuned at tuned[approach], when given) from runs. need: {cell:
+    measures}; a run without one of its cell's is left out, and listed in skipped as
+    (run, why)."""
     cells = dict(plan.cells)
     rates = {name: lr for name in cells}
     for name, cell in plan.cells.items():
@@ -74,35 +77,15 @@ def gather(plan, runs, lr, episodes=None, step="wall", split=None, tuned=None):
         if not mine:
             continue
         per = [run_measures(r, episodes, step) for r in mine]
+        if need:
+            lacking = [sorted(set(need.get(name, ())) - set(p)) for p in per]
+            if skipped is not None:
+                skipped += [(r, "no %s for cell %s" % (", ".join(m), name))
+                            for r, m in zip(mine, lacking) if m]
+            mine = [r for r, m in zip(mine, lacking) if not m]
+            per = [p for p, m in zip(per, lacking) if not m]
+            if not mine:
+                continue
         data[name] = {m: np.array([p[m] for p in per if m in p]) for m in planmod.MEASURES}
         seeds[name] = [r.seed for r in mine]
     return data, seeds
-
-
-def confirmatory_problem(plan, run, timing=False):
-    """Why a run cannot count as confirmatory under the plan, or "" when it can."""
-    m = run.manifest
-    if m.get("plan_sha256") != plan.sha256:
-        return "plan_sha256 %s is not this plan's" % (m.get("plan_sha256") or "missing")
-    seeds = plan.raw["timing"]["seeds"] if timing else plan.seeds
-    if run.seed not in seeds:
-        return "seed %s is not one the plan names" % run.seed
-    if not timing and run.eval_episodes != plan.eval_episodes:
-        return "%d evaluation episodes, the plan says %d" % (run.eval_episodes, plan.eval_episodes)
-    if m.get("numerics") != "portable":
-        return "numerics %s, the plan needs portable" % m.get("numerics")
-    if str(m.get("git_commit", "")).endswith("-dirty") or not m.get("git_commit"):
-        return "commit %s is not a clean commit" % (m.get("git_commit") or "missing")
-    return ""
-
-
-def confirmatory_runs(plan, runs):
-    """(the runs that count, [(run, why)] of the others, the commits of those that
-    count). A plan run is a timing run when it trained TIMING_EPISODES episodes."""
-    keep, dropped = [], []
-    for r in runs:
-        timing = int(r.manifest.get("training_episodes") or 0) == TIMING_EPISODES
-        why = confirmatory_problem(plan, r, timing)
-        (dropped.append((r, why)) if why else keep.append(r))
-    commits = sorted({r.manifest.get("git_commit") for r in keep})
-    return keep, dropped, commits

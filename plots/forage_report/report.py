@@ -11,13 +11,14 @@ import numpy as np
 
 import forage_results as R
 
-from . import celldata, claims, render, stats
+from . import celldata, claims, confirmatory, render, stats
 from . import plan as planmod
 
 PILOT_SUITES = ("sharing", "approaches", "paper-lr", "seeds-sharing", "seeds-approaches",
                 "seeds-paper-lr")
 CONFIRMATORY_SUITES = ("confirmatory-sharing", "confirmatory-approaches", "confirmatory-timing",
                        "confirmatory-tuned")
+TUNING_SUITE = "tuning"
 PILOT_LRS = (0.001, 0.01)
 PAPER_RA_SHARE = 78.64
 UNITS = {"win_rate": "%", "lead": " per agent", "collection": " per agent", "explorer_gap": " points",
@@ -172,78 +173,46 @@ def _seed_list(seeds):
     return "%d (%s)" % (len(seeds), ", ".join(str(s) for s in seeds))
 
 
-def confirmatory_state(plan, runs):
-    """(state, results by family, seeds by cell, dropped, commits): state is "planned" (no
-    run carries the plan's hash), "in progress" (some cell short of the plan's seeds),
-    "mixed commits" (the runs come from more than one commit) or "complete"."""
-    keep, dropped, commits = celldata.confirmatory_runs(plan, runs)
-    if not keep:
-        return "planned", {}, {}, dropped, commits
-    tuned = tuned_rates(plan)
-    data, seeds = celldata.gather(plan, keep, plan.learning_rate, tuned=tuned)
-    want = {name: (plan.raw["timing"]["seeds"] if c.suite == "timing" else plan.seeds)
-            for name, c in plan.cells.items()}
-    # A tuned cell is needed where tuning moved its approach off the primary rate.
-    want.update({name + planmod.TUNED: plan.seeds for name, c in plan.cells.items()
-                 if c.suite != "timing" and c.approach in tuned
-                 and not math.isclose(tuned[c.approach], plan.learning_rate)
-                 and any(name + planmod.TUNED in cl.cells() for cl in plan.family("tuned"))})
-    short = [c for c, s in want.items() if sorted(seeds.get(c, [])) != sorted(s)]
-    if short:
-        return "in progress", {}, seeds, dropped, commits
-    if len(commits) > 1:
-        return "mixed commits", {}, seeds, dropped, commits
-    alpha = 1 - plan.level
-    results = {"primary": claims.evaluate_family(plan.family("primary"), data, alpha)}
-    if tuned and any(not math.isclose(r, plan.learning_rate) for r in tuned.values()):
-        results["tuned"] = claims.evaluate_family(plan.family("tuned"), data, alpha)
-    # The paper's protocol from the first episodes of each run (the worlds are
-    # prefix-stable): exploratory, beside the plan's own.
-    first = int(plan.raw["evaluation"]["paper_episodes"])
-    short_data, _ = celldata.gather(plan, keep, plan.learning_rate, episodes=first)
-    for name, cell in plan.cells.items():
-        if cell.suite == "timing" and name in data:
-            short_data[name] = data[name]
-    results["paper protocol (first %d episodes, exploratory)" % first] = \
-        claims.evaluate_family(plan.family("primary"), short_data, alpha)
-    return "complete", results, seeds, dropped, commits
+def _dropped_lines(dropped, limit=10):
+    """One line per distinct (run, why), the first `limit` of them."""
+    seen = list(dict.fromkeys((r.path, why) for r, why in dropped))
+    lines = ["- %s: %s" % (path, render.md_escape(why)) for path, why in seen[:limit]]
+    if len(seen) > limit:
+        lines.append("- ... and %d more" % (len(seen) - limit))
+    return lines
 
 
-def tuned_rates(plan):
-    """{approach: tuned learning rate} from suites/confirmatory/tuned.toml beside the plan
-    (written by the tuning report), or {} before tuning."""
-    import tomllib
-    path = os.path.join(os.path.dirname(plan.path), "tuned.toml")
-    if not os.path.exists(path):
-        return {}
-    with open(path, "rb") as f:
-        return {a: float(v) for a, v in tomllib.load(f).get("tuned", {}).get("rates", {}).items()}
-
-
-def confirmatory_section(plan, state, results, seeds, dropped, commits):
+def confirmatory_section(plan, st):
+    """The confirmatory verdicts of a confirmatory.Study, or how far the study has come."""
     out = ["## Confirmatory verdicts", ""]
-    head = "Plan `%s`, sha256 `%s` (`git log %s` shows it committed before its runs)." % (
+    head = "Plan `%s`, sha256 `%s`, committed before its runs (`git log %s`)." % (
         plan.path, plan.sha256, plan.path)
-    if state == "planned":
-        out += [head + " **Planned, not run**: no run in this root carries the plan's hash. "
+    if st.state == confirmatory.PLANNED:
+        out += [head + " **Planned, not run**: no run in this root counts in the study. "
                 "The study runs with `make confirmatory` (docs/confirmatory-plan.md).", ""]
         rows = [[c.id, c.family, c.paper, "planned, not run"] for c in plan.claims]
         out.append(render.md_table(["id", "family", "the paper", "verdict"], rows))
-    elif state in ("in progress", "mixed commits"):
+    elif st.state != confirmatory.COMPLETE:
         why = ("**in progress**: a verdict needs every seed the plan names in every cell"
-               if state == "in progress" else
-               "**not decided**: the runs come from %d commits (%s); the plan needs one"
-               % (len(commits), ", ".join(commits)))
-        out += [head + " " + why + ".", "", seeds_table({"confirmatory seeds": seeds})]
+               if st.state == confirmatory.IN_PROGRESS else "**%s**" % st.state)
+        out += [head + " " + why + ".", "", seeds_table({"confirmatory seeds": st.seeds})]
     else:
-        out += [head + " Runs from commit `%s`, %d evaluation episodes, portable numerics; "
-                "verdicts by the plan's rules, Holm over each family." % (commits[0], plan.eval_episodes), ""]
-        for fam, res in results.items():
+        out += [head + " Runs from the plan's commit `%s`, %d evaluation episodes, portable "
+                "numerics; timing rounds on %s; verdicts by the plan's rules, Holm over each "
+                "family." % (st.commits[0], plan.eval_episodes, ", ".join(st.cpus) or "-"), ""]
+        for fam, res in st.results.items():
             out += ["### Family %s" % fam, "", verdict_table(res)]
-    if dropped:
-        out += ["Runs that carry no part in the confirmatory verdicts (%d): " % len(dropped) +
-                "; ".join("%s: %s" % (r.path, why) for r, why in dropped[:10]) +
-                (" ..." if len(dropped) > 10 else ""), ""]
+    out += ["- Tuning: %s." % (st.tuning or "done; tuned.toml follows from the tuning runs "
+                               "(%s)" % ", ".join("%s %g" % kv for kv in sorted(st.tuned.items())))]
+    if st.tuned_family:
+        out.append("- The tuned family: %s." % st.tuned_family)
+    out.append("")
+    if st.dropped:
+        out += ["Runs of the plan's suites that do not count in it (%d):" % len(
+            {r.path for r, _ in st.dropped}), ""] + _dropped_lines(st.dropped) + [""]
+    if st.notes:
+        out += ["Notes from loading the study's runs:", ""] + \
+               ["- " + render.md_escape(n) for n in st.notes] + [""]
     return out
 
 
@@ -329,13 +298,20 @@ def aggregates_section(data, seeds):
     return out
 
 
+def study(plan, root):
+    """(the confirmatory.Study of the plan's runs under root, those runs)."""
+    runs, notes, _ = R.unique_runs(root, suites=set(CONFIRMATORY_SUITES), need_eval=True)
+    tuning_runs, tnotes, _ = R.unique_runs(root, suites={TUNING_SUITE}, need_eval=True)
+    notes = [n for n in notes + tnotes if "left out" not in n]
+    return confirmatory.study(plan, runs, tuning_runs, notes), runs + tuning_runs
+
+
 def write(root, out_prefix, plan_path, split=(10, 40), lrs=PILOT_LRS, suites=PILOT_SUITES):
     """claims.md, claims.csv and cost.csv from a results root; returns the CSV rows."""
     from . import cost, pareto
     plan = planmod.load(plan_path)
     res = R.load_root(root, quiet=True, suites=set(suites) if suites else None)
-    conf_runs, notes, _ = R.unique_runs(root, suites=set(CONFIRMATORY_SUITES))
-    state, results, seeds, dropped, commits = confirmatory_state(plan, conf_runs)
+    st, conf_runs = study(plan, root)
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     L = ["# forage: the paper's claims, decided", "",
          "Produced %s by `python3 -m forage_report claims` from the results root `%s`%s. "
@@ -346,8 +322,8 @@ def write(root, out_prefix, plan_path, split=(10, 40), lrs=PILOT_LRS, suites=PIL
              getattr(res, "n_found", len(res.runs)), getattr(res, "n_unique", len(res.runs)),
              len(res.runs))]
     L += ["- %s: %s" % kv for kv in machine_facts(res.runs)] + [""]
-    L += confirmatory_section(plan, state, results, seeds, dropped, commits)
-    csv = [r for name, fam in results.items() if "exploratory" not in name
+    L += confirmatory_section(plan, st)
+    csv = [r for name, fam in st.results.items() if "exploratory" not in name
            for r in csv_rows(fam, "confirmatory")]
     pilot, by_lr, pilot_csv = pilot_section(plan, res, lrs, split)
     L += pilot + [""]

@@ -89,9 +89,26 @@ def cells_suite(plan, chosen, template):
     return text
 
 
+def counted_runs(plan, root):
+    """(the tuning runs under root that count in the study, [(run, why)] of the others,
+    the reader's notes), by forage_report.confirmatory's checks."""
+    from . import confirmatory
+    runs, notes, _ = R.unique_runs(root, suites={"tuning"}, need_eval=True)
+    commit, committed, why = confirmatory.plan_commit(plan.path)
+    if why:
+        return [], [(r, why) for r in runs], notes
+    keep, dropped = confirmatory.sort_runs(plan, runs, confirmatory.plan_suites(plan),
+                                           commit, committed)
+    return keep[confirmatory.TUNING], dropped, notes
+
+
 def write(root, plan_path, out_md):
     plan = planmod.load(plan_path)
-    runs, _, _ = R.unique_runs(root, suites={"tuning"})
+    runs, dropped, notes = counted_runs(plan, root)
+    for r, why in dropped:
+        print("tuning: %s does not count: %s" % (r.path, why))
+    for n in notes:
+        print("tuning: " + n)
     wins = win_rates(plan, runs)
     if not complete(plan, wins):
         have = sum(len(w) for by_lr in wins.values() for w in by_lr.values())

@@ -4,6 +4,7 @@
 """
 
 import hashlib
+import json
 import math
 import os
 import shutil
@@ -19,9 +20,9 @@ sys.path.insert(0, os.path.join(REPO, "plots"))
 sys.path.insert(0, HERE)
 
 import forage_results as R  # noqa: E402
-from forage_report import celldata, claims, report, tuning  # noqa: E402
+from forage_report import celldata, claims, confirmatory, figures, report, tuning  # noqa: E402
 from forage_report import plan as planmod  # noqa: E402
-from synth import TempDirTest, episodes, quiet, write_run  # noqa: E402
+from synth import TempDirTest, episodes, quiet, sign, write_run  # noqa: E402
 
 PLAN = os.path.join(REPO, "suites", "confirmatory", "plan.toml")
 OFFSETS = np.array([-2.0, -1.0, 0.0, 1.0, 2.0, -1.5, 1.5, 0.5])  # mean 0.0625, spread ~1.4
@@ -136,93 +137,232 @@ class EngineTest(unittest.TestCase):
         self.assertTrue(math.isnan(r.adj_holds))
 
 
-def conf_run(root, plan, suite, cell, approach, seed, wins, **kw):
-    team, adv = episodes(wins, n=plan.eval_episodes, win_value=30, loss_value=20)
-    m = {"plan_sha256": plan.sha256, "numerics": "portable", "git_commit": "a" * 40}
+STARTED = "2026-06-01T00:00:00Z"  # after the copied plan's commit (GIT_COMMITTER_DATE)
+
+
+def committed_plan(tmp):
+    """suites/confirmatory copied to tmp/plan and committed there: (plan, commit)."""
+    import subprocess
+    d = os.path.join(tmp, "plan")
+    os.makedirs(d)
+    for f in ("plan.toml", "sharing.toml", "approaches.toml", "timing.toml", "tuning.toml"):
+        shutil.copy(os.path.join(os.path.dirname(PLAN), f), d)
+    env = dict(os.environ, GIT_COMMITTER_DATE="2026-01-01T00:00:00Z",
+               GIT_AUTHOR_DATE="2026-01-01T00:00:00Z", GIT_AUTHOR_NAME="t",
+               GIT_AUTHOR_EMAIL="t@t", GIT_COMMITTER_NAME="t", GIT_COMMITTER_EMAIL="t@t")
+    for cmd in (["init", "-q"], ["add", "."], ["commit", "-q", "-m", "plan"]):
+        subprocess.run(["git", *cmd], cwd=d, env=env, check=True, capture_output=True)
+    commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=d, capture_output=True,
+                            text=True, check=True).stdout.strip()
+    return planmod.load(os.path.join(d, "plan.toml")), commit
+
+
+def suite_config(plan, suite):
+    """{table: {key: value}} of every key the plan's suite named `suite` sets."""
+    cfg = {}
+    known = confirmatory.plan_suites(plan)
+    for (t, k), v in (known[suite].keys.items() if suite in known else ()):
+        cfg.setdefault(t, {})[k] = v
+    return cfg
+
+
+def conf_run(root, plan, commit, suite, cell, approach, seed, wins, **kw):
+    """A run of the plan's suite, as the plan's commit writes it."""
+    n = 0 if suite == "confirmatory-timing" else plan.eval_episodes
+    team, adv = episodes(wins, n=n, win_value=30, loss_value=20) if n else ([], [])
+    m = {"plan_sha256": plan.sha256, "numerics": "portable", "git_commit": commit,
+         "started_utc": STARTED, "cpu_model": "AMD EPYC"}
     m.update(kw.pop("manifest", {}))
+    cfg = suite_config(plan, suite)
+    for table, keys in kw.pop("config", {}).items():
+        cfg.setdefault(table, {}).update(keys)
+    if suite == "confirmatory-timing":
+        kw.setdefault("lifetimes", 2)
+        kw.setdefault("epl", 10)
     return write_run(root, suite, cell, approach, seed, team_eval=team, adv_eval=adv,
-                     rewards=[(10, 10, 10)] * 5, extra_manifest=m, **kw)
+                     rewards=[(10, 10, 10)] * 5, extra_manifest=m, extra_config=cfg, **kw)
 
 
 class ConfirmatoryTest(TempDirTest):
+    WINS = {"marl": 380, "centralised": 150, "shared-dqn": 340, "sharing": 360}
+    TIMING_MS = {"sharing": 0.0018, "marl": 0.0080, "centralised": 0.0021}
+
     def setUp(self):
         super().setUp()
-        self.plan = planmod.load(PLAN)
+        self.plan, self.commit = committed_plan(self.tmp)
+        self.root = os.path.join(self.tmp, "results")
 
-    def test_a_run_counts_only_with_the_plans_hash_seed_episodes_numerics_and_a_clean_commit(self):
-        p, s = self.plan, self.plan.seeds[0]
-        def why(**kw):
-            m = kw.pop("manifest", {})
-            d = conf_run(self.tmp, p, "confirmatory-approaches", "x%d" % len(os.listdir(self.tmp)),
-                         "marl", kw.pop("seed", s), 300, manifest=m)
-            run, _ = R.runs._read_run(d, need_config=True)
-            return celldata.confirmatory_problem(p, run)
-        self.assertEqual(why(), "")
-        self.assertIn("not this plan's", why(manifest={"plan_sha256": "0" * 64}))
-        self.assertIn("not one the plan names", why(seed=3))
-        self.assertIn("portable", why(manifest={"numerics": "native"}))
-        self.assertIn("clean commit", why(manifest={"git_commit": "a" * 40 + "-dirty"}))
+    def run_of(self, suite, cell, approach, seed, wins=300, **kw):
+        return conf_run(self.root, self.plan, self.commit, suite, cell, approach, seed, wins, **kw)
 
-    def state(self):
-        runs, _, _ = R.unique_runs(self.tmp, suites=set(report.CONFIRMATORY_SUITES))
-        return report.confirmatory_state(self.plan, runs)
+    def study(self):
+        return report.study(self.plan, self.root)[0]
+
+    def why(self, suite="confirmatory-approaches", approach="marl", seed=None, **kw):
+        """Why one run of the plan's suite cannot count ("" when it can)."""
+        shutil.rmtree(self.root, ignore_errors=True)
+        self.run_of(suite, "c", approach, self.plan.seeds[0] if seed is None else seed, **kw)
+        st = self.study()
+        return "; ".join(why for _, why in st.dropped)
+
+    def test_a_run_counts_only_as_the_plans_commit_wrote_it_for_its_suite(self):
+        self.assertEqual(self.why(), "")
+        self.assertEqual(self.why("confirmatory-timing", "marl", lifetimes=2, epl=10), "")
+        self.assertIn("not this plan's", self.why(manifest={"plan_sha256": "0" * 64}))
+        self.assertIn("not one the plan names", self.why(seed=3))
+        self.assertIn("not one the plan names", self.why("tuning", seed=self.plan.seeds[0]))
+        self.assertIn("portable", self.why(manifest={"numerics": "native"}))
+        for other in (self.commit + "-dirty", "unknown", "b" * 40):
+            self.assertIn("not the plan's commit", self.why(manifest={"git_commit": other}))
+        self.assertIn("not after the plan's commit",
+                      self.why(manifest={"started_utc": "2025-12-31T00:00:00Z"}))
+        self.assertIn("env.density", self.why(config={"env": {"density": 0.2}}))
+        self.assertIn("dqn.batch_size", self.why(config={"dqn": {"batch_size": 64}}))
+        self.assertIn("sweep", self.why(config={"run": {"approach": "random"}}, approach="random"))
+        self.assertIn("one thread", self.why("confirmatory-timing", manifest={"threads": 2}))
+        self.assertIn("none of the plan's suites", self.why("confirmatory-tuned"))
+
+    def test_a_manifest_without_training_episodes_is_no_cell_at_all(self):
+        d = self.run_of("confirmatory-timing", "t", "marl", 100,
+                        manifest={"training_episodes": None})
+        run, why = R.runs._read_run(d, need_config=True)
+        self.assertIsNone(run)  # the reader drops it...
+        self.assertIn("training_episodes is None", why)
+        with open(os.path.join(d, "manifest.json")) as f:
+            m = json.load(f)
+        m.pop("training_episodes")
+        # ...and were it read, it would match neither a main cell nor a timing round.
+        self.assertFalse(any(celldata.matches(c, R.Run(d, m), 0.001)
+                             for c in self.plan.cells.values()))
 
     def test_planned_then_in_progress(self):
-        self.assertEqual(self.state()[0], "planned")
-        conf_run(self.tmp, self.plan, "confirmatory-approaches", "marl", "marl", self.plan.seeds[0], 300)
-        self.assertEqual(self.state()[0], "in progress")
+        self.assertEqual(self.study().state, confirmatory.PLANNED)
+        self.run_of("confirmatory-approaches", "marl", "marl", self.plan.seeds[0])
+        st = self.study()
+        self.assertEqual(st.state, confirmatory.IN_PROGRESS)
+        self.assertEqual(st.seeds, {"marl": [self.plan.seeds[0]]})
+        self.assertIn("tuning not done: 0 of its 36 runs", st.tuning)
 
-    def test_complete_gives_verdicts_and_mixed_commits_none(self):
+    def complete_root(self, skip_timing=None):
         p = self.plan
-        wins = {"marl": 380, "centralised": 150, "shared-dqn": 340, "sharing": 360}
-        timing_ms = {"sharing": 0.0018, "marl": 0.0080, "centralised": 0.0021}
         for i, s in enumerate(p.raw["timing"]["seeds"]):
             for name, cell in p.cells.items():
-                if cell.suite == "timing":
-                    write_run(self.tmp, "confirmatory-timing", name, cell.approach, s,
-                              lifetimes=2 if cell.approach == "sharing" else 1,
-                              epl=10 if cell.approach == "sharing" else 20, team_eval=[],
-                              adv_eval=[], step_mean_s=timing_ms[cell.approach] * (1 + 0.01 * (i % 3)),
-                              extra_manifest={"plan_sha256": p.sha256, "numerics": "portable",
-                                              "git_commit": "a" * 40})
+                if cell.suite == "timing" and (name, s) != skip_timing:
+                    self.run_of("confirmatory-timing", name, cell.approach, s, step_mean_s=(
+                        self.TIMING_MS[cell.approach] * (1 + 0.01 * (i % 3))))
         for i, s in enumerate(p.seeds):
             for name, cell in p.cells.items():
                 if cell.suite != "timing":
-                    conf_run(self.tmp, p, "confirmatory-sharing", name, cell.approach, s,
-                             wins[cell.approach] + (i % 5) * 5,
-                             lifetimes=cell.lifetimes or 10, epl=cell.episodes_per_lifetime or 40)
-        state, results, seeds, dropped, commits = self.state()
-        self.assertEqual((state, commits), ("complete", ["a" * 40]), dropped[:3])
-        v = {r.claim.id: r.verdict for r in results["primary"]}
+                    suite = "confirmatory-sharing" if cell.lifetimes not in (0, 10) \
+                        else "confirmatory-approaches"
+                    self.run_of(suite, name, cell.approach, s,
+                                self.WINS[cell.approach] + (i % 5) * 5,
+                                lifetimes=cell.lifetimes or 10, epl=cell.episodes_per_lifetime or 40)
+
+    def test_complete_gives_verdicts(self):
+        self.complete_root()
+        st = self.study()
+        self.assertEqual((st.state, st.commits, st.cpus),
+                         (confirmatory.COMPLETE, [self.commit], ["AMD EPYC"]), st.dropped[:3])
+        v = {r.claim.id: r.verdict for r in st.results["primary"]}
         self.assertEqual(v["d3"], claims.FAILS)       # centralised wins far less
         self.assertEqual(v["e1"], claims.HOLDS)       # 1.8 / 8.0 = 0.225
         self.assertEqual(v["e2"], claims.FAILS)       # sharing is faster than centralised
-        self.assertNotIn("tuned", results)            # no tuning: the primary rate only
-        paper = next(v for k, v in results.items() if k.startswith("paper protocol"))
+        self.assertNotIn("tuned", st.results)
+        self.assertIn("tuning not done", st.tuned_family)
+        paper = next(v for k, v in st.results.items() if k.startswith("paper protocol"))
         # Every synthetic run wins its first episodes (episodes() puts the wins first), so the
         # first 50 alone leave no spread between seeds: they alone were read.
         self.assertEqual(next(r for r in paper if r.claim.id == "d1").verdict, claims.NO_SPREAD)
         self.assertEqual(next(r for r in paper if r.claim.id == "e1").verdict, claims.HOLDS)
-        # Tuning moved MARL to 0.003 (tuned.toml beside a copy of the plan): the tuned cells
-        # are needed too, so the study is in progress until they exist.
-        shutil.copy(PLAN, os.path.join(self.tmp, "plan.toml"))
-        with open(os.path.join(self.tmp, "tuned.toml"), "w") as f:
-            f.write("[tuned]\n[tuned.rates]\nsharing = 0.001\nmarl = 0.003\n"
-                    "centralised = 0.001\nshared-dqn = 0.001\n")
-        primary_plan, self.plan = self.plan, planmod.load(os.path.join(self.tmp, "plan.toml"))
-        self.assertEqual(self.state()[0], "in progress")
-        for s in p.seeds:
-            conf_run(self.tmp, p, "confirmatory-tuned", "marl-tuned", "marl", s, 390, lr=0.003)
-        state, results, _, _, _ = self.state()
-        self.assertEqual(state, "complete")
-        self.assertIn("tuned", results)
-        self.plan = primary_plan
-        # One run from another commit: no confirmatory verdicts.
-        d = os.path.join(self.tmp, "confirmatory-sharing", "marl", "seed-%d" % p.seeds[0])
+        # The figures of the runs that count: the per-seed strips, the profiles and the
+        # aggregates (probability of improvement), Figs. 4 and 5; a run that does not count
+        # (another seed) is in none of them.
+        self.run_of("confirmatory-approaches", "marl", "marl", 3, 0)
+        out = os.path.join(self.tmp, "figures")
+        with quiet():
+            written = figures.confirmatory(self.root, out, self.plan.path)
+        names = {os.path.basename(w) for w in written}
+        for want in ("strip_wins.png", "profiles.png", "aggregates.png",
+                     "fig4_approach_resources.png", "fig5_approach_successes.png"):
+            self.assertIn(want, names)
+        import csv
+        with open(os.path.join(out, "aggregates.csv")) as f:
+            iqm = {r["x"]: r for r in csv.DictReader(f) if r["metric"] == "iqm_win_rate_pct"}
+        self.assertEqual(iqm["MARL"]["n_x"], str(len(self.plan.seeds)))  # not seed 3's run
+        self.assertEqual(len(self.study().counted), 9 * len(self.plan.seeds))
+
+    def test_a_run_without_a_measure_its_claims_need_keeps_the_study_in_progress(self):
+        self.complete_root()
+        d = os.path.join(self.root, "confirmatory-timing", "timing-marl", "seed-100")
+        os.remove(os.path.join(d, "timing.csv"))
+        sign(d)
+        st = self.study()
+        self.assertEqual(st.state, confirmatory.IN_PROGRESS)
+        self.assertIn("no step_ms for cell timing-marl", " ".join(w for _, w in st.dropped))
+
+    def test_a_default_that_differs_or_a_second_cpu_leaves_it_undecided(self):
+        self.complete_root(skip_timing=("timing-marl", 100))
+        self.run_of("confirmatory-timing", "timing-marl", "marl", 100, step_mean_s=0.008,
+                    manifest={"cpu_model": "Intel Xeon"})
+        st = self.study()
+        self.assertIn("2 CPU models (AMD EPYC, Intel Xeon)", st.state)
+        self.assertFalse(st.results)
+        d = os.path.join(self.root, "confirmatory-sharing", "sharing-2x200", "seed-100")
         shutil.rmtree(d)
-        conf_run(self.tmp, p, "confirmatory-sharing", "marl", "marl", p.seeds[0], 380,
-                 manifest={"git_commit": "b" * 40})
-        self.assertEqual(self.state()[0], "mixed commits")
+        self.run_of("confirmatory-sharing", "sharing-2x200", "sharing", 100, 360, lifetimes=2,
+                    epl=200, config={"env": {"move_order": "sequential"}})
+        self.assertIn("env.move_order takes 'sequential', (absent)", self.study().state)
+
+    def tune(self, winner_lr=None, tuned_toml=True):
+        """The 36 tuning runs: the win rate rises with lr for MARL when winner_lr says so."""
+        t = self.plan.raw["tuning"]
+        for name in t["approaches"]:
+            cell = self.plan.cells[name]
+            for lr in t["learning_rates"]:
+                for s in t["seeds"]:
+                    up = cell.approach == "marl" and winner_lr and math.isclose(lr, winner_lr)
+                    self.run_of("tuning", "%s,lr=%g" % (name, lr), cell.approach, s,
+                                300 + (50 if up else 0) + s % 3, lr=lr)
+        if tuned_toml:
+            self.assertEqual(tuning.write(self.root, self.plan.path,
+                                          os.path.join(self.tmp, "tuning.md")), 0)
+
+    def test_the_tuned_family_follows_the_tuning_runs(self):
+        self.complete_root()
+        self.tune(winner_lr=None)
+        st = self.study()
+        self.assertEqual(st.tuning, "")
+        self.assertIn("kept the primary rate", st.tuned_family)
+        # MARL tuned to 0.003: d1.tuned (it compares MARL) is tested, x1.tuned is not.
+        shutil.rmtree(os.path.join(self.root, "tuning"))
+        self.tune(winner_lr=0.003)
+        self.assertEqual(self.study().tuned["marl"], 0.003)
+        self.assertIn("in progress: marl@tuned", self.study().tuned_family)
+        with open(os.path.join(os.path.dirname(self.plan.path), "tuned-cells.toml")) as f:
+            self.assertIn('"dqn.learning_rate" = [0.003]', f.read())
+        for s in self.plan.seeds:
+            self.run_of("confirmatory-tuned", "marl-tuned", "marl", s, 390, lr=0.003)
+        st = self.study()
+        self.assertEqual(st.state, confirmatory.COMPLETE, st.dropped[:3])
+        self.assertEqual(sorted(r.claim.id for r in st.results["tuned"]),
+                         ["d1.tuned", "d2.tuned"])
+        # tuned.toml that says otherwise than the runs: the tuned family is not tested.
+        path = os.path.join(os.path.dirname(self.plan.path), "tuned.toml")
+        text = open(path).read().replace("marl = 0.003", "marl = 0.0003")
+        with open(path, "w") as f:
+            f.write(text)
+        st = self.study()
+        self.assertIn("the tuning runs give", st.tuning)
+        self.assertNotIn("tuned", st.results)
+
+    def test_the_committed_study_runs_count(self):
+        """Every run of the plan's suites committed under results/ passes every check."""
+        real = planmod.load(PLAN)
+        st, runs = report.study(real, os.path.join(REPO, "results"))
+        self.assertTrue(runs, "no committed run of the plan's suites")
+        self.assertEqual(st.dropped, [])
+        self.assertEqual(st.notes, [])
 
 
 class CommandLineTest(TempDirTest):
