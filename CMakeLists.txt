@@ -67,7 +67,7 @@ add_library(forage_results STATIC
   src/results/manifest.cc
   src/results/trace.cc
 )
-target_link_libraries(forage_results PUBLIC forage_env nlohmann_json::nlohmann_json)
+target_link_libraries(forage_results PUBLIC forage_config nlohmann_json::nlohmann_json)
 
 # `forage simulate`: scripted teams, no learning.
 add_library(forage_sim STATIC src/sim/simulate.cc)
@@ -162,8 +162,9 @@ add_executable(forage_tests_sim
   tests/cluster/batch_script_test.cc
   tests/cluster/submit_test.cc
   tests/cluster/status_test.cc
+  tests/verify/cell_rule_test.cc
 )
-target_link_libraries(forage_tests_sim PRIVATE forage_sim forage_suite forage_cost_model forage_cluster Catch2::Catch2)
+target_link_libraries(forage_tests_sim PRIVATE forage_sim forage_suite forage_cost_model forage_cluster forage_verify Catch2::Catch2)
 target_compile_definitions(forage_tests_sim PRIVATE FORAGE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The helpers every test shares: #include "support/test_files.h".
 target_include_directories(forage_tests_sim PRIVATE tests)
@@ -206,6 +207,7 @@ add_test(NAME python COMMAND ${FORAGE_PYTHON} -m pytest -q -p no:cacheprovider $
 set_tests_properties(python PROPERTIES ENVIRONMENT
   "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FORAGE=$<TARGET_FILE:forage>")
 # docs/params.md is `forage params`: regenerate it with `make params-doc` when a key changes.
+add_test(NAME function_length COMMAND ${FORAGE_PYTHON} ${CMAKE_SOURCE_DIR}/ci/check_function_length.py)
 add_test(NAME params_doc COMMAND bash -c "$<TARGET_FILE:forage> params | diff -u ${CMAKE_SOURCE_DIR}/docs/params.md - && echo '1 passed, 0 failed'")
 # The Python side reads the schema from plots/schema.json: it must be what forage prints.
 add_test(NAME schema_doc COMMAND bash -c "$<TARGET_FILE:forage> schema --json | diff -u ${CMAKE_SOURCE_DIR}/plots/schema.json - && $<TARGET_FILE:forage> schema --markdown | diff -u ${CMAKE_SOURCE_DIR}/docs/results-format.md - && echo '2 passed, 0 failed'")

@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
+#include <string>
 #include <vector>
 
 #include "learn/approach.h"
@@ -158,9 +159,17 @@ void BM_TrainingStep(benchmark::State& state, const char* approach) {
     }
   }
 }
-BENCHMARK_CAPTURE(BM_TrainingStep, sharing, "sharing")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_TrainingStep, marl, "marl")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_TrainingStep, centralised, "centralised")->Unit(benchmark::kMillisecond);
+// BM_TrainingStep/<approach>, one per row of config/approaches.h.
+[[maybe_unused]] const bool kTrainingSteps = [] {
+  for (const ApproachRow& row : kApproachRows) {
+    const std::string name(row.name);
+    benchmark::RegisterBenchmark(("BM_TrainingStep/" + name).c_str(), [name](
+                                                                          benchmark::State& state) {
+      BM_TrainingStep(state, name.c_str());
+    })->Unit(benchmark::kMillisecond);
+  }
+  return true;
+}();
 
 }  // namespace
 }  // namespace forage

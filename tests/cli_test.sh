@@ -93,6 +93,19 @@ expect "another seed gives another trace" differ "$tmp/sim1/trace.csv" "$tmp/sim
 run simulate suites/quick.toml --episodes 0 --trace "$tmp/sim0"
 expect "--episodes 0 is refused" test "$rc" -ne 0
 expect "--episodes 0 writes nothing" test ! -e "$tmp/sim0"
+expect "--episodes 0 names a short range" has "$err" "not in range [1 - 1000000]"
+
+# --trace into a directory of other files (a run's): refused, nothing replaced; into its
+# own output again: replaced.
+mkdir -p "$tmp/arun"
+echo "the run's" > "$tmp/arun/config.toml"
+echo "{}" > "$tmp/arun/manifest.json"
+run simulate suites/quick.toml --trace "$tmp/arun"
+expect "--trace into a run: exit 2" test "$rc" -eq 2
+expect "--trace into a run: says what it holds" has "$err" "holds what forage simulate does not write (manifest.json)"
+expect "--trace into a run: its config.toml kept" test "$(cat "$tmp/arun/config.toml")" = "the run's"
+run simulate suites/quick.toml --episodes 2 --seed 3 --trace "$tmp/sim2"
+expect "--trace into its own output: exit 0" test "$rc" -eq 0
 
 run simulate suites/quick.toml --team-policy nonsense --trace "$tmp/simp"
 expect "an unknown --team-policy is refused" test "$rc" -ne 0
@@ -120,6 +133,7 @@ bad_suites=(
   "cell_name_path.toml|4:18|sweep.name|cell name '..' cannot name a results directory"
   "cell_name_seed.toml|4:18|sweep.name|cell name 'seed-0' must not have the form seed-<k>"
   "sweep_key_twice.toml|5:1|sweep.env.size|in two [[sweep]] tables"
+  "key_twice_in_a_sweep.toml|3:||a key or table defined twice"
   "cell_name_too_long.toml|4:9|sweep.name|is 300 bytes; a results directory name is at most 255 bytes"
   "too_many_runs.toml|3:9|run.seeds|200000 runs; a suite expands to at most 100000 runs"
   "int_beyond_range.toml|3:9|env.steps|must be 1 to 100000000"

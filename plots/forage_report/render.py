@@ -6,6 +6,8 @@ import io
 import os
 import zlib
 
+import forage_results as R
+
 
 def md_escape(s):
     return str(s).replace("|", "\\|")
@@ -58,15 +60,15 @@ def _spare(options):
     return lambda name: options[zlib.crc32(name.encode()) % len(options)]
 
 
-# Okabe-Ito colours (distinct in colour-blind vision); markers and hatches keep the
-# approaches apart in grey. An unknown approach gets a spare one, the same every time.
-APPROACH_COLOUR = ByApproach({"sharing": "#0072B2", "marl": "#E69F00", "centralised": "#009E73",
-                              "shared-dqn": "#CC79A7"},
+# Each approach's colour, marker and hatch from its row; an approach without one (an
+# external team) gets a spare one, the same every time.
+_ROWS = R.schema.SCHEMA.approaches  # config/approaches.h, through schema.json
+APPROACH_COLOUR = ByApproach({a["name"]: a["colour"] for a in _ROWS},
                              _spare(("#D55E00", "#56B4E9", "#F0E442", "#444444")))
-APPROACH_MARKER = ByApproach({"sharing": "o", "marl": "s", "centralised": "D", "shared-dqn": "^"},
-                             _spare(("v", "P", "X", "h")))
-APPROACH_HATCH = ByApproach({"sharing": "////", "marl": "....", "centralised": "xxxx",
-                             "shared-dqn": "\\\\\\\\"}, _spare(("++", "oo", "--", "||")))
+APPROACH_MARKER = ByApproach({a["name"]: a["marker"] for a in _ROWS}, _spare(("v", "P", "X", "h")))
+APPROACH_HATCH = ByApproach({a["name"]: a["hatch"] for a in _ROWS},
+                            _spare(("++", "oo", "--", "||")))
+
 # The team and the greedy adversaries in the bar figures.
 TEAM = dict(facecolor="white", edgecolor="black", hatch="////", label="team (leader + allies)")
 ADV = dict(facecolor="0.65", edgecolor="black", hatch="....", label="adversaries (greedy)")
@@ -151,7 +153,8 @@ def ci_bars(ax, xs, cis, horizontal=False, note=True, fontsize=6.5, **kw):
     style_ = dict(ERR, **kw)
     for x, ci in zip(xs, cis):
         if ci.defined() and all(map(_finite, (ci.lo, ci.hi))):
-            e = [[ci.est - ci.lo], [ci.hi - ci.est]]
+            # An interval of no spread is est +- a rounding error: no negative bar.
+            e = [[max(0.0, ci.est - ci.lo)], [max(0.0, ci.hi - ci.est)]]
             if horizontal:
                 ax.errorbar(ci.est, x, xerr=e, fmt="none", **style_)
             else:

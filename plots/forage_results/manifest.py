@@ -81,3 +81,46 @@ def utc_time(m, key, where):
     if t.tzinfo is None:
         t = t.replace(tzinfo=datetime.timezone.utc)
     return t.astimezone(datetime.timezone.utc)
+
+
+# The config keys the reader reads by name (runs.Run), with their types.
+_TYPED_CONFIG = (("run", "approach", str), ("run", "lifetimes", int),
+                 ("run", "episodes_per_lifetime", int), ("run", "eval_episodes", int),
+                 ("dqn", "learning_rate", (int, float)), ("env", "allies", int),
+                 ("env", "adversaries", int), ("env", "size", int))
+
+
+def place_problem(run_dir, m):
+    """Why manifest m disagrees with where it is or with itself, or None: a directory
+    named seed-K holds seed K's manifest, in its cell's directory; the seed and episode
+    counts are integers, not negative; the config is a table (forage's InspectRun checks
+    the same)."""
+    import re
+    ints = {k: m.get(k) for k in ("seed", "training_episodes", "eval_episodes", "eval_successes")}
+    for k, v in ints.items():
+        if not isinstance(v, int) or isinstance(v, bool) or v < 0:
+            return "%s is %r, not a count" % (k, v)
+    if ints["eval_successes"] > ints["eval_episodes"]:
+        return "eval_successes %d exceeds eval_episodes %d" % (ints["eval_successes"],
+                                                              ints["eval_episodes"])
+    cfg = m.get("config")
+    if "config" in m and not isinstance(cfg, dict):
+        return "config is not a table"
+    if cfg is not None:
+        for table in cfg.values():
+            if not isinstance(table, dict):
+                return "config is not a table of tables"
+        for t, k, kind in _TYPED_CONFIG:
+            v = cfg.get(t, {}).get(k)
+            if v is not None and (not isinstance(v, kind) or isinstance(v, bool)):
+                return "config %s.%s is %r" % (t, k, v)
+    path = os.path.normpath(run_dir)
+    match = re.fullmatch(r"seed-([0-9]+)", os.path.basename(path))
+    if match:
+        if int(match.group(1)) != ints["seed"]:
+            return "says seed %d, its directory is %s" % (ints["seed"], os.path.basename(path))
+        cell = os.path.basename(os.path.dirname(path))
+        if cell and cell != m.get("cell"):
+            return "says cell %r, its directory is %s" % (m.get("cell"), cell)
+    return None
+

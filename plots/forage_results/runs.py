@@ -22,19 +22,18 @@ from . import csvfile, integrity, manifest, schema
 from .errors import note
 
 # Every approach, in the figures' order; the paper's three are the ones its claims name.
-APPROACH_ORDER = ("sharing", "marl", "centralised", "shared-dqn")
-PAPER_APPROACHES = ("sharing", "marl", "centralised")
-APPROACH_LABEL = {"sharing": "single-agent learning\n(model sharing)",
-                  "marl": "MARL", "centralised": "centralised DQN",
-                  "shared-dqn": "parameter sharing\n(shared DQN)"}
-APPROACH_SHORT = {"sharing": "sharing", "marl": "MARL", "centralised": "centralised",
-                  "shared-dqn": "shared-dqn"}
+# The approaches as the C++ side declares them (config/approaches.h, through schema.json).
+APPROACH_ORDER = tuple(a["name"] for a in schema.SCHEMA.approaches)
+PAPER_APPROACHES = tuple(a["name"] for a in schema.SCHEMA.approaches if a["in_paper"])
+APPROACH_LABEL = {a["name"]: a["label"] for a in schema.SCHEMA.approaches}
+APPROACH_SHORT = {a["name"]: a["short_label"] for a in schema.SCHEMA.approaches}
 
-# Config keys that tell runs of one experiment apart; every other key must be equal for
+# Config keys that tell runs of one experiment apart (its axes, and the keys that change
+# no result: the schema's output_only_config_keys); every other key must be equal for
 # runs to be pooled or compared (the "fingerprint").
 VARIED_KEYS = (("run", "approach"), ("run", "lifetimes"), ("run", "episodes_per_lifetime"),
-               ("run", "seeds"), ("run", "trace_eval"), ("run", "save_models"),
-               ("dqn", "learning_rate"))
+               ("run", "seeds"), ("dqn", "learning_rate")) + tuple(
+    tuple(k.split(".", 1)) for k in schema.SCHEMA.output_only_config_keys)
 
 
 def _isclose(a, b):
@@ -322,6 +321,9 @@ def _read_run(d, need_config, suites=None):
         return None, "%s: status %r, skipped" % (d, status)
     if need_config and not m.get("config"):
         return None, "%s: manifest without config, skipped" % d
+    why = manifest.place_problem(d, m)
+    if why:
+        return None, "dropped %s: its manifest %s" % (d, why)
     if suites is not None and m.get("suite") not in suites:
         return None, None
     why = integrity.run_problem(d, m)

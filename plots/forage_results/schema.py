@@ -2,8 +2,9 @@
 
 plots/schema.json is the output of `forage schema --json` (a ctest keeps the two equal):
 the run files, the trace files, the manifest's name, the manifest keys by kind
-(bit-deciding, machine, provenance, timing, integrity) and which result columns and cost
-metrics are timing. The reader takes every such list from here and repeats none of them;
+(bit-deciding, machine, provenance, timing, integrity), which result columns and cost
+metrics are timing, the config keys that change no result, and the approaches (their
+order, labels and marks, from config/approaches.h). The reader takes every such list from here and repeats none of them;
 a key or file the reader needs by name is checked against it (check_named), so a rename on
 the C++ side fails in one line instead of reading as absent.
 
@@ -20,8 +21,10 @@ SCHEMA_PATH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__fil
                            "schema.json")
 
 _LISTS = ("run_files", "trace_files", "bit_deciding_keys", "machine_keys", "provenance_keys",
-          "timing_keys")
+          "timing_keys", "output_only_config_keys")
 _STRINGS = ("manifest", "integrity_key", "timing_column_suffix", "timing_metric_suffix")
+# Each approach row's text fields (config/approaches.h, in the order the C++ lists them).
+_APPROACH_FIELDS = ("name", "label", "short_label", "colour", "marker", "hatch")
 # The manifest key kinds, in the order `forage schema` prints them.
 KINDS = ("bit_deciding", "machine", "provenance", "timing")
 
@@ -41,6 +44,13 @@ class Schema:
             if not isinstance(v, str) or not v:
                 raise ResultsError("%s: '%s' is not a name" % (path, k))
             setattr(self, k, v)
+        approaches = data.get("approaches")
+        if not isinstance(approaches, list) or not approaches or not all(
+                isinstance(a, dict) and all(isinstance(a.get(f), str) for f in _APPROACH_FIELDS)
+                and isinstance(a.get("in_paper"), bool) for a in approaches):
+            raise ResultsError("%s: 'approaches' is not a list of approach rows (%s, in_paper)"
+                               % (path, ", ".join(_APPROACH_FIELDS)))
+        self.approaches = tuple(dict(a) for a in approaches)
 
     def keys(self, kind):
         """The manifest keys of one kind (KINDS)."""

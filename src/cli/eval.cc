@@ -39,7 +39,15 @@ std::string RefuseOut(const std::string& dir) {
   const auto text = results::ReadText(dir + "/" + kEvalJson);
   if (text) {
     const auto j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
-    if (j.is_object() && j.value("written_by", "") == kWrittenBy) return "";
+    if (j.is_object() && j.value("written_by", "") == kWrittenBy && j.contains("files") &&
+        j["files"].is_object()) {
+      std::vector<std::string> listed = {kEvalJson};
+      for (const auto& [name, entry] : j["files"].items()) listed.push_back(name);
+      const std::string extra = results::UnlistedEntries(dir, listed);
+      if (extra.empty()) return "";
+      return dir + " holds what its eval.json does not list (" + extra +
+             "): forage eval replaces only its own output, move it away or name another --out";
+    }
   }
   return dir +
          " exists and holds no eval.json written by forage eval: it is not forage eval's "

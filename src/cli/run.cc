@@ -6,10 +6,14 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
+#include <regex>
 #include <set>
 
 #include "cli/command.h"
+#include "core/files.h"
 #include "suite/loader.h"
+#include "suite/select.h"
 #include "train/runner.h"
 
 namespace forage::cli {
@@ -22,6 +26,26 @@ std::vector<std::string> DistinctFiles(const std::vector<std::string>& files) {
   for (const std::string& f : files) {
     std::error_code ec;
     if (seen.insert(std::filesystem::weakly_canonical(f, ec).string()).second) out.push_back(f);
+  }
+  return out;
+}
+
+// --set KEY=VALUE pairs as (key, TOML value); a bare word is a string. nullopt, said,
+// when one has no '='.
+std::optional<std::vector<std::pair<std::string, std::string>>> ParseSets(
+    const std::vector<std::string>& sets) {
+  std::vector<std::pair<std::string, std::string>> out;
+  static const std::regex kLiteral(R"(^(-?[0-9].*|[+-]?(inf|nan)|true|false|\[.*|".*"|'.*')$)");
+  for (const std::string& s : sets) {
+    const size_t eq = s.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      std::fprintf(stderr, "forage: --set %s: write KEY=VALUE, e.g. --set env.allies=2\n",
+                   s.c_str());
+      return std::nullopt;
+    }
+    std::string value = s.substr(eq + 1);
+    if (!std::regex_match(value, kLiteral)) value = "\"" + value + "\"";
+    out.emplace_back(s.substr(0, eq), value);
   }
   return out;
 }
@@ -61,15 +85,33 @@ class RunCommand : public Command {
     c.add_option("--seeds", options_.seeds,
                  "only the runs of these seeds (e.g. --seeds 0 for one seed of every cell)")
         ->delimiter(',');
+    c.add_option("--set", sets_,
+                 "KEY=VALUE: set a suite key in every cell (e.g. --set env.allies=2; a VALUE "
+                 "that is no TOML number, bool, list or quoted string is taken as a string); "
+                 "repeat for more. Recorded in each run's config like any key")
+        ->allow_extra_args(false);
   }
 
   int Run(const Context&) override {
+    const std::int64_t total = TotalMemory();
+    if (options_.max_memory < 0 || (total > 0 && options_.max_memory > total)) {
+      std::fprintf(stderr,
+                   "forage: --max-memory %lld: must be 0 (the memory available) or a size up to "
+                   "the %lld bytes this machine has\n",
+                   static_cast<long long>(options_.max_memory), static_cast<long long>(total));
+      return kExitBadInput;
+    }
     // The same file twice is one suite; two files with one suite name would share (and
     // overwrite) one results directory.
     const std::vector<std::string> files = DistinctFiles(suites_);
     std::vector<Suite> suites;
+    const auto overrides = ParseSets(sets_);
+    if (!overrides) return kExitBadInput;
     for (const std::string& f : files) {
       suites.push_back(LoadSuite(f));
+      for (Cell& cell : suites.back().cells) {
+        cell.config = WithOverrides(cell.config, *overrides, f + " --set");
+      }
       for (size_t i = 0; i + 1 < suites.size(); ++i) {
         if (suites[i].name == suites.back().name) {
           std::fprintf(stderr,
@@ -85,6 +127,13 @@ class RunCommand : public Command {
     if (!root_.empty()) {
       options_.out_dir = root_;
       options_.per_suite = true;
+    }
+    // An output directory that cannot be made or written is a bad option, found before
+    // anything is loaded or written.
+    if (const std::string problem = ProbeWritable(options_.out_dir); !problem.empty()) {
+      std::fprintf(stderr, "forage: %s %s: %s\n", root_.empty() ? "--out" : "--root",
+                   options_.out_dir.c_str(), problem.c_str());
+      return kExitBadInput;
     }
     options_.progress = ::isatty(2) ? Progress::kTerminal : Progress::kLines;
     const auto expanded = ExpandRuns(pointers, options_);
@@ -103,12 +152,16 @@ class RunCommand : public Command {
         return kExitBadInput;
       }
     }
-    // SIGINT and SIGTERM stop the runs cleanly (runner.h RequestStop).
+    // SIGINT, SIGTERM and SIGHUP (a closed terminal) stop the runs cleanly (runner.h
+    // RequestStop).
     struct sigaction stop {};
     stop.sa_handler = [](int sig) { RequestStop(sig); };
     sigemptyset(&stop.sa_mask);
     sigaction(SIGINT, &stop, nullptr);
     sigaction(SIGTERM, &stop, nullptr);
+    struct sigaction hup {};
+    sigaction(SIGHUP, nullptr, &hup);
+    if (hup.sa_handler != SIG_IGN) sigaction(SIGHUP, &stop, nullptr);  // nohup's stays ignored
     const int failed = RunSuites(pointers, options_);
     if (const int sig = StopSignal()) return 128 + sig;
     if (failed) {
@@ -121,6 +174,7 @@ class RunCommand : public Command {
  private:
   std::vector<std::string> suites_;
   std::string root_;
+  std::vector<std::string> sets_;
   RunnerOptions options_;
 };
 

@@ -3,14 +3,32 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
+#include <string>
 
 #include "cli/command.h"
 #include "config/config.h"
+#include "results/publish.h"
 #include "suite/loader.h"
 #include "suite/select.h"
 
 namespace forage::cli {
 namespace {
+
+// Why DIR may not take simulate's files, or "": it must be new, or hold only what
+// simulate writes there (never a run's directory, whose config.toml it would replace).
+std::string RefuseTraceDir(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto status = fs::symlink_status(dir, ec);
+  if (!fs::exists(status)) return "";
+  if (!fs::is_directory(status)) return dir + " exists and is not a directory";
+  const std::string extra =
+      results::UnlistedEntries(dir, {"trace.csv", "resources.csv", "config.toml"});
+  if (extra.empty()) return "";
+  return dir + " holds what forage simulate does not write (" + extra +
+         "): name a new directory for --trace";
+}
 
 class SimulateCommand : public Command {
  public:
@@ -22,7 +40,7 @@ class SimulateCommand : public Command {
     c.add_option("suite", suite_, "suite file (TOML)")->required();
     c.add_option("--cell", cell_,
                  "the cell to play, by name (needed when the cells' worlds differ)");
-    c.add_option("--episodes", episodes_, "episodes to play")->check(CLI::PositiveNumber);
+    c.add_option("--episodes", episodes_, "episodes to play")->check(CLI::Range(1, 1000000));
     c.add_option("--seed", seed_, "seed of the run's random streams")
         ->check(CLI::Range(std::uint64_t{0}, static_cast<std::uint64_t>(INT64_MAX)));
     c.add_option("--team-policy", policy_, "scripted policy of the team")
@@ -33,6 +51,10 @@ class SimulateCommand : public Command {
 
   int Run(const Context&) override {
     const Suite suite = LoadSuite(suite_);
+    if (const std::string refusal = RefuseTraceDir(trace_); !refusal.empty()) {
+      std::fprintf(stderr, "forage: simulate: --trace %s\n", refusal.c_str());
+      return kExitBadInput;
+    }
     const Cell& cell = WorldCell(suite, cell_);
     if (cell_.empty() && suite.cells.size() > 1) {
       std::fprintf(

@@ -78,7 +78,8 @@ class StatusCommand : public Command {
       where.out_dir = dir_;
       so.expected.emplace();
       for (const RunRequest& r : ExpandRuns(suite, where)) {
-        so.expected->push_back({r.id, ConfigSha256(r.cell->config, r.seed)});
+        so.expected->push_back(
+            {r.id, ConfigSha256(r.cell->config, r.seed), r.cell->config.run.save_models});
       }
     }
     std::error_code ec;
@@ -91,6 +92,13 @@ class StatusCommand : public Command {
       return kExitBadInput;
     }
     const auto statuses = ScanStatus(dir_, so);
+    if (statuses.empty()) {  // nothing to report is no success
+      std::fprintf(stderr,
+                   "forage: status: %s holds no runs (no run directory, temporary directory or "
+                   "Slurm record)%s\n",
+                   dir_.c_str(), suite_.empty() ? ": name a suite to list its runs" : "");
+      return kExitBadInput;
+    }
     std::cout << StatusTable(statuses);
     const bool all_done = std::all_of(statuses.begin(), statuses.end(),
                                       [](const auto& r) { return r.state == RunState::kDone; });

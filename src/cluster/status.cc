@@ -16,6 +16,7 @@
 #include "core/files.h"
 #include "results/publish.h"
 #include "results/run_dir.h"
+#include "results/schema.h"
 
 namespace forage {
 namespace fs = std::filesystem;
@@ -106,11 +107,12 @@ std::pair<long long, long long> LogOrder(const std::string& name) {
 // What the directory says of one run.
 struct Found {
   bool has_dir = false;
-  results::RunCheck check;             // the run directory, read through results/
-  std::vector<std::int64_t> tmp_pids;  // this host's temporary directories
-  std::string tmp_elsewhere;           // the host of another node's one
-  int task = -1;                       // the latest log naming it
-  std::string submitted_in;            // the latest script naming it, and its job id
+  results::RunCheck check;                              // the run directory, read through results/
+  std::vector<std::int64_t> tmp_pids;                   // this host's temporary directories
+  std::string tmp_elsewhere;                            // the host of another node's one
+  results::LockState lock = results::LockState::kNone;  // its lock file (results/publish.h)
+  int task = -1;                                        // the latest log naming it
+  std::string submitted_in;  // the latest script naming it, and its job id
 };
 
 // Results and temporary directories: <cell>/seed-<k> or <suite>/<cell>/seed-<k>, and
@@ -204,18 +206,29 @@ std::vector<TaskLog> ScanSlurmDir(const std::string& out_dir, std::map<std::stri
 
 // The state of run `id` from what was found of it; `sha` is the expected config's ("":
 // any). Temporary directories come first, then the task's log, then the run directory.
-RunStatus Classify(const std::string& id, const std::string& sha, const Found& f,
-                   const std::vector<TaskLog>& tasks, const std::string& host,
-                   const std::function<bool(std::int64_t)>& alive) {
+// Whether a complete run's manifest lists a model file.
+bool HasModelFiles(const results::RunCheck& check) {
+  for (const results::FileEntry& e : check.manifest->files) {
+    if (results::IsModelFile(e.name)) return true;
+  }
+  return false;
+}
+
+RunStatus Classify(const ExpectedRun& want, const Found& f, const std::vector<TaskLog>& tasks,
+                   const std::string& host, const std::function<bool(std::int64_t)>& alive) {
+  const std::string& id = want.id;
   RunStatus s;
   s.id = id;
   std::string note;
   if (f.check.state == results::RunState::kComplete) {
-    if (sha.empty() || f.check.manifest->config_sha256 == sha) {
+    const bool config_ok =
+        want.config_sha256.empty() || f.check.manifest->config_sha256 == want.config_sha256;
+    if (config_ok && (!want.needs_models || HasModelFiles(f.check))) {
       s.state = RunState::kDone;
       return s;
     }
-    note = "results of another config";
+    note =
+        config_ok ? "no model files (its suite sets run.save_models)" : "results of another config";
   } else if (f.check.state == results::RunState::kDamaged) {
     note = "damaged: " + f.check.problem;
   } else if (f.has_dir) {
@@ -226,14 +239,19 @@ RunStatus Classify(const std::string& id, const std::string& sha, const Found& f
     s.state = state;
     s.detail = std::move(detail);
   };
+  // A lock that no one holds says that the runner that took it is gone, whatever pids
+  // and hosts its temporary directories name; without a lock file they are all there is.
+  const bool unlocked = f.lock == results::LockState::kFree;
   std::int64_t live_pid = 0;
   for (std::int64_t pid : f.tmp_pids) {
     if (alive(pid)) live_pid = pid;
   }
-  if (live_pid) {
+  if (f.lock == results::LockState::kHeld) {
+    set(RunState::kRunning, "a forage process holds its lock (writing results)");
+  } else if (live_pid && !unlocked) {
     set(RunState::kRunning,
         "pid " + std::to_string(live_pid) + " on " + host + " (writing results)");
-  } else if (!f.tmp_elsewhere.empty() && !(task && task->ended)) {
+  } else if (!f.tmp_elsewhere.empty() && !unlocked && !(task && task->ended)) {
     set(RunState::kRunning, "a temporary directory of " + f.tmp_elsewhere);
   } else if (task && task->failed.count(id)) {
     set(RunState::kFailed, task->failed.at(id) + " (" + task->file + ")");
@@ -251,6 +269,9 @@ RunStatus Classify(const std::string& id, const std::string& sha, const Found& f
                                   (task->host.empty() ? "?" : task->host) + " (" + task->file +
                                   ")");
     }
+  } else if (unlocked && (!f.tmp_pids.empty() || !f.tmp_elsewhere.empty())) {
+    set(RunState::kInterrupted,
+        "a temporary directory is left and no process holds the run's lock (forage run clears it)");
   } else if (!f.tmp_pids.empty()) {
     set(RunState::kInterrupted, "pid " + std::to_string(f.tmp_pids.back()) + " left .seed-*.tmp-" +
                                     std::to_string(f.tmp_pids.back()) + " and is not running on " +
@@ -280,24 +301,26 @@ std::vector<RunStatus> ScanStatus(const std::string& out_dir, const StatusOption
   const std::vector<TaskLog> tasks = ScanSlurmDir(out_dir, found);
 
   // The runs to report.
-  std::vector<std::pair<std::string, std::string>> ids;  // id, expected sha
+  std::vector<ExpectedRun> ids;
   if (options.expected) {
-    for (const ExpectedRun& e : *options.expected) ids.emplace_back(e.id, e.config_sha256);
+    ids = *options.expected;
   } else {
-    for (const auto& [id, f] : found) ids.emplace_back(id, "");
+    for (const auto& [id, f] : found) ids.push_back({id, "", false});
     // Cells in name order, seeds in numeric order.
     auto key = [](const std::string& id) {
       const size_t at = id.rfind("/seed-");
       return std::pair{id.substr(0, at), std::atoll(id.substr(at + 6).c_str())};
     };
     std::sort(ids.begin(), ids.end(),
-              [&](const auto& a, const auto& b) { return key(a.first) < key(b.first); });
+              [&](const auto& a, const auto& b) { return key(a.id) < key(b.id); });
   }
 
   std::vector<RunStatus> out;
-  for (const auto& [id, sha] : ids) {
-    const auto it = found.find(id);
-    out.push_back(Classify(id, sha, it == found.end() ? Found{} : it->second, tasks, host, alive));
+  for (const ExpectedRun& want : ids) {
+    const auto it = found.find(want.id);
+    Found f = it == found.end() ? Found{} : it->second;
+    f.lock = results::RunLockState(out_dir + "/" + want.id);
+    out.push_back(Classify(want, f, tasks, host, alive));
   }
   return out;
 }

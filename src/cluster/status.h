@@ -26,6 +26,7 @@ struct RunStatus {
 struct ExpectedRun {
   std::string id;
   std::string config_sha256;
+  bool needs_models = false;  // its cell sets run.save_models: done only with model files
 };
 
 struct StatusOptions {
@@ -40,14 +41,17 @@ struct StatusOptions {
 };
 
 // Classifies every run of out_dir:
-//   done        complete (results/run_dir.h InspectRun), with the expected config;
-//   running     a .seed-<k>.tmp-<pid>[@host] directory whose pid is alive here (or of
-//               another host, whose task has not ended), or the log of
+//   done        complete (results/run_dir.h InspectRun), with the expected config and,
+//               when the suite asks for them, model files (as forage run decides);
+//   running     a process holds the run's lock (results/publish.h RunLock); without a
+//               lock file, a .seed-<k>.tmp-<pid>[@host] directory whose pid is alive here
+//               (or of another host, whose task has not ended), or the log of
 //               the task holding it has started and not ended (on another host, or its
 //               shell still alive here);
 //   failed      the task's log under .slurm/ has "forage: run <id> failed:", or the task
 //               ended with a non-zero code or was cancelled (a time limit) without it;
-//   interrupted a temporary directory or a started task whose process is gone;
+//   interrupted a temporary directory whose run's lock no one holds, or of a process
+//               that is gone, or a started task whose process is gone;
 //   damaged     its manifest.json is there but does not parse, is not complete, or a file
 //               it lists is missing or has another size or sha256 (forage run reruns it);
 //   missing     expected (by the suite, or by a submitted script) and none of the above.

@@ -96,7 +96,7 @@ int SubmitCommand(const std::vector<PlannedRun>& runs, const SubmitOptions& opti
     StatusOptions so;
     so.expected.emplace();
     for (const auto& t : tasks) {
-      for (const std::string& id : t) so.expected->push_back({id, ""});
+      for (const std::string& id : t) so.expected->push_back({id, "", false});
     }
     int running = 0;
     for (const RunStatus& s : ScanStatus(options.out_dir, so)) {

@@ -54,15 +54,12 @@ std::string CheckValue(const ParamSpec& spec, const ParamValue& value);
 // The resolved parameters as TOML, every recorded key (Recorded), defaults included;
 // `seed` (when >= 0) replaces run.seeds by the one seed of a run, so that the text
 // is itself a suite that reruns that run.
-// With results_only, keys that change no result (run.trace_eval) are left out: the
-// text config_sha256 is computed from.
+// With results_only, keys that change no result (kOutputOnly) are left out: the text
+// config_sha256 is computed from.
 std::string ResolvedToml(const Config& config, std::int64_t seed = -1, bool results_only = false);
-// Keys that change what is written but no result.
-bool OutputOnly(const ParamSpec& spec);
 // Whether `spec` is part of a run's recorded config (config.toml, the manifest's config,
-// the text of config_sha256): every key, except one added after the first published
-// record while it holds its default, so that every committed run keeps its files and sha,
-// and run.plan, which the manifest records on its own (plan, plan_sha256).
+// the text of config_sha256), by its row's flags (core/param.h ParamFlag): every key but a
+// kNotRecorded one, and a kRecordedWhenSet one only when it is not its default.
 bool Recorded(const ParamSpec& spec, const Config& config);
 
 // Markdown table of every parameter: default, unit, valid values, doc.

@@ -6,15 +6,10 @@
 #include <string>
 #include <string_view>
 
+#include "config/approaches.h"
 #include "core/param.h"
 
 namespace forage {
-
-// Every approach forage knows, as run.approach accepts them. A new approach is added here,
-// in learn/factory.cc (how it is built), learn/cost_model.cc (what it costs) and
-// plots/forage_results (its place in the figures): docs/adding-an-approach.md. The
-// approaches tests fail until it is in all four.
-inline constexpr std::string_view kApproaches = "sharing|marl|centralised|shared-dqn";
 
 #define FORAGE_RUN_PARAMS(X)                                                                 \
   X(std::string, approach, "sharing", OneOf(kApproaches), "",                                \
@@ -30,14 +25,14 @@ inline constexpr std::string_view kApproaches = "sharing|marl|centralised|shared
   X(int, eval_episodes, 50, Range(0, 100000000), "episodes",                                 \
     "evaluation episodes after training: epsilon 0, no learning, no sharing")                \
   X(IntList, seeds, (IntList{0}), NonEmptyList(0), "", "seeds to run, one run per seed")     \
-  X(int, trace_eval, 0, Range(0, 100000000), "episodes",                                     \
+  X(int, trace_eval, 0, Range(0, 100000000).With(kOutputOnly), "episodes",                   \
     "write trace.csv and resources.csv of this many evaluation episodes of each run "        \
     "(output only: not part of config_sha256)")                                              \
-  X(bool, save_models, false, ParamCheck{}, "",                                              \
+  X(bool, save_models, false, ParamCheck{}.With(kOutputOnly | kRecordedWhenSet), "",         \
     "write the team's final networks beside the results (leader.pt and ally-K.pt, "          \
     "agent-K.pt, central.pt or shared.pt; LibTorch's format) for forage eval (output only: " \
     "not part of config_sha256; named in config.toml and the manifest only when true)")      \
-  X(std::string, plan, "", ParamCheck{}, "",                                                 \
+  X(std::string, plan, "", ParamCheck{}.With(kOutputOnly | kNotRecorded), "",                \
     "the analysis plan the runs answer to: a file, relative to the directory of the suite "  \
     "file (or absolute), that must exist; each run's manifest records it as plan and the "   \
     "sha256 of its bytes as plan_sha256, and forage run refuses to skip a complete run "     \
@@ -54,9 +49,9 @@ inline constexpr std::string_view kApproaches = "sharing|marl|centralised|shared
 #define FORAGE_DQN_PARAMS(X)                                                                \
   X(double, learning_rate, 0.001, Range(0, 10), "",                                         \
     "step size of dqn.optimizer (the paper's Table II gives 0.01)")                         \
-  X(std::string, optimizer, "adam", OneOf("adam|sgd|rmsprop"), "",                          \
-    "open (the paper gives only \"learning rate 0.01\" and the tabular update rule): adam "  \
-    "(SPEC, torch defaults); sgd: plain gradient steps, no momentum; rmsprop: torch "        \
+  X(std::string, optimizer, "adam", OneOf("adam|sgd|rmsprop").With(kRecordedWhenSet), "",   \
+    "open (the paper gives only \"learning rate 0.01\" and the tabular update rule): adam " \
+    "(SPEC, torch defaults); sgd: plain gradient steps, no momentum; rmsprop: torch "       \
     "defaults (alpha 0.99, eps 1e-8)")                                                      \
   X(double, discount, 0.8, Range(0, 1), "", "gamma, the discount factor")                   \
   X(int, batch_size, 32, Range(1, 65536), "transitions", "minibatch size of one update")    \
@@ -79,16 +74,16 @@ inline constexpr std::string_view kApproaches = "sharing|marl|centralised|shared
     "decay factor (multiplicative) or rate (exponential)")                                   \
   X(double, min, 0.1, Range(0, 1), "probability", "floor of epsilon")
 
-#define FORAGE_MUTATION_PARAMS(X)                                  \
-  X(double, sigma, 0.01, Range(0, 1e6), "",                        \
-    "std dev of the noise added to each parameter at a sharing")   \
-  X(std::string, mode, "absolute", OneOf("absolute|relative"), "", \
-    "absolute: p + sigma N(0,1); relative: p + sigma mean|p| N(0,1), per tensor")            \
-  X(double, probability, 1.0, Range(0, 1), "probability",                                  \
-    "open (each parameter is \"evaluated for potential mutation\"): each scalar is "         \
+#define FORAGE_MUTATION_PARAMS(X)                                                           \
+  X(double, sigma, 0.01, Range(0, 1e6), "",                                                 \
+    "std dev of the noise added to each parameter at a sharing")                            \
+  X(std::string, mode, "absolute", OneOf("absolute|relative"), "",                          \
+    "absolute: p + sigma N(0,1); relative: p + sigma mean|p| N(0,1), per tensor")           \
+  X(double, probability, 1.0, Range(0, 1).With(kRecordedWhenSet), "probability",            \
+    "open (each parameter is \"evaluated for potential mutation\"): each scalar is "        \
     "perturbed with this probability; 1 (SPEC): every scalar")                              \
-  X(std::string, lineage, "fresh", OneOf("fresh|persistent"), "",                          \
-    "open: fresh (SPEC): at every sharing each ally gets the leader plus new noise; "        \
+  X(std::string, lineage, "fresh", OneOf("fresh|persistent").With(kRecordedWhenSet), "",    \
+    "open: fresh (SPEC): at every sharing each ally gets the leader plus new noise; "       \
     "persistent: each ally's noise is drawn once and kept, so ally k stays one individual " \
     "across lifetimes")
 

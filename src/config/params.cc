@@ -201,23 +201,9 @@ std::string CheckValue(const ParamSpec& spec, const ParamValue& value) {
   return "";
 }
 
-bool OutputOnly(const ParamSpec& spec) {
-  return spec.table == "run" &&
-         (spec.key == "trace_eval" || spec.key == "save_models" || spec.key == "plan");
-}
-
 bool Recorded(const ParamSpec& spec, const Config& config) {
-  // run.plan is a path relative to the suite file that sets it: config.toml (itself a
-  // suite, read from the run directory) could not resolve it, and the same plan written
-  // as another path would differ line for line. The manifest records it instead (plan,
-  // plan_sha256).
-  if (spec.table == "run" && spec.key == "plan") return false;
-  // Added after the record of December 2026: run.save_models (issue 16) and the readings
-  // of issue 14.
-  static const std::vector<std::string> kLate = {"run.save_models", "env.move_order",
-                                                 "reward.shaping", "dqn.optimizer",
-                                                 "mutation.probability", "mutation.lineage"};
-  if (std::find(kLate.begin(), kLate.end(), spec.path()) == kLate.end()) return true;
+  if (spec.check.Has(kNotRecorded)) return false;
+  if (!spec.check.Has(kRecordedWhenSet)) return true;
   static const Config defaults;
   return spec.get(config) != spec.get(defaults);
 }
@@ -226,7 +212,7 @@ std::string ResolvedToml(const Config& config, std::int64_t seed, bool results_o
   std::ostringstream os;
   std::string_view table;
   for (const ParamSpec& p : AllParams()) {
-    if ((results_only && OutputOnly(p)) || !Recorded(p, config)) continue;
+    if ((results_only && p.check.Has(kOutputOnly)) || !Recorded(p, config)) continue;
     if (p.table != table) {
       os << (table.empty() ? "" : "\n") << "[" << p.table << "]\n";
       table = p.table;

@@ -18,6 +18,39 @@ void MakeDirs(const std::string& dir) {
   if (ec) throw OutputError("cannot create directory " + dir + ": " + ec.message());
 }
 
+std::string ProbeWritable(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path d = fs::path(dir).lexically_normal();
+  if (d.filename().empty()) d = d.parent_path();
+  fs::path first_missing;  // the highest directory the probe makes
+  for (fs::path p = d; !p.empty() && !fs::exists(fs::symlink_status(p, ec)); p = p.parent_path()) {
+    first_missing = p;
+    if (p == p.parent_path()) break;
+  }
+  const auto status = fs::symlink_status(d, ec);
+  if (fs::is_symlink(status) && !fs::exists(d, ec)) {
+    return d.string() + " is a symbolic link to nothing (" + fs::read_symlink(d, ec).string() + ")";
+  }
+  if (fs::exists(status) && !fs::is_directory(d, ec)) {
+    return d.string() + " exists and is not a directory";
+  }
+  std::string error;
+  const fs::path probe = d / ".forage-probe";
+  try {
+    MakeDirs(d.string());
+    WriteFileAtomic(probe.string(), "");
+  } catch (const OutputError& e) {
+    error = e.what();
+  }
+  fs::remove(probe, ec);
+  if (!first_missing.empty()) {  // empty directories only, up to the first one made
+    for (fs::path p = d; fs::remove(p, ec) && p != first_missing; p = p.parent_path()) {
+    }
+  }
+  return error;
+}
+
 void WriteFileAtomic(const std::string& path, const std::string& content) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);

@@ -15,6 +15,11 @@ class OutputError : public std::runtime_error {
 // Creates `dir` and its parents. Throws OutputError naming the directory.
 void MakeDirs(const std::string& dir);
 
+// Whether `dir` can be made and written: it (and its missing parents) is created, a file
+// written in it, and then whatever the probe made is removed again. Returns the
+// OutputError's message, or "" when it can.
+std::string ProbeWritable(const std::string& dir);
+
 // Writes `content` to `path` atomically (temporary file, fsync, rename). Throws
 // OutputError with the path and the system's reason; the temporary file is removed.
 void WriteFileAtomic(const std::string& path, const std::string& content);

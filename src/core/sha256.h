@@ -2,9 +2,14 @@
 // checksums of result files.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 
 namespace forage {
 std::string Sha256Hex(std::string_view data);
+
+// SHA-256 of a file's bytes, read in blocks (a large file never sits in memory whole);
+// nullopt when it cannot be read.
+std::optional<std::string> Sha256FileHex(const std::string& path);
 }  // namespace forage

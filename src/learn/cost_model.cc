@@ -8,8 +8,7 @@
 
 namespace forage {
 namespace {
-// An approach the loader accepts but this file does not model: a new approach's cost is
-// added here (docs/adding-an-approach.md).
+// A name no row of config/approaches.h has: every row's layout has its cost below.
 std::string NoModel(const std::string& approach) {
   return "learn/cost_model.cc has no estimate for approach '" + approach + "'";
 }
@@ -41,21 +40,26 @@ double EstimateTrainStepSeconds(const Config& c, const EstimateRates& rates) {
   const double update = c.dqn.batch_size * 4.0 / rates.train_macs_per_s / c.dqn.update_every;
   const double infer = 1.0 / rates.infer_macs_per_s;
   double step = rates.env_s_per_step;
-  const std::string& a = c.run.approach;
-  if (a == "marl") {
-    step += team * single * (infer + update);
-  } else if (a == "centralised") {
-    const double central = ForwardMacs(c, kObsChannels * team, team);
-    step += central * (infer + update);
-  } else if (a == "shared-dqn") {
-    // Every agent acts on the one network; one update every update_every steps.
-    step += team * single * infer + single * update;
-  } else if (a == "sharing") {
-    // Allies take part from the second lifetime on.
-    const double with_allies = c.run.lifetimes > 1 ? (c.run.lifetimes - 1.0) / c.run.lifetimes : 0;
-    step += single * (infer + update) + with_allies * c.world.env.allies * single * infer;
-  } else {
-    throw std::invalid_argument(NoModel(a));
+  const ApproachRow* row = FindApproachRow(c.run.approach);
+  if (!row) throw std::invalid_argument(NoModel(c.run.approach));
+  switch (row->layout) {
+    case NetworkLayout::kOnePerAgent:
+      step += team * single * (infer + update);
+      break;
+    case NetworkLayout::kCentral:
+      step += ForwardMacs(c, kObsChannels * team, team) * (infer + update);
+      break;
+    case NetworkLayout::kShared:
+      // Every agent acts on the one network; one update every update_every steps.
+      step += team * single * infer + single * update;
+      break;
+    case NetworkLayout::kLeaderAndCopies: {
+      // Allies take part from the second lifetime on.
+      const double with_allies =
+          c.run.lifetimes > 1 ? (c.run.lifetimes - 1.0) / c.run.lifetimes : 0;
+      step += single * (infer + update) + with_allies * c.world.env.allies * single * infer;
+      break;
+    }
   }
   return step;
 }
@@ -95,23 +99,27 @@ MemoryEstimate EstimatePeakMemory(const Config& c) {
   const std::int64_t slots = ReplaySlots(c);
   // Online and target networks, gradients and Adam's two moments: 5 copies of float.
   const std::int64_t per_learner = 5 * 4;
-  const std::string& a = c.run.approach;
-  if (a == "marl") {
-    m.replay = team * slots * slot(kObsChannels, 1);
-    m.networks = team * per_learner * params(kObsChannels, 1);
-  } else if (a == "centralised") {
-    m.replay = slots * slot(kObsChannels * team, team);
-    m.networks = per_learner * params(kObsChannels * team, team);
-  } else if (a == "shared-dqn") {
-    m.replay = ReplaySlots(c, static_cast<int>(team)) * slot(kObsChannels, 1);
-    m.networks = per_learner * params(kObsChannels, 1);
-  } else if (a == "sharing") {
-    m.replay = slots * slot(kObsChannels, 1);
-    // The leader, and each ally's mutated copy, stacked once more for batched inference.
-    m.networks = per_learner * params(kObsChannels, 1) +
-                 2 * c.world.env.allies * 4 * params(kObsChannels, 1);
-  } else {
-    throw std::invalid_argument(NoModel(a));
+  const ApproachRow* row = FindApproachRow(c.run.approach);
+  if (!row) throw std::invalid_argument(NoModel(c.run.approach));
+  switch (row->layout) {
+    case NetworkLayout::kOnePerAgent:
+      m.replay = team * slots * slot(kObsChannels, 1);
+      m.networks = team * per_learner * params(kObsChannels, 1);
+      break;
+    case NetworkLayout::kCentral:
+      m.replay = slots * slot(kObsChannels * team, team);
+      m.networks = per_learner * params(kObsChannels * team, team);
+      break;
+    case NetworkLayout::kShared:
+      m.replay = ReplaySlots(c, static_cast<int>(team)) * slot(kObsChannels, 1);
+      m.networks = per_learner * params(kObsChannels, 1);
+      break;
+    case NetworkLayout::kLeaderAndCopies:
+      m.replay = slots * slot(kObsChannels, 1);
+      // The leader, and each ally's mutated copy, stacked once more for batched inference.
+      m.networks = per_learner * params(kObsChannels, 1) +
+                   2 * c.world.env.allies * 4 * params(kObsChannels, 1);
+      break;
   }
   // The grid, and one byte a cell per agent for the cells it visited (roles.csv).
   const std::int64_t agents = team + c.world.env.adversaries;

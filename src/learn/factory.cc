@@ -28,7 +28,7 @@ TeamSettings TeamSettingsFor(const Config& c, std::uint64_t seed) {
 namespace {
 using Make = std::unique_ptr<TeamLearner> (*)(const Config&, std::uint64_t seed);
 struct Approach {
-  std::string_view name;  // run.approach (config/learn_settings.h kApproaches)
+  std::string_view name;  // run.approach (config/approaches.h kApproachRows)
   Make make;
 };
 

@@ -39,16 +39,7 @@ struct LearnCost {
   std::int64_t parameters_trained = 0;  // parameters over all trained networks
 };
 
-// The model files of run.save_models, one per network that acts in evaluation; their
-// names are made here only. LibTorch's serialisation (torch::save of the module).
-namespace model_files {
-inline constexpr std::string_view kSuffix = ".pt";
-inline std::string Leader() { return "leader.pt"; }                               // sharing
-inline std::string Ally(int k) { return "ally-" + std::to_string(k) + ".pt"; }    // 1..allies
-inline std::string Agent(int i) { return "agent-" + std::to_string(i) + ".pt"; }  // marl, 0..
-inline std::string Central() { return "central.pt"; }                             // centralised
-inline std::string Shared() { return "shared.pt"; }                               // shared-dqn
-}  // namespace model_files
+// The model files of run.save_models: config/approaches.h model_files.
 
 // A model file that is missing, is not a network forage wrote, or does not fit the
 // network of the run's config (its shape names both).

@@ -1,9 +1,13 @@
 #include "results/publish.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <regex>
 
@@ -51,6 +55,78 @@ void PublishRun(const std::string& final_dir,
     fs::remove_all(tmp_dir, ec);
     throw OutputError("cannot move results into " + final_dir + ": " + ec.message());
   }
+}
+
+std::string UnlistedEntries(const std::string& dir, const std::vector<std::string>& listed) {
+  std::vector<std::string> extra;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (std::find(listed.begin(), listed.end(), name) == listed.end()) extra.push_back(name);
+  }
+  if (ec) return dir + " cannot be listed (" + ec.message() + ")";
+  std::sort(extra.begin(), extra.end());
+  std::string out;
+  for (size_t i = 0; i < extra.size() && i < 5; ++i) out += (i ? ", " : "") + extra[i];
+  if (extra.size() > 5) out += " and " + std::to_string(extra.size() - 5) + " more";
+  return out;
+}
+
+std::string LockPathFor(const std::string& final_dir) {
+  const fs::path p(final_dir);
+  return (p.parent_path() / ("." + p.filename().string() + ".lock")).string();
+}
+
+namespace {
+struct flock WholeFile(short type) {
+  struct flock fl {};
+  fl.l_type = type;
+  fl.l_whence = SEEK_SET;  // l_start = l_len = 0: the whole file; l_pid = 0, as OFD locks need
+  return fl;
+}
+}  // namespace
+
+RunLock::RunLock(const std::string& final_dir) {
+  const std::string path = LockPathFor(final_dir);
+  MakeDirs(fs::path(final_dir).parent_path().string());
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw OutputError("cannot open " + path + ": " + std::strerror(errno));
+  struct flock fl = WholeFile(F_WRLCK);
+  if (::fcntl(fd_, F_OFD_SETLK, &fl) == 0) return;
+  const int err = errno;
+  ::close(fd_);
+  fd_ = -1;
+  if (err != EAGAIN && err != EACCES) {
+    throw OutputError("cannot lock " + path + ": " + std::strerror(err));
+  }
+}
+
+RunLock::~RunLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing the description releases its lock
+}
+
+LockState RunLockState(const std::string& final_dir) {
+  const int fd = ::open(LockPathFor(final_dir).c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return LockState::kNone;
+  struct flock fl = WholeFile(F_WRLCK);
+  const bool held = ::fcntl(fd, F_OFD_GETLK, &fl) == 0 && fl.l_type != F_UNLCK;
+  ::close(fd);
+  return held ? LockState::kHeld : LockState::kFree;
+}
+
+void ClearTemps(const std::string& final_dir) {
+  std::error_code ec;
+  const fs::path dir = fs::path(final_dir).parent_path();
+  const std::string run_name = fs::path(final_dir).filename().string();
+  if (!fs::is_directory(dir, ec)) return;
+  std::vector<fs::path> stale;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const auto temp = ParseTempDir(entry.path().filename().string());
+    if (temp && temp->run_name == run_name && entry.path().string() != TempDirFor(final_dir)) {
+      stale.push_back(entry.path());
+    }
+  }
+  for (const fs::path& p : stale) fs::remove_all(p, ec);
 }
 
 void ClearStaleTemps(const std::string& final_dir) {

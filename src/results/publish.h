@@ -33,6 +33,41 @@ std::optional<TempDir> ParseTempDir(const std::string& name);
 void PublishRun(const std::string& final_dir,
                 const std::vector<std::pair<std::string, std::string>>& files);
 
+// The entries of DIR that LISTED does not name (the files forage's record there lists,
+// the record among them), the first few comma-separated, or "" when there are none.
+// forage replaces a directory only when it holds nothing else: it never deletes a file
+// it did not write.
+std::string UnlistedEntries(const std::string& dir, const std::vector<std::string>& listed);
+
+// The lock file of FINAL_DIR's run: .<seed-K>.lock beside it (hidden, never results).
+std::string LockPathFor(const std::string& final_dir);
+
+// An exclusive lock on one run (an open-file-description lock on its lock file), held
+// while the run is made, so two runners (processes, threads, or nodes sharing the
+// directory) never make one run at once. The lock file stays after: removing it would let
+// a late opener lock a file no one else sees.
+class RunLock {
+ public:
+  // Takes the lock, creating the cell directory if need be; held() is false when another
+  // holder has it. Throws OutputError when the lock file cannot be made or locked.
+  explicit RunLock(const std::string& final_dir);
+  ~RunLock();
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+  bool held() const { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
+};
+
+enum class LockState { kNone, kFree, kHeld };
+// Whether FINAL_DIR's run has a lock file and whether someone holds it (tested, not taken).
+LockState RunLockState(const std::string& final_dir);
+
+// Removes every temporary directory of FINAL_DIR's run, whatever its pid and host: called
+// with the run's lock held, when none of them can be a live runner's.
+void ClearTemps(const std::string& final_dir);
+
 // Removes the temporary directories of FINAL_DIR's run left by processes of this host
 // that are gone (another host's are left to it; a live process's are its own).
 void ClearStaleTemps(const std::string& final_dir);

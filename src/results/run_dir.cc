@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
+#include "config/approaches.h"
 #include "core/sha256.h"
 #include "results/schema.h"
 
@@ -37,6 +39,54 @@ bool IsResultKey(const std::string& key) {
          !in(ProvenanceKeys()) && !in(TimingKeys());
 }
 
+constexpr std::uintmax_t kMaxManifestBytes = std::uintmax_t{16} << 20;
+
+// Why the manifest disagrees with where it is or with itself, or "": a run directory
+// named seed-K holds the manifest of seed K, in its cell's directory; counts are not
+// negative; the config is an object.
+std::string PathProblem(const std::string& dir, const Manifest& m) {
+  fs::path p = fs::path(dir).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  const std::string name = p.filename().string();
+  static const std::regex kSeedDir(R"(seed-([0-9]+))");
+  std::smatch match;
+  if (std::regex_match(name, match, kSeedDir)) {
+    if (match[1].str() != std::to_string(m.seed)) {
+      return "says seed " + std::to_string(m.seed) + ", its directory is " + name;
+    }
+    const std::string cell = p.parent_path().filename().string();
+    if (!cell.empty() && cell != "." && cell != m.cell) {
+      return "says cell \"" + m.cell + "\", its directory is " + cell;
+    }
+  }
+  if (m.training_episodes < 0 || m.eval_episodes < 0 || m.eval_successes < 0 ||
+      m.eval_successes > m.eval_episodes) {
+    return "episode counts out of range (training " + std::to_string(m.training_episodes) +
+           ", evaluation " + std::to_string(m.eval_episodes) + ", successes " +
+           std::to_string(m.eval_successes) + ")";
+  }
+  if (m.config.is_null() || !m.config.is_object()) return "\"config\" is not an object";
+  return "";
+}
+
+// A run made with run.save_models lists every model file its approach's layout names
+// (config/approaches.h), or "" when it does.
+std::string MissingModels(const Manifest& m) {
+  const auto run = m.config.find("run");
+  const auto env = m.config.find("env");
+  if (run == m.config.end() || !run->is_object() || !run->value("save_models", false)) return "";
+  const ApproachRow* row = FindApproachRow(m.approach);
+  if (!row) return "approach '" + m.approach + "' is none forage knows";
+  const int allies = env != m.config.end() && env->is_object() ? env->value("allies", 0) : 0;
+  for (const std::string& name : ModelFileNames(row->layout, allies)) {
+    if (!m.FindFile(name)) {
+      return "does not list " + name + ", a model file of a " + m.approach +
+             " run made with run.save_models";
+    }
+  }
+  return "";
+}
+
 }  // namespace
 
 RunCheck InspectRun(const std::string& dir) {
@@ -44,6 +94,11 @@ RunCheck InspectRun(const std::string& dir) {
   std::error_code ec;
   const std::string path = dir + "/" + kManifest;
   if (!fs::exists(path, ec)) return check;
+  if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) > kMaxManifestBytes) {
+    check.state = RunState::kDamaged;
+    check.problem = path + ": not a regular file of at most 16 MiB";
+    return check;
+  }
   try {
     check.manifest = ReadManifest(path);
   } catch (const ResultsError& e) {
@@ -57,14 +112,17 @@ RunCheck InspectRun(const std::string& dir) {
     check.problem = path + ": status is \"" + m.status + "\", not complete";
     return check;
   }
-  if (!m.has_files) {  // before checksums: the files must at least be there
-    for (const std::string& name : RunFiles()) {
-      const std::string file = dir + "/" + name;
-      if (!fs::exists(file, ec) || fs::file_size(file, ec) == 0) {
-        check.problem = file + ": missing or empty";
-        return check;
-      }
-    }
+  if (!m.has_files) {  // every manifest forage writes lists its files: nothing to check by
+    check.problem = path + ": lists no files (\"files\" is missing), so nothing can be checked";
+    return check;
+  }
+  if (const std::string why = PathProblem(dir, m); !why.empty()) {
+    check.problem = path + ": " + why;
+    return check;
+  }
+  if (const std::string why = MissingModels(m); !why.empty()) {
+    check.problem = path + ": " + why;
+    return check;
   }
   for (const std::string& name : RunFiles()) {  // a list that leaves a run file out
     if (m.has_files && !m.FindFile(name)) {
@@ -77,18 +135,32 @@ RunCheck InspectRun(const std::string& dir) {
       check.problem = path + ": lists " + entry.name + ", which is no file of a run";
       return check;
     }
+    // The size first, of a regular file only (a FIFO would hang the read), then the
+    // sha256 read in blocks.
     const std::string file = dir + "/" + entry.name;
-    const auto text = ReadText(file);
-    if (!text) {
+    const auto status = fs::status(file, ec);
+    if (!fs::exists(status)) {
       check.problem = file + ": missing (the manifest lists it)";
       return check;
     }
-    if (static_cast<std::int64_t>(text->size()) != entry.bytes) {
-      check.problem = file + ": " + std::to_string(text->size()) + " bytes, the manifest says " +
-                      std::to_string(entry.bytes);
+    if (!fs::is_regular_file(status)) {
+      check.problem = file + ": not a regular file";
       return check;
     }
-    if (Sha256Hex(*text) != entry.sha256) {
+    const auto bytes = static_cast<std::int64_t>(fs::file_size(file, ec));
+    if (ec || bytes != entry.bytes) {
+      check.problem =
+          file + ": " +
+          (ec ? std::string("its size cannot be read") : std::to_string(bytes) + " bytes") +
+          ", the manifest says " + std::to_string(entry.bytes);
+      return check;
+    }
+    const auto sha = Sha256FileHex(file);
+    if (!sha) {
+      check.problem = file + ": cannot be read";
+      return check;
+    }
+    if (*sha != entry.sha256) {
       check.problem = file + ": sha256 differs from the manifest's";
       return check;
     }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "config/config.h"
+
 namespace forage::results {
 
 const std::vector<std::string>& RunFiles() {
@@ -139,12 +141,15 @@ std::string SchemaMarkdown() {
       "A run's results are a directory `<out>/<cell>/seed-<k>/` (or "
       "`<root>/<suite>/<cell>/seed-<k>/`), "
       "written into a hidden temporary directory `.seed-<k>.tmp-<pid>@<host>` and renamed into "
-      "place "
-      "when complete. A run is complete when its manifest parses, its status is `complete` and "
-      "every "
-      "file it lists has its recorded size and sha256; otherwise, with a manifest there, it is "
-      "damaged "
-      "(forage run reruns it).\n\n"
+      "place when complete, under the run's lock (an open-file-description lock on the hidden "
+      "`.seed-<k>.lock` beside it), so two runners never make one run at once. A run is "
+      "complete when its manifest parses, agrees with its place (a `seed-<k>` directory holds "
+      "seed k's manifest, in its cell's directory) and with itself (counts not negative, a "
+      "config table), its status is `complete`, and every file it lists is a regular file "
+      "of its recorded size and sha256; otherwise, with a manifest there, it is damaged. "
+      "forage run reruns a damaged run only when it can prove it wrote the directory (its "
+      "manifest parses, is this seed's and lists every file there); it never deletes a file "
+      "forage did not write.\n\n"
       "## Files\n\n| file | holds |\n|---|---|\n";
   for (const FileDoc& f : kFileDocs) out += std::string("| `") + f.name + "` | " + f.doc + " |\n";
   out += "\n## Manifest keys by kind\n\n| kind | keys | meaning |\n|---|---|---|\n";
@@ -189,6 +194,25 @@ std::string SchemaJson() {
   j["integrity_key"] = kFilesKey;
   j["timing_column_suffix"] = "_s";
   j["timing_metric_suffix"] = "_cpu_s";
+  // Config keys that change what is written but no result (their rows' kOutputOnly): runs
+  // of one experiment may differ in them.
+  std::vector<std::string> output_only;
+  for (const ParamSpec& p : AllParams()) {
+    if (p.check.Has(kOutputOnly)) output_only.push_back(p.path());
+  }
+  j["output_only_config_keys"] = output_only;
+  // The approaches (config/approaches.h), in their order: the figures' labels and marks.
+  nlohmann::ordered_json approaches = nlohmann::ordered_json::array();
+  for (const ApproachRow& row : kApproachRows) {
+    approaches.push_back({{"name", row.name},
+                          {"label", row.label},
+                          {"short_label", row.short_label},
+                          {"colour", row.colour},
+                          {"marker", row.marker},
+                          {"hatch", row.hatch},
+                          {"in_paper", row.in_paper}});
+  }
+  j["approaches"] = approaches;
   return j.dump(2) + "\n";
 }
 

@@ -35,11 +35,18 @@ std::string Loader::At(const toml::source_region& where) const {
 }
 
 Suite Loader::Load(std::string_view text) {
+  text_ = text;
   toml::table root;
   try {
     root = toml::parse(text, path_);
   } catch (const toml::parse_error& e) {
-    Fail(e.source(), "", "TOML syntax error: " + std::string(e.description()));
+    const std::string what(e.description());
+    // toml++ names a quoted key of a duplicate garbled ('"dqdqn.batch_size"'): say it plainly.
+    if (what.find("redefine existing") != std::string::npos) {
+      Fail(e.source(), "",
+           "TOML syntax error: a key or table defined twice (TOML allows each once per table)");
+    }
+    Fail(e.source(), "", "TOML syntax error: " + what);
   }
   Suite suite;
   const toml::array* sweep = nullptr;
@@ -63,20 +70,7 @@ Suite Loader::Load(std::string_view text) {
       continue;
     }
     const auto& tables = AllTables();
-    if (std::find(tables.begin(), tables.end(), name) == tables.end()) {
-      if (!node.is_table()) {
-        Fail(key.source(), name, "keys must sit in a table; " + WhereKeyBelongs(name));
-      }
-      std::vector<std::string> options(tables.begin(), tables.end());
-      options.push_back("suite");
-      std::string near = ClosestMatch(name, options);
-      // A longer spelling of a table name ([environment], [enviroment] for [env]).
-      if (near.empty()) near = PrefixMatch(name, options);
-      Fail(key.source(), name,
-           "unknown table [" + name + "]" +
-               (near.empty() ? "; valid tables: " + Join(options)
-                             : "; did you mean [" + near + "]?"));
-    }
+    if (std::find(tables.begin(), tables.end(), name) == tables.end()) UnknownTable(key, node);
     if (!node.is_table()) Fail(key.source(), name, "[" + name + "] must be a table");
     ReadParamTable(name, *node.as_table(), config);
   }
@@ -88,27 +82,48 @@ Suite Loader::Load(std::string_view text) {
                            "; name the suite with [suite] name");
     }
   }
-  std::vector<Axis> axes;
-  // Where each swept key is written: a key varies in one axis only (in two, the later
-  // table's value silently replaced the earlier one's in every cell).
-  std::map<std::string, toml::source_region> swept;
-  if (sweep) {
-    for (const toml::node& entry : *sweep) {
-      axes.push_back(ReadAxis(*entry.as_table()));
-      for (const AxisKey& k : axes.back().keys) {
-        const std::string path = k.spec->path();
-        const auto [it, fresh] = swept.emplace(path, k.key_where);
-        if (!fresh) {
-          Fail(k.key_where, "sweep." + path,
-               "in two [[sweep]] tables (" + At(it->second) + " and " + At(k.key_where) +
-                   "); a key may vary in one [[sweep]] table only (list its values there)");
-        }
-      }
-    }
-  }
+  const std::vector<Axis> axes = ReadAxes(sweep);
   ReadPlan(config, suite);
   ExpandCells(axes, config, suite);
   return suite;
+}
+
+// A top-level name that is no table of a suite: the nearest table's name, or the list.
+void Loader::UnknownTable(const toml::key& key, const toml::node& node) const {
+  const std::string name(key.str());
+  if (!node.is_table()) {
+    Fail(key.source(), name, "keys must sit in a table; " + WhereKeyBelongs(name));
+  }
+  const auto& tables = AllTables();
+  std::vector<std::string> options(tables.begin(), tables.end());
+  options.push_back("suite");
+  std::string near = ClosestMatch(name, options);
+  // A longer spelling of a table name ([environment], [enviroment] for [env]).
+  if (near.empty()) near = PrefixMatch(name, options);
+  Fail(key.source(), name,
+       "unknown table [" + name + "]" +
+           (near.empty() ? "; valid tables: " + Join(options) : "; did you mean [" + near + "]?"));
+}
+
+// The [[sweep]] tables, each an axis; a key varies in one axis only (in two, one table's
+// values would replace the other's in every cell).
+std::vector<Loader::Axis> Loader::ReadAxes(const toml::array* sweep) {
+  std::vector<Axis> axes;
+  if (!sweep) return axes;
+  std::map<std::string, toml::source_region> swept;  // where each swept key is written
+  for (const toml::node& entry : *sweep) {
+    axes.push_back(ReadAxis(*entry.as_table()));
+    for (const AxisKey& k : axes.back().keys) {
+      const std::string path = k.spec->path();
+      const auto [it, fresh] = swept.emplace(path, k.key_where);
+      if (!fresh) {
+        Fail(k.key_where, "sweep." + path,
+             "in two [[sweep]] tables (" + At(it->second) + " and " + At(k.key_where) +
+                 "); a key may vary in one [[sweep]] table only (list its values there)");
+      }
+    }
+  }
+  return axes;
 }
 
 void Loader::ReadPlan(const Config& config, Suite& suite) const {
@@ -192,6 +207,23 @@ void Loader::ReadParamTable(const std::string& table, const toml::table& t, Conf
   }
 }
 
+// Whether the float literal at WHERE has a nonzero digit before its exponent (1e-400
+// parses to 0.0: an underflow, not the zero written).
+bool Loader::LiteralIsNonzero(const toml::source_region& where) const {
+  size_t line_start = 0;
+  for (std::uint32_t line = 1; line < where.begin.line && line_start < text_.size(); ++line) {
+    const size_t nl = text_.find('\n', line_start);
+    if (nl == std::string_view::npos) return false;
+    line_start = nl + 1;
+  }
+  for (size_t i = line_start + where.begin.column - 1; i < text_.size(); ++i) {
+    const char c = text_[i];
+    if (c == 'e' || c == 'E' || c == ',' || c == ']' || c == '\n' || c == ' ' || c == '#') break;
+    if (c >= '1' && c <= '9') return true;
+  }
+  return false;
+}
+
 ParamValue Loader::ReadValue(const ParamSpec& spec, const toml::node& v) const {
   auto wrong_type = [&]() {
     Fail(v.source(), spec.path(),
@@ -218,7 +250,13 @@ ParamValue Loader::ReadValue(const ParamSpec& spec, const toml::node& v) const {
     case ParamKind::kFloat:
       if (v.is_integer()) return static_cast<double>(*v.value<std::int64_t>());
       if (!v.is_floating_point()) wrong_type();
-      return *v.value<double>();
+      if (const double d = *v.value<double>(); d != 0.0) {
+        return d;
+      } else if (LiteralIsNonzero(v.source())) {
+        Fail(v.source(), spec.path(),
+             "value underflows to 0.0 (a double holds magnitudes down to about 4.9e-324)");
+      }
+      return 0.0;  // -0.0 too: one zero, one config
     case ParamKind::kBool:
       if (!v.is_boolean()) wrong_type();
       return *v.value<bool>();
@@ -339,11 +377,26 @@ Suite LoadSuite(const std::string& path) {
   if (!fs::exists(path, ec)) throw SuiteError(path, 0, 0, "", "no such file");
   if (fs::is_directory(path, ec))
     throw SuiteError(path, 0, 0, "", "is a directory, not a suite file");
+  // A FIFO or a device would hang the read or never end: a suite is a regular file.
+  if (!fs::is_regular_file(path, ec)) throw SuiteError(path, 0, 0, "", "is not a regular file");
+  constexpr std::uintmax_t kMaxSuiteBytes = std::uintmax_t{16} << 20;
+  if (const std::uintmax_t bytes = fs::file_size(path, ec); !ec && bytes > kMaxSuiteBytes) {
+    throw SuiteError(
+        path, 0, 0, "",
+        "holds " + std::to_string(bytes) + " bytes; a suite is a text of at most 16 MiB");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SuiteError(path, 0, 0, "", "cannot be read");
   std::ostringstream text;
   text << in.rdbuf();
-  return ParseSuite(text.str(), path);
+  Suite suite = ParseSuite(text.str(), path);
+  // An empty file would be a paper-size run of every default: a wrong path, not a suite.
+  if (toml::parse(text.str(), path).empty()) {
+    throw SuiteError(path, 0, 0, "",
+                     "holds no table: a suite file needs [suite] (its name) and the tables it "
+                     "sets, e.g. [env] or [run] (forage params lists them)");
+  }
+  return suite;
 }
 
 }  // namespace forage

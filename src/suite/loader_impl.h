@@ -49,6 +49,11 @@ class Loader {
   };
 
   Axis ReadAxis(const toml::table& t);
+  void ReadAxisNames(const toml::node& v, Axis& axis) const;
+  AxisKey ReadAxisKey(const std::string& path, const toml::node& v, const toml::key& k) const;
+  void CheckAxis(const Axis& axis) const;
+  std::vector<Axis> ReadAxes(const toml::array* sweep);
+  [[noreturn]] void UnknownTable(const toml::key& key, const toml::node& node) const;
 
   // More cells than any experiment has (each is a run per seed): the product of a few
   // short [[sweep]] lists in a small file would otherwise take hours and all the memory.
@@ -65,6 +70,7 @@ class Loader {
   void ReadParamTable(const std::string& table, const toml::table& t, Config& config);
 
   ParamValue ReadValue(const ParamSpec& spec, const toml::node& v) const;
+  bool LiteralIsNonzero(const toml::source_region& where) const;
 
   static std::string TypeName(const toml::node& v);
 
@@ -78,6 +84,7 @@ class Loader {
   void Validate(Config& config, const std::map<std::string, toml::source_region>& where) const;
 
   std::string path_;
+  std::string_view text_;  // the file being loaded: literals are read back from it
   std::map<std::string, toml::source_region> where_;
 };
 

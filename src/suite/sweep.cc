@@ -6,53 +6,63 @@
 
 namespace forage::suite {
 
+// A [[sweep]] table's name list: one cell name per value, each a valid directory name.
+void Loader::ReadAxisNames(const toml::node& v, Axis& axis) const {
+  const toml::array* a = v.as_array();
+  if (!a) Fail(v.source(), "sweep.name", "expected a list of strings");
+  axis.names_where = v.source();
+  for (const toml::node& e : *a) {
+    if (!e.is_string()) Fail(e.source(), "sweep.name", "expected a list of strings");
+    const std::string n = *e.value<std::string>();
+    const std::string bad = BadDirectoryName(n);
+    if (!bad.empty()) Fail(e.source(), "sweep.name", "cell name '" + Shown(n) + "' " + bad);
+    axis.names.push_back(n);
+  }
+}
+
+// One swept key (table.key) and its values, each checked like the key's value in a table.
+Loader::AxisKey Loader::ReadAxisKey(const std::string& path, const toml::node& v,
+                                    const toml::key& k) const {
+  const size_t dot = path.find('.');
+  const std::string table = dot == std::string::npos ? "" : path.substr(0, dot);
+  const std::string key = dot == std::string::npos ? path : path.substr(dot + 1);
+  const ParamSpec* spec = FindParam(table, key);
+  if (!spec) {
+    std::vector<std::string> paths;
+    for (const ParamSpec& p : AllParams()) paths.push_back(p.path());
+    const std::string near = ClosestMatch(path, paths);
+    Fail(k.source(), "sweep." + path,
+         "unknown parameter '" + path + "' in [[sweep]]; keys are written table.key" +
+             (near.empty() ? std::string() : "; did you mean '" + near + "'?"));
+  }
+  if (spec->table == "run" && spec->key == "seeds") {
+    Fail(k.source(), "sweep." + path, "seeds are not a sweep axis: list them in [run] seeds");
+  }
+  if (spec->table == "run" && spec->key == "plan") {
+    Fail(k.source(), "sweep." + path,
+         "the analysis plan is one per suite file, not a sweep axis: set it in [run] plan");
+  }
+  const toml::array* a = v.as_array();
+  if (!a || a->empty()) Fail(v.source(), "sweep." + path, "expected a non-empty list of values");
+  AxisKey ak{spec, {}, {}, v.source(), k.source()};
+  for (const toml::node& e : *a) {
+    ParamValue value = ReadValue(*spec, e);
+    const std::string why = CheckValue(*spec, value);
+    if (!why.empty()) Fail(e.source(), spec->path(), "value " + FormatValue(value) + " " + why);
+    ak.values.push_back(std::move(value));
+    ak.where.push_back(e.source());
+  }
+  return ak;
+}
+
 Loader::Axis Loader::ReadAxis(const toml::table& t) {
   Axis axis;
   axis.where = t.source();
   auto add = [&](const std::string& path, const toml::node& v, const toml::key& k) {
     if (path == "name") {
-      const toml::array* a = v.as_array();
-      if (!a) Fail(v.source(), "sweep.name", "expected a list of strings");
-      axis.names_where = v.source();
-      for (const toml::node& e : *a) {
-        if (!e.is_string()) Fail(e.source(), "sweep.name", "expected a list of strings");
-        const std::string n = *e.value<std::string>();
-        const std::string bad = BadDirectoryName(n);
-        if (!bad.empty()) Fail(e.source(), "sweep.name", "cell name '" + Shown(n) + "' " + bad);
-        axis.names.push_back(n);
-      }
+      ReadAxisNames(v, axis);
     } else {
-      const size_t dot = path.find('.');
-      const std::string table = dot == std::string::npos ? "" : path.substr(0, dot);
-      const std::string key = dot == std::string::npos ? path : path.substr(dot + 1);
-      const ParamSpec* spec = FindParam(table, key);
-      if (!spec) {
-        std::vector<std::string> paths;
-        for (const ParamSpec& p : AllParams()) paths.push_back(p.path());
-        const std::string near = ClosestMatch(path, paths);
-        Fail(k.source(), "sweep." + path,
-             "unknown parameter '" + path + "' in [[sweep]]; keys are written table.key" +
-                 (near.empty() ? std::string() : "; did you mean '" + near + "'?"));
-      }
-      if (spec->table == "run" && spec->key == "seeds") {
-        Fail(k.source(), "sweep." + path, "seeds are not a sweep axis: list them in [run] seeds");
-      }
-      if (spec->table == "run" && spec->key == "plan") {
-        Fail(k.source(), "sweep." + path,
-             "the analysis plan is one per suite file, not a sweep axis: set it in [run] plan");
-      }
-      const toml::array* a = v.as_array();
-      if (!a || a->empty())
-        Fail(v.source(), "sweep." + path, "expected a non-empty list of values");
-      AxisKey ak{spec, {}, {}, v.source(), k.source()};
-      for (const toml::node& e : *a) {
-        ParamValue value = ReadValue(*spec, e);
-        const std::string why = CheckValue(*spec, value);
-        if (!why.empty()) Fail(e.source(), spec->path(), "value " + FormatValue(value) + " " + why);
-        ak.values.push_back(std::move(value));
-        ak.where.push_back(e.source());
-      }
-      axis.keys.push_back(std::move(ak));
+      axis.keys.push_back(ReadAxisKey(path, v, k));
     }
   };
   for (auto&& [k, v] : t) {
@@ -70,7 +80,14 @@ Loader::Axis Loader::ReadAxis(const toml::table& t) {
     const auto& y = b.where[0].begin;
     return x.line != y.line ? x.line < y.line : x.column < y.column;
   });
-  // One key written twice, quoted ("env.size") and dotted (env.size): TOML allows both.
+  CheckAxis(axis);
+  return axis;
+}
+
+// One key written twice in an axis (quoted "env.size" and dotted env.size: TOML allows
+// both) is an error; the keys of an axis vary together, so every list is as long as the
+// first one written.
+void Loader::CheckAxis(const Axis& axis) const {
   for (size_t i = 0; i < axis.keys.size(); ++i) {
     for (size_t j = 0; j < i; ++j) {
       if (axis.keys[j].spec != axis.keys[i].spec) continue;
@@ -79,7 +96,6 @@ Loader::Axis Loader::ReadAxis(const toml::table& t) {
                At(axis.keys[i].key_where) + ")");
     }
   }
-  // Keys of one axis vary together: every list as long as the first one written.
   const AxisKey& first = axis.keys[0];
   const std::string first_path = first.spec->path();
   auto check_length = [&](size_t n, const toml::source_region& where, const std::string& key) {
@@ -90,7 +106,6 @@ Loader::Axis Loader::ReadAxis(const toml::table& t) {
   };
   for (const AxisKey& k : axis.keys) check_length(k.values.size(), k.list_where, k.spec->path());
   if (!axis.names.empty()) check_length(axis.names.size(), axis.names_where, "name");
-  return axis;
 }
 
 void Loader::ExpandCells(const std::vector<Axis>& axes, const Config& base, Suite& suite) {

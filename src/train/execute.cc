@@ -49,9 +49,7 @@ static_assert(std::atomic<int>::is_always_lock_free, "set from a signal handler"
 
 void CheckStop() {
   if (const int sig = g_stop_signal.load()) {
-    throw RunInterrupted(std::string("interrupted by ") + (sig == SIGINT    ? "SIGINT"
-                                                           : sig == SIGTERM ? "SIGTERM"
-                                                                            : "a signal"));
+    throw RunInterrupted(std::string("interrupted by ") + SignalName(sig));
   }
 }
 
@@ -161,69 +159,69 @@ nlohmann::ordered_json ConfigJson(const Config& config, std::int64_t seed) {
 
 void RequestStop(int signal) { g_stop_signal.store(signal); }
 int StopSignal() { return g_stop_signal.load(); }
+const char* SignalName(int signal) {
+  return signal == SIGINT    ? "SIGINT"
+         : signal == SIGTERM ? "SIGTERM"
+         : signal == SIGHUP  ? "SIGHUP"
+                             : "a signal";
+}
 
 namespace {
 
-int ExecuteRunInTemp(const RunRequest& run, const std::function<void()>& on_episode) {
-  const Config& config = run.cell->config;
-  const auto wall_start = std::chrono::steady_clock::now();
-  const auto wall_clock_start = std::chrono::system_clock::now();
-  const double cpu_start = ThreadCpuSeconds();
-  const auto seed = static_cast<std::uint64_t>(run.seed);
+// What training leaves for the tables: train.csv, each team agent's totals, and the CPU
+// seconds from the run's start to the end of training.
+struct Trained {
+  std::string train_csv;
+  std::vector<AgentTotals> totals;
+  double cpu_s = 0;
+};
 
-  World world(config.world);
-  GreedyPolicy greedy(config.world.env.radius);
-  std::unique_ptr<TeamLearner> learner = MakeTeamLearner(config, seed);
-  EpisodePlayer episode_player(config, world, *learner, greedy);
-  StepTimer timer;
-
-  // Training.
-  WorldStreams train_streams(seed, "train");
-  const Table<TrainRow> train_table = TrainTable(world);
-  std::string train_csv = train_table.Header();
-  std::vector<AgentTotals> train_totals(world.num_agents());
+// The training lifetimes: each episode's row, the totals, and the sharing at each end.
+Trained Train(const Config& config, World& world, TeamLearner& learner, EpisodePlayer& player,
+              StepTimer& timer, std::uint64_t seed, const std::function<void()>& on_episode) {
+  WorldStreams streams(seed, "train");
+  const Table<TrainRow> table = TrainTable(world);
+  Trained t{table.Header(), std::vector<AgentTotals>(world.num_agents()), 0};
   int episode = 0;
   for (int lifetime = 0; lifetime < config.run.lifetimes; ++lifetime) {
-    const int active_allies = learner->ActiveAllies(lifetime);
+    const int active_allies = learner.ActiveAllies(lifetime);
     for (int e = 0; e < config.run.episodes_per_lifetime; ++e, ++episode) {
       const double epsilon = EpsilonAt(config.epsilon, episode);
-      world.Reset(active_allies, /*leader_at_centre=*/episode == 0, train_streams.spawn,
-                  train_streams.resources);
+      world.Reset(active_allies, /*leader_at_centre=*/episode == 0, streams.spawn,
+                  streams.resources);
       CheckStop();
       const EpisodeResult r =
-          episode_player.Play(train_streams, epsilon, /*training=*/true, &timer, nullptr, episode);
-      train_csv += train_table.Line({episode, lifetime, active_allies, epsilon, &r});
-      for (AgentId id = 0; id < world.first_adversary(); ++id) train_totals[id].Merge(r.agents[id]);
+          player.Play(streams, epsilon, /*training=*/true, &timer, nullptr, episode);
+      t.train_csv += table.Line({episode, lifetime, active_allies, epsilon, &r});
+      for (AgentId id = 0; id < world.first_adversary(); ++id) t.totals[id].Merge(r.agents[id]);
       if (on_episode) on_episode();
     }
     timer.Start();
-    learner->EndLifetime(lifetime);
+    learner.EndLifetime(lifetime);
     timer.Stop(Phase::kShare);
   }
-  const double train_cpu = ThreadCpuSeconds() - cpu_start;
+  return t;
+}
 
-  // Evaluation: epsilon 0, no learning, no sharing, its own worlds (train/evaluate.h).
-  Evaluation eval = Evaluate(config, seed, *learner, config.run.eval_episodes,
-                             config.run.trace_eval, CheckStop, on_episode);
-  const int successes = eval.successes;
-  std::vector<AgentTotals>& eval_totals = eval.totals;
-  const double cpu_total = ThreadCpuSeconds() - cpu_start;
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-
+// rewards.csv (training) and roles.csv (training and evaluation), per team agent.
+std::pair<std::string, std::string> AgentTables(const World& world, const Trained& trained,
+                                                const Evaluation& eval) {
   const Table<AgentRow> rewards_table = RewardsTable(world), roles_table = RolesTable(world);
   std::string rewards_csv = rewards_table.Header(), roles_csv = roles_table.Header();
   for (AgentId id = 0; id < world.first_adversary(); ++id) {
-    rewards_csv += rewards_table.Line({"train", id, &train_totals[id]});
+    rewards_csv += rewards_table.Line({"train", id, &trained.totals[id]});
   }
   for (const auto& [phase, totals] :
-       {std::pair{"train", &train_totals}, std::pair{"eval", &eval_totals}}) {
+       {std::pair{"train", &trained.totals}, std::pair{"eval", &eval.totals}}) {
     for (AgentId id = 0; id < world.first_adversary(); ++id) {
       roles_csv += roles_table.Line({phase, id, &(*totals)[id]});
     }
   }
+  return {rewards_csv, roles_csv};
+}
 
-  const LearnCost c = learner->cost();
+// cost.csv: what the learner did (docs/results-format.md) and the CPU seconds.
+std::string CostCsv(const Config& config, const LearnCost& c, double train_cpu, double cpu_total) {
   const std::int64_t train_steps =
       static_cast<std::int64_t>(config.run.training_episodes()) * config.world.env.steps;
   const Table<CostRow> cost_table = CostTable();
@@ -245,35 +243,12 @@ int ExecuteRunInTemp(const RunRequest& run, const std::function<void()>& on_epis
                             {"total_cpu_s", Num(cpu_total), "seconds"}}) {
     cost_csv += cost_table.Line(row);
   }
+  return cost_csv;
+}
 
-  std::vector<std::pair<std::string, std::string>> files = {
-      {"train.csv", train_csv},
-      {"eval.csv", eval.eval_csv},
-      {"rewards.csv", rewards_csv},
-      {"roles.csv", roles_csv},
-      {"timing.csv", timer.Csv()},
-      {"cost.csv", cost_csv},
-      {"config.toml", ResolvedToml(config, run.seed)}};
-  if (config.run.trace_eval > 0) {
-    files.emplace_back("trace.csv", eval.trace.TraceCsv());
-    files.emplace_back("resources.csv", eval.trace.ResourcesCsv());
-  }
-  if (config.run.save_models) {
-    for (auto& model : learner->ModelFiles()) files.push_back(std::move(model));
-  }
+// The facts that decide the bits and the machine's, as the manifest records them.
+void RecordFacts(results::Manifest& m) {
   const numerics::Facts facts = NumericsFacts();
-  results::Manifest m;
-  m.suite = run.suite->name;
-  m.cell = run.cell->name;
-  m.approach = config.run.approach;
-  m.seed = run.seed;
-  m.config_sha256 = ConfigSha256(config, run.seed);
-  // Hashed once when the suite was loaded: every run of this invocation records one plan.
-  m.plan = config.run.plan;
-  m.plan_sha256 = run.suite->plan_sha256;
-  m.training_episodes = config.run.training_episodes();
-  m.eval_episodes = config.run.eval_episodes;
-  m.eval_successes = successes;
   m.numerics = facts.numerics;
   m.torch_version = facts.torch_version;
   m.blas = facts.blas;
@@ -287,19 +262,85 @@ int ExecuteRunInTemp(const RunRequest& run, const std::function<void()>& on_epis
   m.threads = facts.threads;
   m.openblas_coretype = numerics::CurrentPins().openblas_coretype;
   m.cpu_model = facts.cpu_model;
+}
+
+// When and how long a run took.
+struct RunClock {
+  std::chrono::system_clock::time_point started;
+  double wall_s = 0, cpu_s = 0;
+};
+
+// The manifest of a finished run: what it is, its facts, its clock, and the size and
+// sha256 of every file (a run is complete only while they all match).
+results::Manifest ManifestFor(const RunRequest& run, int successes, const RunClock& clock,
+                              const std::vector<std::pair<std::string, std::string>>& files) {
+  const Config& config = run.cell->config;
+  results::Manifest m;
+  m.suite = run.suite->name;
+  m.cell = run.cell->name;
+  m.approach = config.run.approach;
+  m.seed = run.seed;
+  m.config_sha256 = ConfigSha256(config, run.seed);
+  // Hashed once when the suite was loaded: every run of this invocation records one plan.
+  m.plan = config.run.plan;
+  m.plan_sha256 = run.suite->plan_sha256;
+  m.training_episodes = config.run.training_episodes();
+  m.eval_episodes = config.run.eval_episodes;
+  m.eval_successes = successes;
+  RecordFacts(m);
   m.forage_version = kForageVersion;
   m.git_commit = kForageGitCommit;
-  m.started_utc = UtcTime(wall_clock_start);
+  m.started_utc = UtcTime(clock.started);
   m.finished_utc = UtcTime(std::chrono::system_clock::now());
-  m.wall_s = wall;
-  m.cpu_s = cpu_total;
-  // Size and sha256 of every file: a run is complete only while they all match.
+  m.wall_s = clock.wall_s;
+  m.cpu_s = clock.cpu_s;
   for (const auto& [name, content] : files) m.files.push_back(results::EntryFor(name, content));
   m.config = ConfigJson(config, run.seed);
-  files.emplace_back(results::kManifest, results::ManifestText(m));
+  return m;
+}
+
+int ExecuteRunInTemp(const RunRequest& run, const std::function<void()>& on_episode) {
+  const Config& config = run.cell->config;
+  const auto wall_start = std::chrono::steady_clock::now();
+  RunClock clock{std::chrono::system_clock::now(), 0, 0};
+  const double cpu_start = ThreadCpuSeconds();
+  const auto seed = static_cast<std::uint64_t>(run.seed);
+
+  World world(config.world);
+  GreedyPolicy greedy(config.world.env.radius);
+  std::unique_ptr<TeamLearner> learner = MakeTeamLearner(config, seed);
+  EpisodePlayer episode_player(config, world, *learner, greedy);
+  StepTimer timer;
+  Trained trained = Train(config, world, *learner, episode_player, timer, seed, on_episode);
+  trained.cpu_s = ThreadCpuSeconds() - cpu_start;
+  // Evaluation: epsilon 0, no learning, no sharing, its own worlds (train/evaluate.h).
+  Evaluation eval = Evaluate(config, seed, *learner, config.run.eval_episodes,
+                             config.run.trace_eval, CheckStop, on_episode);
+  clock.cpu_s = ThreadCpuSeconds() - cpu_start;
+  clock.wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+
+  const auto [rewards_csv, roles_csv] = AgentTables(world, trained, eval);
+  std::vector<std::pair<std::string, std::string>> files = {
+      {"train.csv", trained.train_csv},
+      {"eval.csv", eval.eval_csv},
+      {"rewards.csv", rewards_csv},
+      {"roles.csv", roles_csv},
+      {"timing.csv", timer.Csv()},
+      {"cost.csv", CostCsv(config, learner->cost(), trained.cpu_s, clock.cpu_s)},
+      {"config.toml", ResolvedToml(config, run.seed)}};
+  if (config.run.trace_eval > 0) {
+    files.emplace_back("trace.csv", eval.trace.TraceCsv());
+    files.emplace_back("resources.csv", eval.trace.ResourcesCsv());
+  }
+  if (config.run.save_models) {
+    for (auto& model : learner->ModelFiles()) files.push_back(std::move(model));
+  }
+  files.emplace_back(results::kManifest,
+                     results::ManifestText(ManifestFor(run, eval.successes, clock, files)));
   CheckStop();
   results::PublishRun(run.dir, files);
-  return successes;
+  return eval.successes;
 }
 
 }  // namespace

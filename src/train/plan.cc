@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <set>
 
 #include "core/files.h"
 #include "core/sha256.h"
@@ -117,9 +118,32 @@ bool CompleteFor(const results::RunCheck& check, const RunRequest& run) {
 bool RunComplete(const RunRequest& run) { return CompleteFor(results::InspectRun(run.dir), run); }
 
 namespace {
+// Why forage cannot prove it wrote everything in run.dir, or "": its manifest must parse,
+// be this seed's and list its files, and the directory hold nothing else.
+std::string NotProvablyForages(const RunRequest& run, const results::RunCheck& check) {
+  const std::string advice =
+      ": forage replaces only a directory it can prove it wrote, so it is left as it is; "
+      "move it away";
+  if (!check.manifest) {
+    return run.dir + "/" + results::kManifest + " is no manifest forage can read (" +
+           check.problem + ")" + advice;
+  }
+  const results::Manifest& m = *check.manifest;
+  if (m.seed != run.seed) {
+    return run.dir + "/" + results::kManifest + " says seed " + std::to_string(m.seed) + advice;
+  }
+  if (!m.has_files) return run.dir + "/" + results::kManifest + " lists no files" + advice;
+  std::vector<std::string> listed = {results::kManifest};
+  for (const results::FileEntry& f : m.files) listed.push_back(f.name);
+  if (const std::string extra = results::UnlistedEntries(run.dir, listed); !extra.empty()) {
+    return run.dir + " holds what its manifest does not list (" + extra + ")" + advice;
+  }
+  return "";
+}
+
 // Whether forage may write run.dir: absent, a damaged run of forage's (rerun, said so), or
-// forage's results of another config only with --force. A user's file or folder there is
-// never replaced. Returns the reason it may not, or "".
+// forage's results of another config only with --force; in every case only what forage
+// can prove it wrote (NotProvablyForages). Returns the reason it may not, or "".
 // CHECK is InspectRun(run.dir), made once by the caller.
 std::string RefuseToReplace(const RunRequest& run, const results::RunCheck& check,
                             const RunnerOptions& options) {
@@ -133,7 +157,8 @@ std::string RefuseToReplace(const RunRequest& run, const results::RunCheck& chec
            (check.problem.empty() ? "" : " (" + check.problem + ")") +
            ": it is not forage's results, move it away";
   }
-  if (check.state == results::RunState::kDamaged) {  // a manifest.json is there: forage's
+  if (const std::string why = NotProvablyForages(run, check); !why.empty()) return why;
+  if (check.state == results::RunState::kDamaged) {
     std::fprintf(stderr, "rerun %s: damaged results: %s\n", run.id.c_str(), check.problem.c_str());
     return "";
   }
@@ -157,25 +182,47 @@ std::string RefuseToReplace(const RunRequest& run, const results::RunCheck& chec
 }
 }  // namespace
 
-std::int64_t AvailableMemory() {
+namespace {
+std::int64_t MemInfoBytes(const char* format) {
   FILE* f = std::fopen("/proc/meminfo", "r");
   if (!f) return 0;
   char line[256];
   std::int64_t kb = 0;
   while (std::fgets(line, sizeof line, f)) {
-    if (std::sscanf(line, "MemAvailable: %ld kB", &kb) == 1) break;
+    if (std::sscanf(line, format, &kb) == 1) break;
   }
   std::fclose(f);
   return kb * 1024;
 }
+}  // namespace
 
-Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& options) {
-  std::vector<RunRequest> runs;                       // to execute
-  std::vector<std::pair<size_t, RunRequest>> copies;  // (index in runs or SIZE_MAX, copy)
-  std::vector<std::pair<std::string, RunRequest>> done_by_sha;
-  std::vector<std::string> run_sha;
+std::int64_t AvailableMemory() { return MemInfoBytes("MemAvailable: %ld kB"); }
+std::int64_t TotalMemory() { return MemInfoBytes("MemTotal: %ld kB"); }
+
+namespace {
+
+// A run to make, and the runs of the same config to copy from it once it is complete.
+struct Candidate {
+  RunRequest run;
+  std::string sha;
+  std::vector<RunRequest> copies;
+};
+
+// The invocation's runs between phases; each phase drops candidates by predicate, a
+// candidate dropped as refused taking its copies with it.
+struct Candidates {
+  std::vector<Candidate> runs;                                  // in suite order
+  std::vector<std::pair<std::string, RunRequest>> done_by_sha;  // complete already
   std::vector<std::string> plan_conflicts;
   int refused = 0;
+
+  void Refuse(const Candidate& c) { refused += 1 + static_cast<int>(c.copies.size()); }
+};
+
+// Every run of the suites (or --only's): complete ones skipped, those that may not be
+// written refused, and runs of one config made once, the others copied from it.
+Candidates Collect(const std::vector<const Suite*>& suites, const RunnerOptions& options) {
+  Candidates c;
   for (const RunRequest& r : ExpandRuns(suites, options)) {
     if (!options.only.empty() &&
         std::find(options.only.begin(), options.only.end(), r.id) == options.only.end()) {
@@ -187,16 +234,16 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
     if (CompleteFor(check, r)) {
       if (const std::string conflict = PlanConflict(r, check); !conflict.empty()) {
         std::fprintf(stderr, "forage: run %s refused: %s\n", r.id.c_str(), conflict.c_str());
-        plan_conflicts.push_back(r.dir);
+        c.plan_conflicts.push_back(r.dir);
         continue;
       }
       std::fprintf(stderr, "skip %s: complete results exist\n", r.id.c_str());
-      done_by_sha.emplace_back(sha, r);
+      c.done_by_sha.emplace_back(sha, r);
       continue;
     }
     if (const std::string refusal = RefuseToReplace(r, check, options); !refusal.empty()) {
       std::fprintf(stderr, "forage: run %s refused: %s\n", r.id.c_str(), refusal.c_str());
-      ++refused;
+      ++c.refused;
       continue;
     }
     if (check.state == results::RunState::kComplete && check.manifest->config_sha256 == sha &&
@@ -207,161 +254,186 @@ Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& opti
     // run.trace_eval and run.save_models are left out of the sha (traces and models are
     // extra output, not a different result), so a copy serves only a run that asks for no
     // more traces than its source, and for models only if its source has them.
-    size_t same = 0;
-    while (same < runs.size() && !(run_sha[same] == sha && CanCopy(runs[same], r))) ++same;
-    if (same < runs.size()) {
-      copies.emplace_back(same, r);
-      continue;
+    const auto same = std::find_if(c.runs.begin(), c.runs.end(), [&](const Candidate& k) {
+      return k.sha == sha && CanCopy(k.run, r);
+    });
+    if (same != c.runs.end()) {
+      same->copies.push_back(r);
+    } else {
+      c.runs.push_back({r, sha, {}});
     }
-    run_sha.push_back(sha);
-    runs.push_back(r);
   }
+  return c;
+}
+
+// A complete run elsewhere under the same --root, outside this invocation's suites: a run
+// of its config_sha256, numerics and plan may be copied from it.
+struct Source {
+  std::string sha, numerics, plan_sha256;
+  RunRequest run;  // its dir and id (CopyRun reads only these)
+  int trace_eval = 0;
+  bool models = false;
+};
+
+std::vector<Source> RootSources(const RunnerOptions& options, const Candidates& c) {
+  std::vector<Source> out;
+  if (!options.per_suite || c.runs.empty()) return out;
+  std::set<std::string> own;
+  for (const Candidate& k : c.runs) own.insert(k.run.dir);
+  for (const auto& [sha, r] : c.done_by_sha) own.insert(r.dir);
+  for (const std::string& rel : results::FindRuns(options.out_dir)) {
+    const std::string dir = options.out_dir + "/" + rel;
+    if (own.count(dir)) continue;
+    const results::RunCheck check = results::InspectRun(dir);
+    if (check.state != results::RunState::kComplete) continue;
+    const results::Manifest& m = *check.manifest;
+    const auto& run = m.config.contains("run") ? m.config["run"] : nlohmann::ordered_json();
+    Source s{m.config_sha256,
+             results::KeyText(m, "numerics"),
+             m.plan_sha256,
+             RunRequest{nullptr, nullptr, m.seed, dir, rel},
+             0,
+             HasModels(check)};
+    if (run.is_object() && run.contains("trace_eval") && run["trace_eval"].is_number_integer()) {
+      s.trace_eval = run["trace_eval"].get<int>();
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+// Whether run K may be a copy of source S: the same config, numerics and plan, and S holds
+// the outputs K asks for.
+bool CanCopyFrom(const Source& s, const Candidate& k) {
+  const RunParams& want = k.run.cell->config.run;
+  return s.sha == k.sha && s.numerics == numerics::ModeName(numerics::CurrentMode()) &&
+         s.plan_sha256 == k.run.suite->plan_sha256 && s.trace_eval >= want.trace_eval &&
+         (s.models || !want.save_models);
+}
+
+// Copies FROM into TO; a failed copy is a failed run (counted as refused).
+void CopyOrFail(const RunRequest& from, const RunRequest& to, Candidates& c, bool say) {
+  try {
+    CopyRun(from, to);
+    if (say) std::fprintf(stderr, "copy %s: same config as %s\n", to.id.c_str(), from.id.c_str());
+  } catch (const std::exception& e) {
+    ++c.refused;
+    std::fprintf(stderr, "forage: run %s failed: %s\n", to.id.c_str(), e.what());
+  }
+}
+
+// A run identical to one already complete (of this invocation's suites, or any run under
+// the same --root) is copied from it, with its copies, not rerun.
+void CopyFromComplete(Candidates& c, const RunnerOptions& options) {
+  const std::vector<Source> sources = RootSources(options, c);
+  std::erase_if(c.runs, [&](const Candidate& k) {
+    const RunRequest* from = nullptr;
+    const auto done = std::find_if(c.done_by_sha.begin(), c.done_by_sha.end(), [&](const auto& d) {
+      return d.first == k.sha && CanCopy(d.second, k.run);
+    });
+    if (done != c.done_by_sha.end()) {
+      from = &done->second;
+    } else if (const auto s = std::find_if(sources.begin(), sources.end(),
+                                           [&](const Source& s) { return CanCopyFrom(s, k); });
+               s != sources.end()) {
+      from = &s->run;
+    }
+    if (!from) return false;
+    CopyOrFail(*from, k.run, c, /*say=*/true);
+    for (const RunRequest& copy : k.copies) CopyOrFail(*from, copy, c, /*say=*/false);
+    return true;
+  });
+}
+
+// Every output directory must be creatable and writable before the first episode: a run
+// (or a copy waiting on one) that cannot write its results is refused now, not after the
+// training. The probe leaves nothing: a refused run makes no directory.
+void RefuseUnwritable(Candidates& c) {
+  auto unwritable = [](const RunRequest& r) {
+    const std::string error = ProbeWritable(results::TempDirFor(r.dir));
+    if (!error.empty()) {
+      std::fprintf(stderr, "forage: run %s refused: %s\n", r.id.c_str(), error.c_str());
+    }
+    return !error.empty();
+  };
+  for (Candidate& k : c.runs) c.refused += static_cast<int>(std::erase_if(k.copies, unwritable));
+  std::erase_if(c.runs, [&](const Candidate& k) {
+    if (!unwritable(k.run)) return false;
+    c.Refuse(k);
+    return true;
+  });
+}
+
+// Memory: refuses a run that cannot fit before anything is allocated; returns how many
+// runs fit at once (fewer than --jobs when the largest `jobs` together would not).
+int FitMemory(Candidates& c, const RunnerOptions& options) {
+  const std::int64_t limit = options.max_memory > 0 ? options.max_memory : AvailableMemory();
+  if (limit <= 0) return options.jobs;
+  // Runs at once share one process: LibTorch and the process itself (base) count once.
+  std::vector<std::int64_t> sizes;
+  std::int64_t base = 0;
+  std::erase_if(c.runs, [&](const Candidate& k) {
+    const MemoryEstimate m = EstimatePeakMemory(k.run.cell->config);
+    if (m.total() > limit) {
+      std::fprintf(stderr,
+                   "forage: run %s refused: it needs about %s (replay %s, networks %s, grid %s), "
+                   "more than the %s %s\n",
+                   k.run.id.c_str(), FormatBytes(m.total()).c_str(), FormatBytes(m.replay).c_str(),
+                   FormatBytes(m.networks).c_str(), FormatBytes(m.grid).c_str(),
+                   FormatBytes(limit).c_str(),
+                   options.max_memory > 0 ? "of --max-memory" : "this machine has available");
+      c.Refuse(k);
+      return true;
+    }
+    sizes.push_back(m.total() - m.base);
+    base = std::max(base, m.base);
+    return false;
+  });
+  std::sort(sizes.rbegin(), sizes.rend());
+  std::int64_t sum = base;
+  int k = 0;
+  while (k < options.jobs && k < static_cast<int>(sizes.size()) && sum + sizes[k] <= limit) {
+    sum += sizes[k++];
+  }
+  if (k >= std::min<int>(options.jobs, static_cast<int>(sizes.size()))) return options.jobs;
+  const int fit = std::max(1, k);
+  std::fprintf(stderr,
+               "forage: running %d run(s) at once instead of %d: the largest %d together would "
+               "need more than %s\n",
+               fit, options.jobs, options.jobs, FormatBytes(limit).c_str());
+  return fit;
+}
+
+}  // namespace
+
+Plan MakePlan(const std::vector<const Suite*>& suites, const RunnerOptions& options) {
+  Candidates c = Collect(suites, options);
   // Results of another plan are neither skipped nor replaced: the invocation stops before
   // it writes anything.
-  if (!plan_conflicts.empty()) {
-    throw results::ResultsError(std::to_string(plan_conflicts.size()) +
+  if (!c.plan_conflicts.empty()) {
+    throw results::ResultsError(std::to_string(c.plan_conflicts.size()) +
                                 " complete run(s) were made under another analysis plan than "
                                 "the suite names now (" +
-                                plan_conflicts.front() +
-                                (plan_conflicts.size() > 1 ? ", ..." : "") + "): nothing was run");
+                                c.plan_conflicts.front() +
+                                (c.plan_conflicts.size() > 1 ? ", ..." : "") +
+                                "): nothing was run");
   }
-  // A run identical to one already complete elsewhere is copied, not rerun.
-  for (size_t i = 0; i < runs.size();) {
-    auto it = std::find_if(done_by_sha.begin(), done_by_sha.end(), [&](const auto& d) {
-      return d.first == run_sha[i] && CanCopy(d.second, runs[i]);
-    });
-    if (it == done_by_sha.end()) {
-      ++i;
-      continue;
-    }
-    try {
-      CopyRun(it->second, runs[i]);
-      std::fprintf(stderr, "copy %s: same config as %s\n", runs[i].id.c_str(),
-                   it->second.id.c_str());
-    } catch (const std::exception& e) {
-      ++refused;  // a failed copy is a failed run
-      std::fprintf(stderr, "forage: run %s failed: %s\n", runs[i].id.c_str(), e.what());
-    }
-    // Copies waiting on this run can copy from the complete one at once.
-    for (auto& c : copies) {
-      if (c.first == i) {
-        try {
-          CopyRun(it->second, c.second);
-        } catch (const std::exception& e) {
-          ++refused;
-          std::fprintf(stderr, "forage: run %s failed: %s\n", c.second.id.c_str(), e.what());
-        }
-        c.first = SIZE_MAX;
-      } else if (c.first != SIZE_MAX && c.first > i) {
-        --c.first;
-      }
-    }
-    runs.erase(runs.begin() + static_cast<long>(i));
-    run_sha.erase(run_sha.begin() + static_cast<long>(i));
-  }
+  CopyFromComplete(c, options);
   // Leftovers of interrupted runs are never results; clear them, unless their process
   // is still alive (another array task or `forage run` writing its results).
   for (const RunRequest& r : ExpandRuns(suites, options)) results::ClearStaleTemps(r.dir);
-  // Drops runs[i] as failed, and the copies that were to be made of it.
-  auto refuse = [&](size_t i) {
-    ++refused;
-    for (auto& c : copies) {
-      if (c.first == i) {
-        ++refused;
-        c.first = SIZE_MAX;
-      } else if (c.first != SIZE_MAX && c.first > i) {
-        --c.first;
-      }
-    }
-    runs.erase(runs.begin() + static_cast<long>(i));
-    run_sha.erase(run_sha.begin() + static_cast<long>(i));
-  };
-  // Every output directory must be creatable and writable before the first episode: a run
-  // (or a copy waiting on one) that cannot write its results is refused now, not after
-  // the training.
-  auto unwritable = [](const std::string& dir) {
-    const std::string probe = results::TempDirFor(dir);
-    std::string error;
-    try {
-      MakeDirs(probe);
-      WriteFileAtomic(probe + "/.probe", "");
-    } catch (const OutputError& e) {
-      error = e.what();
-    }
-    std::error_code ec;
-    fs::remove_all(probe, ec);
-    return error;
-  };
-  for (auto& [index, copy] : copies) {
-    if (index == SIZE_MAX) continue;
-    if (const std::string error = unwritable(copy.dir); !error.empty()) {
-      std::fprintf(stderr, "forage: run %s refused: %s\n", copy.id.c_str(), error.c_str());
-      ++refused;
-      index = SIZE_MAX;
-    }
-  }
-  for (size_t i = 0; i < runs.size();) {
-    if (const std::string error = unwritable(runs[i].dir); !error.empty()) {
-      std::fprintf(stderr, "forage: run %s refused: %s\n", runs[i].id.c_str(), error.c_str());
-      refuse(i);
-    } else {
-      ++i;
-    }
-  }
-  // Memory: refuse a run that cannot fit before anything is allocated, and run fewer at
-  // once when the largest `jobs` runs together would not.
-  const std::int64_t limit = options.max_memory > 0 ? options.max_memory : AvailableMemory();
-  int jobs_that_fit = options.jobs;
-  if (limit > 0) {
-    // Runs at once share one process: LibTorch and the process itself (base) count once.
-    std::vector<std::int64_t> sizes;
-    std::int64_t base = 0;
-    for (size_t i = 0; i < runs.size();) {
-      const MemoryEstimate m = EstimatePeakMemory(runs[i].cell->config);
-      if (m.total() > limit) {
-        std::fprintf(stderr,
-                     "forage: run %s refused: it needs about %s (replay %s, networks %s, grid %s), "
-                     "more than the %s %s\n",
-                     runs[i].id.c_str(), FormatBytes(m.total()).c_str(),
-                     FormatBytes(m.replay).c_str(), FormatBytes(m.networks).c_str(),
-                     FormatBytes(m.grid).c_str(), FormatBytes(limit).c_str(),
-                     options.max_memory > 0 ? "of --max-memory" : "this machine has available");
-        refuse(i);
-        continue;
-      }
-      sizes.push_back(m.total() - m.base);
-      base = std::max(base, m.base);
-      ++i;
-    }
-    std::sort(sizes.rbegin(), sizes.rend());
-    std::int64_t sum = base;
-    int k = 0;
-    while (k < options.jobs && k < static_cast<int>(sizes.size()) && sum + sizes[k] <= limit)
-      sum += sizes[k++];
-    if (k < std::min<int>(options.jobs, static_cast<int>(sizes.size()))) {
-      jobs_that_fit = std::max(1, k);
-      std::fprintf(stderr,
-                   "forage: running %d run(s) at once instead of %d: the largest %d together "
-                   "would need more than %s\n",
-                   jobs_that_fit, options.jobs, options.jobs, FormatBytes(limit).c_str());
-    }
-  }
+  RefuseUnwritable(c);
+  const int jobs_that_fit = FitMemory(c, options);
   // Longest first, so that the last runs to finish are short ones.
-  std::vector<size_t> order(runs.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return EstimateRunSeconds(runs[a].cell->config) > EstimateRunSeconds(runs[b].cell->config);
+  std::stable_sort(c.runs.begin(), c.runs.end(), [](const Candidate& a, const Candidate& b) {
+    return EstimateRunSeconds(a.run.cell->config) > EstimateRunSeconds(b.run.cell->config);
   });
   Plan plan;
-  plan.refused = refused;
-  plan.jobs = std::max(1, std::min<int>(jobs_that_fit, static_cast<int>(runs.size())));
-  std::vector<size_t> position(runs.size());
-  for (size_t k = 0; k < order.size(); ++k) {
-    position[order[k]] = k;
-    plan.runs.push_back(runs[order[k]]);
-  }
-  for (const auto& [index, copy] : copies) {
-    if (index != SIZE_MAX) plan.copies.emplace_back(position[index], copy);
+  plan.refused = c.refused;
+  plan.jobs = std::max(1, std::min<int>(jobs_that_fit, static_cast<int>(c.runs.size())));
+  for (const Candidate& k : c.runs) {
+    for (const RunRequest& copy : k.copies) plan.copies.emplace_back(plan.runs.size(), copy);
+    plan.runs.push_back(k.run);
   }
   return plan;
 }

@@ -19,8 +19,13 @@ std::string Duration(double s) {
 }
 }  // namespace
 
-ProgressReport::ProgressReport(Progress mode, int runs_total, std::int64_t episodes_total)
-    : mode_(mode), runs_total_(runs_total), episodes_total_(episodes_total) {}
+ProgressReport::ProgressReport(Progress mode, int runs_total, std::int64_t episodes_total,
+                               std::FILE* out, std::chrono::milliseconds heartbeat)
+    : mode_(mode),
+      runs_total_(runs_total),
+      episodes_total_(episodes_total),
+      out_(out),
+      heartbeat_(heartbeat) {}
 
 double ProgressReport::Elapsed() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -31,19 +36,33 @@ double ProgressReport::Eta() const {
   return done > 0 ? Elapsed() * (episodes_total_ - done) / done : 0;
 }
 
+std::string ProgressReport::Counts(std::int64_t done) const {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "runs %d/%d  episodes %lld/%lld  elapsed %s  ETA %s", runs_done_,
+                runs_total_, static_cast<long long>(done), static_cast<long long>(episodes_total_),
+                Duration(Elapsed()).c_str(), Duration(Eta()).c_str());
+  return buf;
+}
+
 void ProgressReport::ClearLine() {
-  if (mode_ == Progress::kTerminal) std::fputs("\r\033[K", stderr);
+  if (mode_ == Progress::kTerminal) std::fputs("\r\033[K", out_);
 }
 
 void ProgressReport::Episode() {
   const std::int64_t done = ++episodes_done_;
-  if (mode_ != Progress::kTerminal) return;
+  if (mode_ == Progress::kOff) return;
   std::lock_guard<std::mutex> lock(mu_);
+  if (mode_ == Progress::kLines) {  // a log: a heartbeat when nothing was said for a while
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_line_ < heartbeat_) return;
+    last_line_ = now;
+    std::fprintf(out_, "progress: %s\n", Counts(done).c_str());
+    std::fflush(out_);
+    return;
+  }
   ClearLine();
-  std::fprintf(stderr, "  runs %d/%d  episodes %lld/%lld  elapsed %s  ETA %s", runs_done_,
-               runs_total_, static_cast<long long>(done), static_cast<long long>(episodes_total_),
-               Duration(Elapsed()).c_str(), Duration(Eta()).c_str());
-  std::fflush(stderr);
+  std::fprintf(out_, "  %s", Counts(done).c_str());
+  std::fflush(out_);
 }
 
 void ProgressReport::Done(const std::string& id, int wins, int eval_episodes) {
@@ -51,22 +70,30 @@ void ProgressReport::Done(const std::string& id, int wins, int eval_episodes) {
   ++runs_done_;
   if (mode_ == Progress::kOff) return;
   ClearLine();
-  std::fprintf(stderr, "done %s (%d/%d, %d/%d evaluation wins, elapsed %s, ETA %s)\n", id.c_str(),
+  std::fprintf(out_, "done %s (%d/%d, %d/%d evaluation wins, elapsed %s, ETA %s)\n", id.c_str(),
                runs_done_, runs_total_, wins, eval_episodes, Duration(Elapsed()).c_str(),
                Duration(Eta()).c_str());
+  std::fflush(out_);
+  last_line_ = std::chrono::steady_clock::now();
 }
 
 void ProgressReport::Say(const std::string& line) {
   std::lock_guard<std::mutex> lock(mu_);
   ClearLine();
-  std::fprintf(stderr, "%s\n", line.c_str());
+  std::fprintf(out_, "%s\n", line.c_str());
+  std::fflush(out_);
 }
 
-void ProgressReport::Finish() {
-  if (mode_ == Progress::kTerminal) {
-    ClearLine();
-    std::fflush(stderr);
+void ProgressReport::Finish(double estimated_wall_s) {
+  if (mode_ == Progress::kTerminal) ClearLine();
+  if (mode_ != Progress::kOff && runs_done_ > 0 && estimated_wall_s > 0) {
+    std::fprintf(out_,
+                 "%d run(s) made in %s wall time; estimated %s at the cost model's compiled-in "
+                 "rates (%.2fx)\n",
+                 runs_done_, Duration(Elapsed()).c_str(), Duration(estimated_wall_s).c_str(),
+                 Elapsed() / estimated_wall_s);
   }
+  std::fflush(out_);
 }
 
 }  // namespace forage

@@ -38,6 +38,7 @@ struct RunnerOptions {
 
 // The memory this machine has available now (MemAvailable of /proc/meminfo), in bytes.
 std::int64_t AvailableMemory();
+std::int64_t TotalMemory();  // the machine's memory (MemTotal); 0 when unknown
 
 // The runs of the suites, cells in order, seeds in order.
 std::vector<RunRequest> ExpandRuns(const std::vector<const Suite*>& suites,
@@ -54,11 +55,12 @@ std::string ConfigSha256(const Config& config, std::int64_t seed);
 // (results/run_dir.h), and its config_sha256 is this run's.
 bool RunComplete(const RunRequest& run);
 
-// SIGINT and SIGTERM: the handler records the signal (async-signal-safe); runs in flight
+// SIGINT, SIGTERM and SIGHUP: the handler records the signal (async-signal-safe); runs in flight
 // stop at their next episode and remove their temporary directories, runs not started
 // are not started, and RunSuites says which runs were complete and which interrupted.
 void RequestStop(int signal);
-int StopSignal();  // 0 while no stop was requested
+int StopSignal();                    // 0 while no stop was requested
+const char* SignalName(int signal);  // "SIGINT", "SIGTERM", "SIGHUP" or "a signal"
 
 // Trains and evaluates one run and writes its files; returns its evaluation wins, and
 // calls ON_EPISODE after every episode. Its temporary directory exists from the start

@@ -10,17 +10,17 @@
 #include <sstream>
 #include <vector>
 
+#include "core/files.h"
 #include "results/run_dir.h"
 #include "results/schema.h"
-#include "core/files.h"
 
 namespace forage::verify {
 namespace fs = std::filesystem;
+using results::CsvField;
 using results::InspectRun;
 using results::Manifest;
-using results::RunCheck;
-using results::CsvField;
 using results::ReadText;
+using results::RunCheck;
 using results::RunState;
 
 namespace {
@@ -31,10 +31,14 @@ enum class Outcome { kIdentical, kDiffers, kStatAgrees, kStatDiffers };
 
 const char* OutcomeName(Outcome o) {
   switch (o) {
-    case Outcome::kIdentical: return "bit-identical";
-    case Outcome::kDiffers: return "differs";
-    case Outcome::kStatAgrees: return "agrees statistically";
-    case Outcome::kStatDiffers: return "differs statistically";
+    case Outcome::kIdentical:
+      return "bit-identical";
+    case Outcome::kDiffers:
+      return "differs";
+    case Outcome::kStatAgrees:
+      return "agrees statistically";
+    case Outcome::kStatDiffers:
+      return "differs statistically";
   }
   return "?";
 }
@@ -44,6 +48,27 @@ struct RunResult {
   Outcome outcome = Outcome::kIdentical;
   std::string detail;
 };
+
+// Where lines X and Y (line I of a file whose lines are LINES) first differ: the CSV
+// column when the file has a header, and both lines from a little before that place, so
+// that a long line's difference is in view.
+std::string DifferenceText(const std::vector<std::string>& lines, const std::string& x,
+                           const std::string& y, size_t i) {
+  size_t at = 0;
+  while (at < x.size() && at < y.size() && x[at] == y[at]) ++at;
+  std::string column;
+  if (i > 0 && !lines.empty()) {
+    const auto header = results::ParseCsv(lines[0] + "\n");
+    const size_t field = static_cast<size_t>(std::count(x.begin(), x.begin() + at, ','));
+    if (!header.empty() && field < header[0].size()) column = ", column " + header[0][field];
+  }
+  const size_t from = at > 40 ? at - 40 : 0;
+  auto excerpt = [&](const std::string& s) {
+    return (from > 0 ? "..." : "") + s.substr(std::min(from, s.size()), 160) +
+           (s.size() > from + 160 ? "..." : "");
+  };
+  return column + ": reference `" + excerpt(x) + "`, new `" + excerpt(y) + "`";
+}
 
 // The first difference between two runs' deterministic content: "" when none.
 std::string FirstDifference(const std::string& ref_dir, const std::string& new_dir) {
@@ -60,10 +85,7 @@ std::string FirstDifference(const std::string& ref_dir, const std::string& new_d
     for (size_t i = 0; i < std::max(la.size(), lb.size()); ++i) {
       const std::string x = i < la.size() ? la[i] : "<end of file>";
       const std::string y = i < lb.size() ? lb[i] : "<end of file>";
-      if (x != y) {
-        return name + " line " + std::to_string(i + 1) + ": reference `" + x.substr(0, 160) +
-               "`, new `" + y.substr(0, 160) + "`";
-      }
+      if (x != y) return name + " line " + std::to_string(i + 1) + DifferenceText(la, x, y, i);
     }
   }
   // Model files (run.save_models) are output only: compared, whole, where both sides have
@@ -82,12 +104,6 @@ std::string FirstDifference(const std::string& ref_dir, const std::string& new_d
   }
   return "";
 }
-
-// Per-run evaluation means: wins (successful evaluation episodes) and the team's
-// resources per evaluation episode.
-struct EvalMeans {
-  double wins = 0, team = 0;
-};
 
 EvalMeans ReadEvalMeans(const std::string& dir, const Manifest& m) {
   EvalMeans e;
@@ -131,8 +147,8 @@ std::string Fmt(double v, int digits = 2) {
 
 std::string Parent(const std::string& rel) { return fs::path(rel).parent_path().string(); }
 
-// The claims' verdicts of a root (ROOT/claims.csv from python3 -m forage_report claims): (id, lr) ->
-// verdict, and whether it rests on measured time (depends_on = timing).
+// The claims' verdicts of a root (ROOT/claims.csv from python3 -m forage_report claims): (id, lr)
+// -> verdict, and whether it rests on measured time (depends_on = timing).
 struct Claim {
   std::string verdict;
   bool timing = false;
@@ -152,8 +168,8 @@ std::map<std::string, Claim> ReadClaims(const std::string& root) {
     if (std::max({id, lr, verdict}) >= rows[r].size()) continue;
     // Records written before the depends_on column: e1 and e2 are the timing claims.
     const std::string base = rows[r][id].substr(0, rows[r][id].find('.'));
-    const bool timing = depends < rows[r].size() ? rows[r][depends] == "timing"
-                                                 : base == "e1" || base == "e2";
+    const bool timing =
+        depends < rows[r].size() ? rows[r][depends] == "timing" : base == "e1" || base == "e2";
     out[rows[r][id] + " (lr " + rows[r][lr] + ")"] = {rows[r][verdict], timing};
   }
   return out;
@@ -176,29 +192,21 @@ std::string DescribeFacts(const Manifest& m) {
   return out;
 }
 
-}  // namespace
-
-int Verify(const Options& options) {
-  std::error_code ec;
-  for (const std::string* root : {&options.reference, &options.candidate}) {
-    if (!fs::is_directory(*root, ec)) {
-      std::fprintf(stderr, "forage: verify: %s is not a results directory\n", root->c_str());
-      return 2;
-    }
-  }
-  const std::vector<std::string> new_runs = results::FindRuns(options.candidate);
-  if (new_runs.empty()) {
-    std::fprintf(stderr, "forage: verify: no runs under %s\n", options.candidate.c_str());
-    return 2;
-  }
-  const std::vector<std::string> ref_runs = results::FindRuns(options.reference);
-  const std::set<std::string> ref_set(ref_runs.begin(), ref_runs.end());
-
-  // Read both sides; a run the reference lacks, or a damaged reference, is bad input.
+// Both sides' runs: every run of NEW beside the reference's at the same path.
+struct Sides {
+  std::vector<std::string> new_runs, ref_runs;
   std::map<std::string, RunCheck> ref_checks, new_checks;
+  std::set<std::string> suites;  // the reference suites of NEW's runs
+};
+
+// Reads both sides into SIDES; returns the bad input found (a run the reference lacks,
+// a damaged reference run), one message each.
+std::vector<std::string> ReadSides(const Options& options, Sides& sides) {
+  sides.new_runs = results::FindRuns(options.candidate);
+  sides.ref_runs = results::FindRuns(options.reference);
+  const std::set<std::string> ref_set(sides.ref_runs.begin(), sides.ref_runs.end());
   std::vector<std::string> bad;
-  std::set<std::string> suites;
-  for (const std::string& rel : new_runs) {
+  for (const std::string& rel : sides.new_runs) {
     RunCheck n = InspectRun(options.candidate + "/" + rel);
     if (!ref_set.count(rel)) {
       bad.push_back(rel + ": no such run in " + options.reference +
@@ -210,208 +218,285 @@ int Verify(const Options& options) {
       bad.push_back(rel + ": the reference run is damaged: " + r.problem);
       continue;
     }
-    suites.insert(r.manifest->suite);
-    new_checks[rel] = std::move(n);
-    ref_checks[rel] = std::move(r);
+    sides.suites.insert(r.manifest->suite);
+    sides.new_checks[rel] = std::move(n);
+    sides.ref_checks[rel] = std::move(r);
+  }
+  return bad;
+}
+
+// The reference cells of NEW's suites and their seed-to-seed spread, pooled.
+struct Spread {
+  std::map<std::string, std::vector<EvalMeans>> cells;  // cell path -> per seed
+  int runs = 0;                                         // reference runs of the suites
+  int df = 0;
+  double sd_wins = 0, sd_team = 0;
+};
+
+Spread PooledSpread(const Options& options, const Sides& sides) {
+  Spread sp;
+  for (const std::string& rel : sides.ref_runs) {
+    RunCheck r = InspectRun(options.reference + "/" + rel);
+    if (r.state != RunState::kComplete || !sides.suites.count(r.manifest->suite)) continue;
+    ++sp.runs;
+    sp.cells[Parent(rel)].push_back(ReadEvalMeans(options.reference + "/" + rel, *r.manifest));
+  }
+  double wins = 0, team = 0;
+  for (const auto& [cell, seeds] : sp.cells) {
+    if (seeds.size() < 2) continue;
+    std::vector<double> w, t;
+    for (const auto& e : seeds) w.push_back(e.wins), t.push_back(e.team);
+    const int df = static_cast<int>(seeds.size()) - 1;
+    wins += Summarise(w).var * df;
+    team += Summarise(t).var * df;
+    sp.df += df;
+  }
+  sp.sd_wins = sp.df ? std::sqrt(wins / sp.df) : 0;
+  sp.sd_team = sp.df ? std::sqrt(team / sp.df) : 0;
+  return sp;
+}
+
+// One run of NEW against the reference's: bit-identical, differs, or kStatAgrees when
+// the facts differ (its cell's rule decides it later).
+RunResult CompareRun(const Options& options, const std::string& rel, const RunCheck& n,
+                     const RunCheck& r) {
+  RunResult res{rel, Outcome::kIdentical, ""};
+  if (n.state == RunState::kComplete && n.manifest->config_sha256 != r.manifest->config_sha256) {
+    res.outcome = Outcome::kDiffers;
+    res.detail = "another config (config_sha256 " + n.manifest->config_sha256.substr(0, 12) +
+                 " against the reference's " + r.manifest->config_sha256.substr(0, 12) + ")";
+    return res;
+  }
+  const std::string diff =
+      FirstDifference(options.reference + "/" + rel, options.candidate + "/" + rel);
+  if (n.state != RunState::kComplete) {
+    res.outcome = Outcome::kDiffers;
+    res.detail = n.state == RunState::kMissing ? "incomplete" : "damaged: " + n.problem;
+    if (!diff.empty()) res.detail += "; first difference: " + diff;
+  } else if (diff.empty()) {
+    return res;
+  } else if (results::FactsSignature(*n.manifest) == results::FactsSignature(*r.manifest)) {
+    res.outcome = Outcome::kDiffers;
+    res.detail = "same bit-deciding facts, different results: " + diff;
+  } else {
+    res.outcome = Outcome::kStatAgrees;
+    res.detail = diff;
+  }
+  return res;
+}
+
+// Claims compared: the headline's words, the table, and how many verdicts differ.
+struct ClaimsComparison {
+  std::string line, table;
+  int differ = 0;
+};
+
+ClaimsComparison CompareClaims(const std::map<std::string, Claim>& ref_claims,
+                               const std::map<std::string, Claim>& new_claims) {
+  ClaimsComparison c;
+  int same = 0, counted = 0, timing_changed = 0;
+  c.table = "| claim | published verdict | new verdict |\n|---|---|---|\n";
+  for (const auto& [id, claim] : ref_claims) {
+    const auto it = new_claims.find(id);
+    const std::string now = it == new_claims.end() ? "(missing)" : it->second.verdict;
+    const bool equal = now == claim.verdict;
+    if (now == "(missing)" || now == "no data") {  // not evaluated from these results
+      c.table += "| " + id + " | " + claim.verdict + " | " + now + " (not counted) |\n";
+      continue;
+    }
+    if (claim.timing) {
+      timing_changed += !equal;
+    } else {
+      ++counted;
+      same += equal;
+    }
+    c.table += "| " + id + " | " + claim.verdict + " | " + now +
+               (equal          ? ""
+                : claim.timing ? " (timing: not counted)"
+                               : " **differs**") +
+               " |\n";
+  }
+  c.differ = counted - same;
+  c.line = (c.differ == 0 ? "every claim's verdict reproduced (" + std::to_string(same) + " of " +
+                                std::to_string(counted) + ")"
+                          : std::to_string(c.differ) + " of " + std::to_string(counted) +
+                                " claim verdicts differ") +
+           (timing_changed ? ", " + std::to_string(timing_changed) +
+                                 " verdict(s) resting on measured time changed (not counted)"
+                           : "");
+  return c;
+}
+
+// The claims, compared only when NEW holds every run of its suites that the reference does.
+ClaimsComparison ClaimsOf(const Options& options, const Sides& sides, const Spread& spread) {
+  const auto ref_claims = ReadClaims(options.reference);
+  const auto new_claims = ReadClaims(options.candidate);
+  if (ref_claims.empty()) return {"claims not compared: the reference has no claims.csv", "", 0};
+  if (static_cast<int>(sides.new_runs.size()) < spread.runs) {
+    return {"claims not compared: the new results hold " + std::to_string(sides.new_runs.size()) +
+                " of the reference's " + std::to_string(spread.runs) + " runs of these suites",
+            "", 0};
+  }
+  if (new_claims.empty()) return {"claims not compared: no claims.csv in the new results", "", 0};
+  return CompareClaims(ref_claims, new_claims);
+}
+
+// Everything the report says.
+struct Verification {
+  std::vector<RunResult> runs;
+  std::map<std::string, int> ref_facts, new_facts;
+  Spread spread;
+  ClaimsComparison claims;
+  int counts[4] = {0, 0, 0, 0};
+  int differed = 0;
+  std::string headline;
+};
+
+std::string RuleText(const Spread& sp) {
+  std::string md = "## Rule\n\nA run with the same config and the same bit-deciding facts (";
+  for (size_t i = 0; i < results::BitDecidingKeys().size(); ++i) {
+    md += (i ? ", " : "") + results::BitDecidingKeys()[i];
+  }
+  return md +
+         ") must be byte-identical to the reference, timing apart. Otherwise, per cell: the mean "
+         "over the new seeds of the evaluation wins and of the team's resources per evaluation "
+         "episode may differ from the reference cell's mean by at most " +
+         Fmt(kSigmas, 0) +
+         " s sqrt(1/n_new + 1/n_ref), s = max(the cell's seed-to-seed SD, the SD pooled over the "
+         "reference cells of these suites; for wins also the binomial SD sqrt(E p (1 - p)) of E "
+         "evaluation episodes, p the cell's win rate kept within [3/N, 1 - 3/N] for its N "
+         "reference episodes, the rule of three). Measured pooled SD over " +
+         std::to_string(sp.cells.size()) + " reference cells (" + std::to_string(sp.df) +
+         " degrees of freedom): wins " + Fmt(sp.sd_wins) + ", team resources " + Fmt(sp.sd_team) +
+         ".\n\n";
+}
+
+std::string Markdown(const Verification& v, const Options& options) {
+  std::string md = "# Verification\n\n**" + v.headline + ".**\n\n";
+  md += "## Machine facts\n\nReference (" + options.reference + "):\n\n" + FactsTable(v.ref_facts) +
+        "\nNew (" + options.candidate + "):\n\n" + FactsTable(v.new_facts) + "\n";
+  md += RuleText(v.spread);
+  if (!v.claims.table.empty()) md += "## Claims\n\n" + v.claims.table + "\n";
+  md += "## Runs\n\n| run | result | detail |\n|---|---|---|\n";
+  for (const auto& r : v.runs) {
+    md += "| " + r.id + " | " + OutcomeName(r.outcome) + " | " + r.detail + " |\n";
+  }
+  return md;
+}
+
+std::string Csv(const Verification& v) {
+  std::string csv = "run,result,detail\n";
+  for (const auto& r : v.runs) {
+    csv += CsvField(r.id) + "," + OutcomeName(r.outcome) + "," + CsvField(r.detail) + "\n";
+  }
+  return csv;
+}
+
+// Every run compared, then each statistical cell decided by CellRule.
+Verification Compare(const Options& options, Sides& sides) {
+  Verification v;
+  v.spread = PooledSpread(options, sides);
+  std::map<std::string, std::vector<std::string>> statistical;  // cell -> runs
+  for (const std::string& rel : sides.new_runs) {
+    const RunCheck& n = sides.new_checks[rel];
+    v.ref_facts[DescribeFacts(*sides.ref_checks[rel].manifest)]++;
+    if (n.state == RunState::kComplete) v.new_facts[DescribeFacts(*n.manifest)]++;
+    v.runs.push_back(CompareRun(options, rel, n, sides.ref_checks[rel]));
+    if (v.runs.back().outcome == Outcome::kStatAgrees) statistical[Parent(rel)].push_back(rel);
+  }
+  std::map<std::string, CellVerdict> cells;
+  for (const auto& [cell, rels] : statistical) {
+    std::vector<EvalMeans> news;
+    for (const auto& rel : rels) {
+      news.push_back(ReadEvalMeans(options.candidate + "/" + rel, *sides.new_checks[rel].manifest));
+    }
+    cells[cell] =
+        CellRule(news, v.spread.cells[cell], sides.new_checks[rels.front()].manifest->eval_episodes,
+                 v.spread.sd_wins, v.spread.sd_team);
+  }
+  for (RunResult& res : v.runs) {
+    if (res.outcome != Outcome::kStatAgrees) continue;
+    const CellVerdict& cell = cells[Parent(res.id)];
+    res.outcome = cell.agrees ? Outcome::kStatAgrees : Outcome::kStatDiffers;
+    res.detail = cell.text + " (first difference: " + res.detail + ")";
+  }
+  for (const auto& r : v.runs) v.counts[static_cast<int>(r.outcome)]++;
+  v.differed = v.counts[static_cast<int>(Outcome::kDiffers)] +
+               v.counts[static_cast<int>(Outcome::kStatDiffers)];
+  v.claims = ClaimsOf(options, sides, v.spread);
+  v.headline = "verified " + std::to_string(v.runs.size()) + " run(s) of " + options.candidate +
+               " against " + options.reference + ": " + std::to_string(v.counts[0]) +
+               " bit-identical, " + std::to_string(v.counts[2]) + " agreed statistically, " +
+               std::to_string(v.differed) + " differed; " + v.claims.line;
+  return v;
+}
+
+}  // namespace
+
+CellVerdict CellRule(const std::vector<EvalMeans>& news, const std::vector<EvalMeans>& refs,
+                     int episodes, double sd_wins, double sd_team) {
+  std::vector<double> nw, nt, rw, rt;
+  for (const auto& e : news) nw.push_back(e.wins), nt.push_back(e.team);
+  for (const auto& e : refs) rw.push_back(e.wins), rt.push_back(e.team);
+  const Stats sn_w = Summarise(nw), sn_t = Summarise(nt), sr_w = Summarise(rw),
+              sr_t = Summarise(rt);
+  const double scale = std::sqrt(1.0 / std::max(1, sn_w.n) + 1.0 / std::max(1, sr_w.n));
+  // Wins are counts: however alike the reference seeds, one run's wins spread at least
+  // binomially, p bounded away from 0 and 1 by the rule of three over the cell's episodes.
+  const double bound = 3.0 / std::max(1, sr_w.n * episodes);
+  const double p = std::clamp(sr_w.mean / std::max(1, episodes), bound, 1.0 - bound);
+  const double binomial = std::sqrt(episodes * p * (1 - p));
+  const double tol_w = kSigmas * std::max({std::sqrt(sr_w.var), sd_wins, binomial}) * scale;
+  const double tol_t = kSigmas * std::max(std::sqrt(sr_t.var), sd_team) * scale;
+  const bool ok =
+      std::fabs(sn_w.mean - sr_w.mean) <= tol_w && std::fabs(sn_t.mean - sr_t.mean) <= tol_t;
+  return {ok, "wins " + Fmt(sn_w.mean) + " (n=" + std::to_string(sn_w.n) + ") vs " +
+                  Fmt(sr_w.mean) + " (n=" + std::to_string(sr_w.n) + "), allowed +-" + Fmt(tol_w) +
+                  "; team resources " + Fmt(sn_t.mean) + " vs " + Fmt(sr_t.mean) + ", allowed +-" +
+                  Fmt(tol_t)};
+}
+
+int Verify(const Options& options) {
+  std::error_code ec;
+  for (const std::string* root : {&options.reference, &options.candidate}) {
+    if (!fs::is_directory(*root, ec)) {
+      std::fprintf(stderr, "forage: verify: %s is not a results directory\n", root->c_str());
+      return 2;
+    }
+  }
+  Sides sides;
+  const std::vector<std::string> bad = ReadSides(options, sides);
+  if (sides.new_runs.empty()) {
+    std::fprintf(stderr, "forage: verify: no runs under %s\n", options.candidate.c_str());
+    return 2;
   }
   if (!bad.empty()) {
     for (const auto& b : bad) std::fprintf(stderr, "forage: verify: %s\n", b.c_str());
     return 2;
   }
-
-  // The reference cells of the same suites: seed-to-seed spread, pooled.
-  std::map<std::string, std::vector<EvalMeans>> ref_cells;  // cell path -> per seed
-  int ref_runs_of_suites = 0;
-  for (const std::string& rel : ref_runs) {
-    RunCheck r = InspectRun(options.reference + "/" + rel);
-    if (r.state != RunState::kComplete || !suites.count(r.manifest->suite)) continue;
-    ++ref_runs_of_suites;
-    ref_cells[Parent(rel)].push_back(ReadEvalMeans(options.reference + "/" + rel, *r.manifest));
-  }
-  double pooled_wins = 0, pooled_team = 0;
-  int pooled_df = 0;
-  for (const auto& [cell, seeds] : ref_cells) {
-    if (seeds.size() < 2) continue;
-    std::vector<double> w, t;
-    for (const auto& e : seeds) w.push_back(e.wins), t.push_back(e.team);
-    const int df = static_cast<int>(seeds.size()) - 1;
-    pooled_wins += Summarise(w).var * df;
-    pooled_team += Summarise(t).var * df;
-    pooled_df += df;
-  }
-  const double sd_wins = pooled_df ? std::sqrt(pooled_wins / pooled_df) : 0;
-  const double sd_team = pooled_df ? std::sqrt(pooled_team / pooled_df) : 0;
-
-  // Run by run.
-  std::vector<RunResult> results_list;
-  std::map<std::string, std::vector<std::string>> statistical;  // cell -> runs
-  std::map<std::string, int> ref_facts, new_facts;
-  for (const std::string& rel : new_runs) {
-    const RunCheck& n = new_checks[rel];
-    const RunCheck& r = ref_checks[rel];
-    ref_facts[DescribeFacts(*r.manifest)]++;
-    RunResult res{rel, Outcome::kIdentical, ""};
-    if (n.state != RunState::kComplete) {
-      res.outcome = Outcome::kDiffers;
-      res.detail = n.state == RunState::kMissing ? "incomplete" : "damaged: " + n.problem;
-      const std::string diff =
-          FirstDifference(options.reference + "/" + rel, options.candidate + "/" + rel);
-      if (!diff.empty()) res.detail += "; first difference: " + diff;
-      results_list.push_back(res);
-      continue;
-    }
-    new_facts[DescribeFacts(*n.manifest)]++;
-    if (n.manifest->config_sha256 != r.manifest->config_sha256) {
-      res.outcome = Outcome::kDiffers;
-      res.detail = "another config (config_sha256 " + n.manifest->config_sha256.substr(0, 12) +
-                   " against the reference's " + r.manifest->config_sha256.substr(0, 12) + ")";
-      results_list.push_back(res);
-      continue;
-    }
-    const std::string diff =
-        FirstDifference(options.reference + "/" + rel, options.candidate + "/" + rel);
-    if (diff.empty()) {
-      results_list.push_back(res);
-      continue;
-    }
-    if (results::FactsSignature(*n.manifest) == results::FactsSignature(*r.manifest)) {
-      res.outcome = Outcome::kDiffers;
-      res.detail = "same bit-deciding facts, different results: " + diff;
-      results_list.push_back(res);
-      continue;
-    }
-    res.outcome = Outcome::kStatAgrees;  // decided per cell below
-    res.detail = diff;
-    statistical[Parent(rel)].push_back(rel);
-    results_list.push_back(res);
-  }
-
-  // The statistical rule, cell by cell.
-  std::map<std::string, std::pair<bool, std::string>> cell_verdicts;
-  for (const auto& [cell, rels] : statistical) {
-    std::vector<double> nw, nt, rw, rt;
-    for (const auto& rel : rels) {
-      const EvalMeans e = ReadEvalMeans(options.candidate + "/" + rel, *new_checks[rel].manifest);
-      nw.push_back(e.wins), nt.push_back(e.team);
-    }
-    for (const auto& e : ref_cells[cell]) rw.push_back(e.wins), rt.push_back(e.team);
-    const Stats sn_w = Summarise(nw), sn_t = Summarise(nt), sr_w = Summarise(rw), sr_t = Summarise(rt);
-    const double scale = std::sqrt(1.0 / sn_w.n + 1.0 / std::max(1, sr_w.n));
-    // Wins are counts: however alike the reference seeds, one run's wins spread at least
-    // binomially, p bounded away from 0 and 1 by the rule of three over the cell's episodes.
-    const int episodes = new_checks[rels.front()].manifest->eval_episodes;
-    const double bound = 3.0 / std::max(1, sr_w.n * episodes);
-    const double p = std::clamp(sr_w.mean / std::max(1, episodes), bound, 1.0 - bound);
-    const double binomial = std::sqrt(episodes * p * (1 - p));
-    const double tol_w = kSigmas * std::max({std::sqrt(sr_w.var), sd_wins, binomial}) * scale;
-    const double tol_t = kSigmas * std::max(std::sqrt(sr_t.var), sd_team) * scale;
-    const bool ok = std::fabs(sn_w.mean - sr_w.mean) <= tol_w && std::fabs(sn_t.mean - sr_t.mean) <= tol_t;
-    cell_verdicts[cell] = {
-        ok, "wins " + Fmt(sn_w.mean) + " (n=" + std::to_string(sn_w.n) + ") vs " + Fmt(sr_w.mean) +
-                " (n=" + std::to_string(sr_w.n) + "), allowed +-" + Fmt(tol_w) + "; team resources " +
-                Fmt(sn_t.mean) + " vs " + Fmt(sr_t.mean) + ", allowed +-" + Fmt(tol_t)};
-  }
-  for (RunResult& res : results_list) {
-    if (res.outcome != Outcome::kStatAgrees) continue;
-    const auto& [ok, text] = cell_verdicts[Parent(res.id)];
-    res.outcome = ok ? Outcome::kStatAgrees : Outcome::kStatDiffers;
-    res.detail = text + " (first difference: " + res.detail + ")";
-  }
-
-  int counts[4] = {0, 0, 0, 0};
-  for (const auto& r : results_list) counts[static_cast<int>(r.outcome)]++;
-  const int differed = counts[static_cast<int>(Outcome::kDiffers)] +
-                       counts[static_cast<int>(Outcome::kStatDiffers)];
-
-  // The claims, when NEW holds every run of its suites that the reference holds.
-  std::string claims_line, claims_table;
-  int claims_differ = 0;
-  const auto ref_claims = ReadClaims(options.reference);
-  const auto new_claims = ReadClaims(options.candidate);
-  if (ref_claims.empty()) {
-    claims_line = "claims not compared: the reference has no claims.csv";
-  } else if (static_cast<int>(new_runs.size()) < ref_runs_of_suites) {
-    claims_line = "claims not compared: the new results hold " + std::to_string(new_runs.size()) +
-                  " of the reference's " + std::to_string(ref_runs_of_suites) +
-                  " runs of these suites";
-  } else if (new_claims.empty()) {
-    claims_line = "claims not compared: no claims.csv in the new results";
-  } else {
-    int same = 0, counted = 0, timing_changed = 0;
-    claims_table = "| claim | published verdict | new verdict |\n|---|---|---|\n";
-    for (const auto& [id, claim] : ref_claims) {
-      const auto it = new_claims.find(id);
-      const std::string now = it == new_claims.end() ? "(missing)" : it->second.verdict;
-      const bool equal = now == claim.verdict;
-      if (now == "(missing)" || now == "no data") {  // not evaluated from these results
-        claims_table += "| " + id + " | " + claim.verdict + " | " + now + " (not counted) |\n";
-        continue;
-      }
-      if (claim.timing) {
-        timing_changed += !equal;
-      } else {
-        ++counted;
-        same += equal;
-      }
-      claims_table += "| " + id + " | " + claim.verdict + " | " + now +
-                      (equal ? "" : claim.timing ? " (timing: not counted)" : " **differs**") + " |\n";
-    }
-    claims_differ = counted - same;
-    claims_line = (claims_differ == 0 ? "every claim's verdict reproduced (" + std::to_string(same) +
-                                            " of " + std::to_string(counted) + ")"
-                                      : std::to_string(claims_differ) + " of " +
-                                            std::to_string(counted) + " claim verdicts differ") +
-                  (timing_changed ? ", " + std::to_string(timing_changed) +
-                                        " verdict(s) resting on measured time changed (not counted)"
-                                  : "");
-  }
-
-  const std::string headline =
-      "verified " + std::to_string(results_list.size()) + " run(s) of " + options.candidate +
-      " against " + options.reference + ": " + std::to_string(counts[0]) + " bit-identical, " +
-      std::to_string(counts[2]) + " agreed statistically, " + std::to_string(differed) +
-      " differed; " + claims_line;
-
-  std::string md = "# Verification\n\n**" + headline + ".**\n\n";
-  md += "## Machine facts\n\nReference (" + options.reference + "):\n\n" + FactsTable(ref_facts) +
-        "\nNew (" + options.candidate + "):\n\n" + FactsTable(new_facts) + "\n";
-  md += "## Rule\n\nA run with the same config and the same bit-deciding facts (" ;
-  for (size_t i = 0; i < results::BitDecidingKeys().size(); ++i) {
-    md += (i ? ", " : "") + results::BitDecidingKeys()[i];
-  }
-  md += ") must be byte-identical to the reference, timing apart. Otherwise, per cell: the mean "
-        "over the new seeds of the evaluation wins and of the team's resources per evaluation "
-        "episode may differ from the reference cell's mean by at most " + Fmt(kSigmas, 0) +
-        " s sqrt(1/n_new + 1/n_ref), s = max(the cell's seed-to-seed SD, the SD pooled over the "
-        "reference cells of these suites; for wins also the binomial SD sqrt(E p (1 - p)) of E "
-        "evaluation episodes, p the cell's win rate kept within [3/N, 1 - 3/N] for its N "
-        "reference episodes, the rule of three). Measured pooled SD over " + std::to_string(ref_cells.size()) +
-        " reference cells (" + std::to_string(pooled_df) + " degrees of freedom): wins " +
-        Fmt(sd_wins) + ", team resources " + Fmt(sd_team) + ".\n\n";
-  if (!claims_table.empty()) md += "## Claims\n\n" + claims_table + "\n";
-  md += "## Runs\n\n| run | result | detail |\n|---|---|---|\n";
-  std::string csv = "run,result,detail\n";
-  for (const auto& r : results_list) {
-    md += "| " + r.id + " | " + OutcomeName(r.outcome) + " | " + r.detail + " |\n";
-    csv += CsvField(r.id) + "," + OutcomeName(r.outcome) + "," + CsvField(r.detail) + "\n";
-  }
-  std::string prefix = options.report.empty() ? options.candidate + "/verification" : options.report;
-  if (prefix.size() > 3 && prefix.substr(prefix.size() - 3) == ".md") prefix.resize(prefix.size() - 3);
-  try {
-    WriteFileAtomic(prefix + ".md", md);
-    WriteFileAtomic(prefix + ".csv", csv);
-  } catch (const OutputError& e) {
-    std::fprintf(stderr, "forage: verify: %s\n", e.what());
-    return 2;
-  }
-  std::printf("%s\n", headline.c_str());
-  for (const auto& r : results_list) {
+  const Verification v = Compare(options, sides);
+  std::string prefix =
+      options.report.empty() ? options.candidate + "/verification" : options.report;
+  if (prefix.size() > 3 && prefix.substr(prefix.size() - 3) == ".md")
+    prefix.resize(prefix.size() - 3);
+  // The verdict is printed whatever becomes of the report (a read-only NEW).
+  std::printf("%s\n", v.headline.c_str());
+  for (const auto& r : v.runs) {
     if (r.outcome == Outcome::kDiffers || r.outcome == Outcome::kStatDiffers) {
       std::printf("  %s: %s: %s\n", r.id.c_str(), OutcomeName(r.outcome), r.detail.c_str());
     }
   }
+  std::fflush(stdout);
+  try {
+    WriteFileAtomic(prefix + ".md", Markdown(v, options));
+    WriteFileAtomic(prefix + ".csv", Csv(v));
+  } catch (const OutputError& e) {
+    std::fprintf(stderr, "forage: verify: the report: %s (--report names another place)\n",
+                 e.what());
+    return 2;
+  }
   std::printf("report: %s.md, %s.csv\n", prefix.c_str(), prefix.c_str());
-  return differed || claims_differ ? 1 : 0;
+  return v.differed || v.claims.differ ? 1 : 0;
 }
 
 }  // namespace forage::verify

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace forage::verify {
 
@@ -22,6 +23,22 @@ struct Options {
   std::string candidate;  // a results root with some or all of the same runs
   std::string report;     // prefix of the report (.md and .csv); default CANDIDATE/verification
 };
+
+// Per-run evaluation means: wins (successful evaluation episodes) and the team's
+// resources per evaluation episode.
+struct EvalMeans {
+  double wins = 0, team = 0;
+};
+
+struct CellVerdict {
+  bool agrees = false;
+  std::string text;  // the means, their counts and the allowed differences
+};
+
+// The statistical rule for one cell (above): NEWS against REFS, E = EPISODES evaluation
+// episodes a run, SD_WINS and SD_TEAM the spread pooled over the reference's cells.
+CellVerdict CellRule(const std::vector<EvalMeans>& news, const std::vector<EvalMeans>& refs,
+                     int episodes, double sd_wins, double sd_team);
 
 // Writes the report and prints its headline. Returns 0 when everything agrees, 1 when a
 // run or a claim differs, 2 on bad input (a missing root, a run the reference lacks, a

@@ -35,19 +35,24 @@ std::string EmptyFiles() {
 }
 
 // A manifest as the runner writes one, with the fields status reads.
-std::string Manifest(const std::string& sha, const std::string& status = "complete") {
-  return "{\n  \"suite\": \"s\",\n  \"cell\": \"c\",\n  \"approach\": \"marl\",\n  \"seed\": 0,\n"
-         "  \"config_sha256\": \"" +
-         sha + "\",\n  \"status\": \"" + status +
+std::string Manifest(const std::string& sha, const std::string& cell, std::int64_t seed,
+                     const std::string& status = "complete") {
+  return "{\n  \"suite\": \"s\",\n  \"cell\": \"" + cell +
+         "\",\n  \"approach\": \"marl\",\n  \"seed\": " + std::to_string(seed) +
+         ",\n  \"config_sha256\": \"" + sha + "\",\n  \"status\": \"" + status +
          "\",\n  \"training_episodes\": 1,\n  \"eval_episodes\": 1,\n  \"eval_successes\": 0,\n"
-         "  \"wall_s\": 1.5,\n  \"files\": {" +
+         "  \"wall_s\": 1.5,\n  \"config\": {},\n  \"files\": {" +
          EmptyFiles() + "}\n}\n";
 }
 
-// A complete run as status reads it: every run file (empty) and a manifest listing them.
+// A complete run as status reads it, at DIR = .../<cell>/seed-<k>: every run file (empty)
+// and a manifest of that cell and seed listing them.
 void WriteRun(const std::string& dir, const std::string& sha) {
   for (const std::string& name : results::RunFiles()) WriteText(dir + "/" + name, "");
-  WriteText(dir + "/manifest.json", Manifest(sha));
+  const fs::path p(dir);
+  const std::string seed = p.filename().string().substr(5);
+  WriteText(dir + "/manifest.json",
+            Manifest(sha, p.parent_path().filename().string(), std::stoll(seed)));
 }
 
 const RunStatus& Find(const std::vector<RunStatus>& all, const std::string& id) {
@@ -222,4 +227,44 @@ TEST_CASE("status: temporary directories as results/publish.h names them", "[slu
   CHECK(Find(st, "away/seed-2").state == RunState::kRunning);  // its pid means nothing here
   CHECK(Find(st, "away/seed-2").detail == "a temporary directory of not-" + here);
   CHECK(Find(st, "nohost/seed-4").state == RunState::kRunning);
+}
+
+TEST_CASE("status: a run's lock decides running, whatever its temporary directories say",
+          "[slurm]") {
+  TempDir tmp("cluster-test");
+  const std::string out = tmp / "res";
+  const std::string here = results::ThisHost();
+  StatusOptions so;
+  so.pid_alive = [](std::int64_t) { return true; };  // every pid looks alive
+  // A live-looking pid and another host's directory, their locks free: interrupted.
+  fs::create_directories(out + "/c/.seed-0.tmp-4242@" + here);
+  fs::create_directories(out + "/c/.seed-1.tmp-4242@not-" + here);
+  { const results::RunLock taken(out + "/c/seed-0"); }
+  { const results::RunLock taken(out + "/c/seed-1"); }
+  // A held lock: running, with no temporary directory at all.
+  const results::RunLock held(out + "/c/seed-2");
+  REQUIRE(held.held());
+  fs::create_directories(out + "/c/.seed-2.tmp-1@" + here);
+  const auto st = ScanStatus(out, so);
+  CHECK(Find(st, "c/seed-0").state == RunState::kInterrupted);
+  CHECK(Find(st, "c/seed-1").state == RunState::kInterrupted);
+  CHECK(Find(st, "c/seed-2").state == RunState::kRunning);
+  CHECK(Find(st, "c/seed-2").detail == "a forage process holds its lock (writing results)");
+}
+
+TEST_CASE("a run's lock is held by one holder at a time and tested without taking it") {
+  TempDir tmp("cluster-test");
+  const std::string run = tmp / "res/c/seed-0";
+  CHECK(results::RunLockState(run) == results::LockState::kNone);
+  {
+    const results::RunLock first(run);
+    REQUIRE(first.held());
+    CHECK(results::RunLockState(run) == results::LockState::kHeld);
+    const results::RunLock second(run);  // another description, even in this process
+    CHECK_FALSE(second.held());
+    CHECK(results::RunLockState(run) == results::LockState::kHeld);
+  }
+  CHECK(results::RunLockState(run) == results::LockState::kFree);
+  const results::RunLock again(run);
+  CHECK(again.held());
 }

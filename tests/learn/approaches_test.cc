@@ -1,6 +1,7 @@
-// Every approach run.approach accepts (config/learn_settings.h kApproaches) is built by
-// the factory and has a cost model: a new approach fails here until it is registered in
-// both (docs/adding-an-approach.md; its place in the figures: tests/plots/test_approaches.py).
+// Every approach run.approach accepts (config/approaches.h: one row each) is built by the
+// factory, has a cost model by its row's layout, and saves the model files its layout
+// names: a new approach fails here until it has its header, its row and its factory line
+// (docs/adding-an-approach.md; its place in the figures: tests/plots/test_approaches.py).
 #include <catch2/catch.hpp>
 #include <string>
 #include <vector>
@@ -63,9 +64,12 @@ TEST_CASE("every approach's model files load into a fresh learner as the same ne
     auto trained = forage::MakeTeamLearner(c, 1);
     trained->EndLifetime(0);  // sharing: the allies' mutated copies exist from here
     const auto files = trained->ModelFiles();
-    // One file per network that acts in evaluation.
-    const size_t acting = name == "sharing" || name == "marl" ? 1 + c.world.env.allies : 1;
-    REQUIRE(files.size() == acting);
+    // One file per network that acts in evaluation, named as its row's layout says.
+    const forage::ApproachRow* row = forage::FindApproachRow(name);
+    REQUIRE(row != nullptr);
+    std::vector<std::string> names;
+    for (const auto& f : files) names.push_back(f.first);
+    CHECK(names == forage::ModelFileNames(row->layout, c.world.env.allies));
     for (const auto& [file, bytes] : files) {
       CHECK(file.ends_with(forage::model_files::kSuffix));
       CHECK(!bytes.empty());

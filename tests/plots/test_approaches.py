@@ -1,8 +1,9 @@
 """Every approach `run.approach` accepts has its place in the figures and reports.
 
 The valid values come from docs/params.md (which the params_doc test keeps equal to
-`forage params`), so a new approach added to config/learn_settings.h fails here until
-plots/forage_results knows its order, label and short name (docs/adding-an-approach.md).
+`forage params`); the order, labels and marks from plots/schema.json (`forage schema
+--json`, from config/approaches.h), so a new approach is drawn once it has its row
+(docs/adding-an-approach.md).
 """
 
 import os
@@ -47,6 +48,37 @@ class ApproachesRegistered(unittest.TestCase):
             os.unlink(f.name)
         self.assertEqual(names, ["sharing", "no-such-approach"])
         self.assertNotIn("no-such-approach", runs.APPROACH_ORDER)
+
+
+class ApproachesFromTheSchema(unittest.TestCase):
+    def test_the_schema_lists_the_accepted_approaches_with_their_marks(self):
+        from forage_report import render
+        from forage_results import schema
+        names = accepted_approaches(os.path.join(ROOT, "docs", "params.md"))
+        rows = schema.SCHEMA.approaches
+        self.assertEqual([a["name"] for a in rows], names)
+        for a in rows:
+            with self.subTest(approach=a["name"]):
+                self.assertEqual(render.APPROACH_MARKER[a["name"]], a["marker"])
+                self.assertEqual(render.APPROACH_COLOUR[a["name"]], a["colour"])
+        self.assertEqual(runs.PAPER_APPROACHES, ("sharing", "marl", "centralised"))
+        # Distinct marks: the figures tell the approaches apart in grey.
+        self.assertEqual(len({a["marker"] for a in rows}), len(rows))
+
+    def test_a_schema_without_approach_rows_is_refused(self):
+        import json
+        import tempfile
+        from forage_results import ResultsError, schema
+        with open(schema.SCHEMA_PATH) as f:
+            data = json.load(f)
+        data["approaches"] = [{"name": "x"}]
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump(data, f)
+        try:
+            with self.assertRaises(ResultsError):
+                schema.load(f.name)
+        finally:
+            os.unlink(f.name)
 
 
 if __name__ == "__main__":

@@ -171,8 +171,8 @@ def _write_manifest(d, suite, cell, seed, config, status="complete", same_as=Non
     sha = hashlib.sha256((json.dumps(config, sort_keys=True) + str(seed)).encode()).hexdigest()
     # No evaluation: the roles index reads roles.csv alone.
     m = {"suite": suite, "cell": cell, "approach": config["run"]["approach"], "seed": seed,
-         "config_sha256": sha, "status": status, "eval_episodes": 0,
-         "config": config}
+         "config_sha256": sha, "status": status, "training_episodes": 400,
+         "eval_episodes": 0, "eval_successes": 0, "config": config}
     if same_as:
         m["same_as"] = same_as
     with open(os.path.join(d, "manifest.json"), "w") as f:

@@ -103,6 +103,28 @@ class TrustTest(synth.TempDirTest):
         self.edit_manifest(lambda m: m.update(files={}))
         self.assert_dropped(self.load(), self.victim, "manifest lists no files")
 
+    def test_a_manifest_that_disagrees_with_its_place_or_itself_is_not_trusted(self):
+        # issue 26 item 6: seed -1 in seed-1/, a cell of another directory, config null,
+        # eval_episodes -3 (the manifest is not in its own files map: no re-signing).
+        for change, reason in ((lambda m: m.update(seed=-1), "seed is -1"),
+                               (lambda m: m.update(seed=2), "says seed 2, its directory is seed-1"),
+                               (lambda m: m.update(cell="../../etc"), "says cell '../../etc'"),
+                               (lambda m: m.update(config=None), "config"),
+                               (lambda m: m.update(config=[1]), "config is not a table"),
+                               (lambda m: m.update(eval_episodes=-3), "eval_episodes is -3"),
+                               (lambda m: m.update(eval_successes=9), "exceeds eval_episodes"),
+                               # item 7: these were tracebacks in every script
+                               (lambda m: m.update(config={"run": 5}), "not a table of tables"),
+                               (lambda m: m["config"]["env"].update(allies="x"),
+                                "config env.allies is 'x'")):
+            with open(os.path.join(self.victim, "manifest.json")) as f:
+                before = f.read()
+            self.edit_manifest(change)
+            self.assert_dropped(self.load(), self.victim, reason)
+            with open(os.path.join(self.victim, "manifest.json"), "w") as f:
+                f.write(before)
+        self.assertEqual(len(self.load().runs), 6)
+
     def test_a_manifest_listing_no_eval_csv_is_not_trusted(self):
         self.edit_manifest(lambda m: m["files"].pop("eval.csv"))
         self.assert_dropped(self.load(), self.victim, "eval.csv")

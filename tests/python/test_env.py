@@ -192,6 +192,38 @@ def test_bad_actions_are_refused():
         env.step({a: 0 for a in env.agents if a != "ally_2"})
 
 
+def test_bad_arguments_raise_value_or_type_errors_naming_them():
+    """issue 26 item 11: nothing truncated or accepted silently, no pybind11 TypeError
+    with C++ signatures."""
+    env = small_env()
+    env.reset(seed=0)
+    zeros = {a: 0 for a in env.agents}
+    for action, error, says in ((1.7, TypeError, "not an integer"),
+                                (True, TypeError, "not an integer"),
+                                ("1", TypeError, "not an integer"),
+                                (2**70, ValueError, "not one of 0..3"),
+                                (-1, ValueError, "not one of 0..3")):
+        with pytest.raises(error, match=says):
+            env.step(dict(zeros, leader=action))
+    with pytest.raises(ValueError, match="unknown agents adv1"):
+        env.step(dict(zeros, adv1=0))
+    with pytest.raises(TypeError, match="actions is a dict"):
+        env.step([0] * len(zeros))
+    env.step(dict(zeros, leader=np.int64(2)))  # numpy integers are integers
+    for seed, error in ((1.9, TypeError), ("3", TypeError), (True, TypeError),
+                        (-1, ValueError), (2**64, ValueError)):
+        with pytest.raises(error, match="seed"):
+            env.reset(seed=seed)
+    with pytest.raises(TypeError, match="options: a dict"):
+        env.reset(seed=0, options=5)
+    with pytest.raises(ValueError, match="phase 'evl' is none of simulate, eval"):
+        env.reset(seed=0, options={"phase": "evl"})
+    with pytest.raises(TypeError, match="cell: a cell's name"):
+        forage_env.parallel_env(QUICK, cell=5)
+    with pytest.raises(TypeError, match="suite: a path"):
+        forage_env.parallel_env(5)
+
+
 def test_render_and_spaces():
     env = small_env(render_mode="rgb_array")
     env.reset(seed=2)

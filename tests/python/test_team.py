@@ -8,6 +8,7 @@ import subprocess
 import tempfile
 from collections import defaultdict
 
+import numpy as np
 import pytest
 
 import forage_env
@@ -83,6 +84,24 @@ def test_a_tampered_model_is_refused(runs):
         f.write(b"\x00\x01")
     with pytest.raises(ValueError, match="tampered|not a complete run|sha256"):
         forage_env.load_team(bad)
+
+
+def test_a_policy_refuses_observations_it_cannot_act_on(runs):
+    """NaN, a wrong shape, a missing or unknown agent: a ValueError naming it, never an
+    action from garbage."""
+    policy = forage_env.load_team(os.path.join(runs, "marl", "seed-0"))
+    env = forage_env.parallel_env(os.path.join(ROOT, "tests", "data", "eval.toml"), cell="marl")
+    obs, _ = env.reset(seed=policy.seed, options={"phase": "eval"})
+    policy(obs)
+    bad = dict(obs, leader=np.full_like(obs["leader"], np.nan))
+    with pytest.raises(ValueError, match="observations\\['leader'\\]: not finite"):
+        policy(bad)
+    with pytest.raises(ValueError, match="shape"):
+        policy(dict(obs, leader=obs["leader"][:, :-1]))
+    with pytest.raises(ValueError, match="none for leader"):
+        policy({a: o for a, o in obs.items() if a != "leader"})
+    with pytest.raises(ValueError, match="unknown agents x"):
+        policy(dict(obs, x=obs["leader"]))
 
 
 def test_reset_phase_is_checked():

@@ -24,6 +24,14 @@ check "centralised saves the central network" test "$(models "$work/runs/central
 check "shared-dqn saves the shared network" test "$(models "$work/runs/shared-dqn/seed-0")" = "shared.pt "
 check "config.toml names save_models when true" grep -q "^save_models = true$" "$work/runs/sharing/seed-0/config.toml"
 
+# A model file deleted with its manifest entry: damaged, for status as for run.
+mkdir -p "$work/nomodel/marl"
+cp -r "$work/runs/marl/seed-0" "$work/nomodel/marl/seed-0"
+rm "$work/nomodel/marl/seed-0/agent-2.pt"
+python3 -c 'import json,sys; p=sys.argv[1]; m=json.load(open(p)); del m["files"]["agent-2.pt"]; json.dump(m, open(p, "w"), indent=2)' "$work/nomodel/marl/seed-0/manifest.json"
+"$forage" status "$work/nomodel" > "$work/nomodel.out" 2>&1
+check "model file and entry deleted: damaged" grep -q "^marl/seed-0 *damaged .*does not list agent-2.pt" "$work/nomodel.out"
+
 # The run's seed and episodes (the defaults): the run's eval.csv and traces, every approach.
 for cell in sharing marl centralised shared-dqn; do
   run=$work/runs/$cell/seed-0
@@ -106,6 +114,22 @@ check "tampered model: exit 1" test $? -eq 1
 check "tampered model: names the file" grep -q "^forage: eval: .*tampered.*leader.pt: sha256 differs" "$work/tampered.out"
 check "tampered model: nothing written" test ! -e "$work/ev-tampered"
 
+# --out is replaced only when it holds nothing but what its eval.json lists: not the run
+# itself with an eval.json put in it, not an output with a user's file added.
+cp -r "$run" "$work/own"
+cp "$work/ev/sharing/eval.json" "$work/own/"
+"$forage" eval "$work/own" --out "$work/own" > "$work/own.out" 2>&1
+check "--out the run itself: exit 1" test $? -eq 1
+check "--out the run itself: says what it holds" grep -q "holds what its eval.json does not list (.*train.csv" "$work/own.out"
+check "--out the run itself: kept" cmp "$run/train.csv" "$work/own/train.csv"
+echo "mine" > "$work/ev/sharing/notes.txt"
+"$forage" eval "$run" --out "$work/ev/sharing" > "$work/notes.out" 2>&1
+check "--out with a user's file: exit 1" test $? -eq 1
+check "--out with a user's file: kept" test "$(cat "$work/ev/sharing/notes.txt")" = "mine"
+rm "$work/ev/sharing/notes.txt"
+"$forage" eval "$run" --out "$work/ev/sharing" > "$work/again-out.out" 2>&1
+check "--out of its own output: replaced" test $? -eq 0
+
 # Not a run: exit 2.
 "$forage" eval "$work/nowhere" --out "$work/ev-nowhere" > "$work/nowhere.out" 2>&1
 check "no run: exit 2" test $? -eq 2
@@ -129,6 +153,9 @@ check "no models: nothing written" test ! -e "$work/ev-plain"
 sha_before=$(grep '"config_sha256"' "$prun/manifest.json")
 cp "$prun/eval.csv" "$work/plain-eval.csv"
 sed 's/^\[run\]$/[run]\nsave_models = true/' "$plain" > "$work/models.toml"
+"$forage" status "$work/plain" "$work/models.toml" > "$work/st-models.out" 2>&1
+check "asking for models: status agrees with run, not done" test $? -eq 1
+check "asking for models: status says why" grep -q "^sharing/seed-0 *missing *no model files" "$work/st-models.out"
 "$forage" run "$work/models.toml" --out "$work/plain" --only sharing/seed-0 > "$work/rerun.out" 2>&1
 check "asking for models: rerun, said so" grep -q "^rerun sharing/seed-0: its results have no model files" "$work/rerun.out"
 check "asking for models: model files now" test "$(models "$prun")" = "leader.pt ally-1.pt ally-2.pt "

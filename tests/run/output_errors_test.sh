@@ -16,15 +16,27 @@ only=sharing/seed-0
 # A read-only file system (/proc).
 "$forage" run "$suite" --out /proc/forage-results --only "$only" > "$work/ro.out" 2>&1
 rc=$?
-check "read-only: non-zero exit" test $rc -ne 0
+check "read-only: exit 2, a bad option" test $rc -eq 2
 check "read-only: message names the directory" grep -q "cannot create directory /proc/forage-results" "$work/ro.out"
 
 # A parent that is a file.
 touch "$work/file"
 "$forage" run "$suite" --out "$work/file/results" --only "$only" > "$work/nd.out" 2>&1
 rc=$?
-check "not a directory: non-zero exit" test $rc -ne 0
+check "not a directory: exit 2, a bad option" test $rc -eq 2
 check "not a directory: message" grep -q "Not a directory" "$work/nd.out"
+"$forage" run "$suite" --out "$work/file" --only "$only" > "$work/isfile.out" 2>&1
+check "--out a file: exit 2" test $? -eq 2
+check "--out a file: says so" grep -q "exists and is not a directory" "$work/isfile.out"
+ln -s "$work/nowhere" "$work/dangling"
+"$forage" run "$suite" --out "$work/dangling" --only "$only" > "$work/dangling.out" 2>&1
+check "--out a dangling symlink: exit 2" test $? -eq 2
+check "--out a dangling symlink: says so" grep -q "is a symbolic link to nothing" "$work/dangling.out"
+check "--out a dangling symlink: nothing made" test ! -e "$work/nowhere"
+# A refused run leaves no directory (here: more memory than --max-memory allows).
+"$forage" run "$suite" --out "$work/refused" --only "$only" --max-memory 1K > /dev/null 2>&1
+check "refused run: exit 1" test $? -eq 1
+check "refused run: no directory made" test ! -e "$work/refused"
 
 # A full disk: earlier complete results survive a failed rerun.
 "$forage" run "$suite" --out "$work/res" --only "$only" > /dev/null 2>&1

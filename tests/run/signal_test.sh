@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# SIGTERM and SIGINT end `forage run` cleanly: the runs in flight stop at their next
+# SIGTERM, SIGINT and SIGHUP end `forage run` cleanly: the runs in flight stop at their next
 # episode and remove their temporary directories, the message says which runs were
 # complete and which not, the exit code is 128 + the signal, and a rerun resumes.
 # While a run trains, its temporary directory exists, so forage status says "running".
@@ -17,7 +17,7 @@ sed -e 's/^seeds = .*/seeds = [0, 1]/' -e 's/^total_episodes = .*/total_episodes
 "$forage" validate "$work/long.toml" > /dev/null
 check "long suite valid" test $? -eq 0
 
-for sig in TERM INT; do
+for sig in TERM INT HUP; do
   out=$work/res-$sig
   "$forage" run "$work/long.toml" --out "$out" --jobs 2 --only sharing/seed-0 --only marl/seed-0 \
     > "$work/$sig.log" 2>&1 &

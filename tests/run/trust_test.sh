@@ -6,7 +6,8 @@
 #  - two suite files with one suite name in one invocation are an error naming both;
 #    the same file twice is one suite (no run copied onto itself);
 #  - a run directory of another config is refused without --force;
-#  - a user's file or folder at a run's path is never replaced;
+#  - a user's file or folder at a run's path is never replaced, nor a directory holding
+#    anything its forage manifest does not list;
 #  - a failed copy is a failed run (exit 1);
 #  - forage status exits 1 while runs are missing or damaged, 2 for a regular file.
 # Usage: trust_test.sh FORAGE REPO_DIR
@@ -132,8 +133,112 @@ sed -e 's/^allies = .*/allies = 10000/' -e 's/^size = .*/size = 4096/' "$suite" 
 (ulimit -v 8000000; "$forage" run "$work/huge.toml" --out "$work/huge" --only sharing/seed-0) > "$work/huge.log" 2>&1
 check "huge team: refused" grep -q "sharing/seed-0 refused: it needs about .* GB" "$work/huge.log"
 
+# forage removes only what it can prove it wrote: a foreign manifest.json, a file its
+# manifest does not list, or a manifest of another seed keeps the directory as it is.
+prove() {  # prove NAME MESSAGE: the prepared $work/mine/marl/seed-0 is refused and kept
+  local before
+  before=$(cd "$work/mine/marl/seed-0" && find . -type f -exec md5sum {} + | sort)
+  "$forage" run "$suite" --out "$work/mine" --only marl/seed-0 > "$work/mine-$1.log" 2>&1
+  check "$1: exit 1" test $? -eq 1
+  check "$1: says why" grep -q "$2" "$work/mine-$1.log"
+  check "$1: every file kept" test "$(cd "$work/mine/marl/seed-0" && find . -type f -exec md5sum {} + | sort)" = "$before"
+}
+mkdir -p "$work/mine/marl/seed-0"
+echo '{"not": "forage"}' > "$work/mine/marl/seed-0/manifest.json"
+echo "keep me" > "$work/mine/marl/seed-0/precious.txt"
+prove "foreign manifest" "is no manifest forage can read.*move it away"
+rm -r "$work/mine"
+"$forage" run "$suite" --out "$work/mine" --only marl/seed-0 > /dev/null 2>&1
+truncate -s 0 "$work/mine/marl/seed-0/eval.csv"
+echo "keep me" > "$work/mine/marl/seed-0/precious.txt"
+prove "damaged run with a user's file" "holds what its manifest does not list (precious.txt)"
+rm "$work/mine/marl/seed-0/precious.txt"
+sed -i 's/"seed": 0,/"seed": 5,/' "$work/mine/marl/seed-0/manifest.json"
+prove "manifest of another seed" "says seed 5"
+sed -i 's/"seed": 5,/"seed": 0,/' "$work/mine/marl/seed-0/manifest.json"
+"$forage" run "$suite" --out "$work/mine" --only marl/seed-0 > "$work/mine-rerun.log" 2>&1
+check "damaged run of its own files only: rerun" grep -q "rerun marl/seed-0: damaged" "$work/mine-rerun.log"
+echo "keep me" > "$work/mine/marl/seed-0/precious.txt"
+"$forage" run "$work/tiny-copy.toml" --out "$work/mine" --only marl/seed-0 --force > "$work/mine-force.log" 2>&1
+check "--force with a user's file: exit 1" test $? -eq 1
+check "--force with a user's file: kept" test "$(cat "$work/mine/marl/seed-0/precious.txt")" = "keep me"
+
+# Two runners on one --out: the run is made once. The second waits for the first's lock
+# file, then skips the run it is making (or finds it complete, if it is already done).
+sed -e 's/^steps = .*/steps = 200/' -e 's/^total_episodes = .*/total_episodes = 60/' \
+  -e 's/^"run.episodes_per_lifetime" = .*/"run.episodes_per_lifetime" = [20, 60, 60]/' \
+  "$suite" > "$work/long.toml"
+"$forage" run "$work/long.toml" --out "$work/two" --only marl/seed-0 > "$work/two-a.log" 2>&1 &
+first=$!
+for _ in $(seq 300); do [ -e "$work/two/marl/.seed-0.lock" ] && break; sleep 0.05; done
+"$forage" status "$work/two" > "$work/two-status.log" 2>&1
+check "a held lock: status says running" grep -q "^marl/seed-0 *running *a forage process holds its lock" "$work/two-status.log"
+"$forage" run "$work/long.toml" --out "$work/two" --only marl/seed-0 > "$work/two-b.log" 2>&1
+check "second runner: exit 0" test $? -eq 0
+check "second runner: says the first is making it" grep -q "skip marl/seed-0: another forage process is making it" "$work/two-b.log"
+wait $first
+check "first runner: exit 0" test $? -eq 0
+check "the run made once" test "$(cat "$work/two-a.log" "$work/two-b.log" | grep -c "done marl/seed-0")" -eq 1
+# A temporary directory of a live unrelated pid and of another host, with the lock free:
+# status says interrupted, and run clears them.
+mkdir -p "$work/two/marl/.seed-1.tmp-1@$(hostname -s)" "$work/two/marl/.seed-1.tmp-1@elsewhere"
+( exec 9> "$work/two/marl/.seed-1.lock" )
+"$forage" status "$work/two" > "$work/two-status2.log" 2>&1
+check "stale temporaries, lock free: interrupted" grep -q "^marl/seed-1 *interrupted" "$work/two-status2.log"
+"$forage" run "$suite" --out "$work/two" --only marl/seed-1 > /dev/null 2>&1
+check "run clears them" test -z "$(ls -A "$work/two/marl" | grep tmp-)"
+
+# A suite is a regular file with a table: not a FIFO (no hang), a device or an empty file.
+mkfifo "$work/fifo.toml"
+: > "$work/empty.toml"
+printf '# only a comment\n' > "$work/comment.toml"
+for f in "$work/fifo.toml" /dev/null "$work/empty.toml" "$work/comment.toml"; do
+  timeout 60 "$forage" validate "$f" > "$work/bad-suite.log" 2>&1
+  check "suite $f: exit 2" test $? -eq 2
+  check "suite $f: says why" grep -q "is not a regular file\|holds no table" "$work/bad-suite.log"
+done
+
+# --max-memory: neither negative nor more than the machine has.
+for bad in -5 99999999999999999999 100000000G; do
+  "$forage" run "$suite" --out "$work/mem" --max-memory "$bad" > "$work/mem.log" 2>&1
+  check "--max-memory $bad: exit 2" test $? -eq 2
+  check "--max-memory $bad: nothing written" test ! -e "$work/mem"
+done
+
+# --set KEY=VALUE: a one-off change recorded in the run's config; a bad key or form is
+# exit 2 with nothing written.
+"$forage" run "$suite" --out "$work/set" --only marl/seed-0 --set env.allies=1 \
+  --set env.move_order=sequential > "$work/set.log" 2>&1
+check "--set: exit 0" test $? -eq 0
+check "--set: recorded in config.toml" grep -q '^allies = 1$' "$work/set/marl/seed-0/config.toml"
+check "--set: a bare word is a string" grep -q '^move_order = "sequential"$' "$work/set/marl/seed-0/config.toml"
+"$forage" run "$suite" --out "$work/set" --only marl/seed-0 > "$work/set2.log" 2>&1
+check "--set then without: another config, refused" grep -q "holds the results of another config" "$work/set2.log"
+for bad in env.sise=3 noequals env.allies=x; do
+  "$forage" run "$suite" --out "$work/setbad" --only marl/seed-0 --set "$bad" > "$work/setbad-$bad.log" 2>&1
+  check "--set $bad: exit 2" test $? -eq 2
+  check "--set $bad: nothing written" test ! -e "$work/setbad"
+done
+check "--set env.sise=3: names the key" grep -q "env.sise" "$work/setbad-env.sise=3.log"
+
+# A run of the same config under the same --root is copied from whatever suite made it:
+# here suite "twin-b" (another name, the same cells) after suite "tiny" ran.
+sed 's/^name = "tiny"/name = "twin-b"/' "$suite" > "$work/twin-b.toml"
+"$forage" run "$suite" --root "$work/shared" --only tiny/marl/seed-0 > /dev/null 2>&1
+"$forage" run "$work/twin-b.toml" --root "$work/shared" --only twin-b/marl/seed-0 > "$work/twin-b.log" 2>&1
+check "across suites: exit 0" test $? -eq 0
+check "across suites: copied, not trained" grep -q "^copy twin-b/marl/seed-0: same config as tiny/marl/seed-0" "$work/twin-b.log"
+check "across suites: the copy names its source" grep -q '"same_as": "tiny/marl/seed-0"' "$work/shared/twin-b/marl/seed-0/manifest.json"
+rm -r "$work/shared/twin-b"
+"$forage" run "$work/twin-b.toml" --root "$work/shared" --only twin-b/marl/seed-0 --numerics native > "$work/twin-n.log" 2>&1
+check "across suites, other numerics: trained, not copied" grep -q "^done twin-b/marl/seed-0" "$work/twin-n.log"
+
 # forage status on a regular file.
 "$forage" status "$suite" > "$work/stfile" 2>&1
 check "status of a file: exit 2" test $? -eq 2
+mkdir -p "$work/nothing"
+"$forage" status "$work/nothing" > "$work/stempty" 2>&1
+check "status of an empty directory: exit 2" test $? -eq 2
+check "status of an empty directory: says so" grep -q "holds no runs" "$work/stempty"
 
 finish

@@ -185,6 +185,7 @@ TEST_CASE("TOML syntax error", "[loader]") {
   const SuiteError twice = ErrorOf("[env]\nsize = 5\nsize = 6\n");
   CHECK(twice.line() == 3);
   CHECK_THAT(std::string(twice.what()), Contains("TOML syntax error"));
+  CHECK_THAT(std::string(twice.what()), Contains("a key or table defined twice"));
 }
 
 TEST_CASE("The [suite] table", "[loader]") {
@@ -367,8 +368,7 @@ TEST_CASE("ResolvedToml includes every recorded key, and only known keys", "[loa
                                                      "epsilon", "mutation"});
 }
 
-TEST_CASE("run.save_models is named only when true, and outside config_sha256's text",
-          "[loader]") {
+TEST_CASE("run.save_models is named only when true, and outside config_sha256's text", "[loader]") {
   Config c = Parse("");
   CHECK(ResolvedToml(c).find("save_models") == std::string::npos);
   const std::string results_text = ResolvedToml(c, 0, /*results_only=*/true);
@@ -724,6 +724,21 @@ TEST_CASE("an integer beyond 32 bits names the key's range", "[loader]") {
 
 // The bad-suite corpus (tests/data/bad, which tests/cli_test.sh runs through the CLI): each
 // file fails to load at its place, naming its key, with its hint.
+TEST_CASE("a float that underflows is an error; -0.0 is 0.0", "[loader]") {
+  ExpectError("[dqn]\nlearning_rate = 1e-400\n", 2, 17, "dqn.learning_rate", {"underflows to 0.0"});
+  ExpectError("[dqn]\nlearning_rate = 0.5e-999\n", 2, 17, "dqn.learning_rate",
+              {"underflows to 0.0"});
+  CHECK(Parse("[dqn]\nlearning_rate = 0.0e-400\n").dqn.learning_rate == 0.0);
+  // Two zeros of a sweep are one value: one cell name twice, or, named apart, one config
+  // (the same resolved text, so the same sha: trained once and copied).
+  CHECK_THROWS_WITH(ParseSuite("[[sweep]]\n\"mutation.sigma\" = [0.0, -0.0]\n", "x.toml"),
+                    Contains("two cells are both named"));
+  const Suite s =
+      ParseSuite("[[sweep]]\n\"mutation.sigma\" = [0.0, -0.0]\nname = [\"a\", \"b\"]\n", "x.toml");
+  REQUIRE(s.cells.size() == 2);
+  CHECK(ResolvedToml(s.cells[0].config) == ResolvedToml(s.cells[1].config));
+}
+
 TEST_CASE("the bad-suite corpus fails with the expected messages", "[loader]") {
   struct Entry {
     std::string file, where, key, hint;
@@ -752,6 +767,7 @@ TEST_CASE("the bad-suite corpus fails with the expected messages", "[loader]") {
        "100000 cells x 2 seeds = 200000 runs; a suite expands to at most 100000 runs"},
       {"int_beyond_range.toml", "3:9", "env.steps",
        "value 9223372036854775807 is out of range: must be 1 to 100000000"},
+      {"key_twice_in_a_sweep.toml", "3:", "", "a key or table defined twice"},
   };
   std::vector<std::string> listed;
   for (const Entry& entry : corpus) {

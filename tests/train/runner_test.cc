@@ -1,17 +1,18 @@
 // The runner: determinism across repeats and across --jobs, resume, the result files.
-#include <catch2/catch.hpp>
+#include "train/runner.h"
 
 #include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <filesystem>
 #include <sstream>
 #include <string>
 
-#include "results/run_dir.h"
 #include "core/files.h"
-#include "train/runner.h"
+#include "results/run_dir.h"
 #include "suite/loader.h"
 #include "support/test_files.h"
+#include "train/progress.h"
 
 namespace forage {
 namespace {
@@ -81,8 +82,8 @@ TEST_CASE("a run writes every result file, and the same seed gives the same resu
     o.jobs = 2;
     REQUIRE(RunSuite(suite, o) == 0);
     RequireSameResults(a, b);
-    for (const char* f : {"manifest.json", "train.csv", "eval.csv", "rewards.csv", "roles.csv", "timing.csv",
-                          "cost.csv", "config.toml"}) {
+    for (const char* f : {"manifest.json", "train.csv", "eval.csv", "rewards.csv", "roles.csv",
+                          "timing.csv", "cost.csv", "config.toml"}) {
       REQUIRE(fs::exists(fs::path(a) / "default" / "seed-1" / f));
     }
     // Different seeds differ.
@@ -113,19 +114,21 @@ TEST_CASE("train.csv has a row per training episode with the paper's columns") {
   int rows = 0;
   for (std::string line; std::getline(in, line);) {
     // Lifetime 0: no allies (active_allies 0); lifetime 1: both allies.
-    REQUIRE(line.rfind(std::to_string(rows) + "," + std::to_string(rows) + "," +
-                           (rows == 0 ? "0," : "2,"),
-                       0) == 0);
+    REQUIRE(line.rfind(
+                std::to_string(rows) + "," + std::to_string(rows) + "," + (rows == 0 ? "0," : "2,"),
+                0) == 0);
     ++rows;
   }
   REQUIRE(rows == 2);
   const std::string eval = ReadFile(dir + "/default/seed-2/eval.csv");
-  REQUIRE(eval.rfind("episode,team_resources,adversary_resources,success,leader_resources", 0) == 0);
+  REQUIRE(eval.rfind("episode,team_resources,adversary_resources,success,leader_resources", 0) ==
+          0);
   const std::string manifest = ReadFile(dir + "/default/seed-2/manifest.json");
-  for (const char* key : {"\"suite\": \"tiny\"", "\"cell\": \"default\"", "\"approach\": \"sharing\"",
-                          "\"seed\": 2", "\"config_sha256\"", "\"torch_version\"", "\"blas\"",
-                          "\"threads\": 1", "\"status\": \"complete\"", "\"wall_s\"", "\"cpu_s\"",
-                          "\"config\": {\"env\": {\"size\": 12"}) {
+  for (const char* key :
+       {"\"suite\": \"tiny\"", "\"cell\": \"default\"", "\"approach\": \"sharing\"", "\"seed\": 2",
+        "\"config_sha256\"", "\"torch_version\"", "\"blas\"", "\"threads\": 1",
+        "\"status\": \"complete\"", "\"wall_s\"", "\"cpu_s\"",
+        "\"config\": {\"env\": {\"size\": 12"}) {
     INFO(key);
     REQUIRE(manifest.find(key) != std::string::npos);
   }
@@ -193,7 +196,8 @@ TEST_CASE("a run identical to another is trained once and copied, unless it asks
   CHECK(mb.find("\"same_as\": \"tiny/default/seed-0\"") != std::string::npos);
   for (const char* f : {"train.csv", "eval.csv", "rewards.csv", "roles.csv", "cost.csv"}) {
     INFO(f);
-    CHECK(ReadFile(dir + "/tiny/default/seed-0/" + f) == ReadFile(dir + "/same/default/seed-0/" + f));
+    CHECK(ReadFile(dir + "/tiny/default/seed-0/" + f) ==
+          ReadFile(dir + "/same/default/seed-0/" + f));
   }
   // The run that asks for traces is not served by a copy without them: it runs, and
   // gives the same results (traces are extra output, not another result).
@@ -205,8 +209,8 @@ TEST_CASE("a run identical to another is trained once and copied, unless it asks
   // Resumed with a run of the untraced kind missing: the traced run, complete, can serve it.
   fs::remove_all(dir + "/same");
   REQUIRE(RunSuites({&b, &traced}, o) == 0);
-  CHECK(ReadFile(dir + "/same/default/seed-0/manifest.json").find("\"same_as\": \"traced/default/seed-0\"") !=
-        std::string::npos);
+  CHECK(ReadFile(dir + "/same/default/seed-0/manifest.json")
+            .find("\"same_as\": \"traced/default/seed-0\"") != std::string::npos);
 }
 
 TEST_CASE("an output directory that cannot be written is a clear error") {
@@ -218,6 +222,30 @@ TEST_CASE("an output directory that cannot be written is a clear error") {
   o.out_dir = file;  // a file, not a directory
   o.only = {"default/seed-0"};
   REQUIRE(RunSuite(suite, o) == 1);
+}
+
+TEST_CASE("in a log, progress says a heartbeat line between finished runs") {
+  std::FILE* out = std::tmpfile();
+  REQUIRE(out);
+  auto text = [&] {
+    std::fflush(out);
+    std::rewind(out);
+    std::string s;
+    for (int c; (c = std::fgetc(out)) != EOF;) s += static_cast<char>(c);
+    return s;
+  };
+  {
+    ProgressReport quiet(Progress::kLines, 2, 10, out, std::chrono::hours(1));
+    for (int i = 0; i < 5; ++i) quiet.Episode();
+  }
+  CHECK(text().empty());  // within the heartbeat: nothing
+  ProgressReport beat(Progress::kLines, 2, 10, out, std::chrono::milliseconds(0));
+  beat.Episode();
+  beat.Done("a/seed-0", 1, 2);
+  const std::string said = text();
+  CHECK(said.find("progress: runs 0/2  episodes 1/10  elapsed") == 0);
+  CHECK(said.find("\ndone a/seed-0 (1/2, 1/2 evaluation wins") != std::string::npos);
+  std::fclose(out);
 }
 
 }  // namespace

@@ -53,6 +53,8 @@ verify forged "$golden" "$work/forged"
 check "forged: exit 1" test $rc -eq 1
 check "forged: same facts, different results, file and line" \
   grep -q "$run: differs: same bit-deciding facts, different results: eval.csv line 3" "$work/forged.out"
+check "forged: names the column that differs" \
+  grep -q "eval.csv line 3, column team_resources: reference" "$work/forged.out"
 
 # A claim's verdict changed in the new results' report.
 cp -r "$golden" "$work/claim"
@@ -102,6 +104,13 @@ cp -r "$golden/$run" "$work/subset/$run"
 verify subset "$golden" "$work/subset"
 check "subset: exit 0" test $rc -eq 0
 check "subset: claims not compared" grep -q "claims not compared: the new results hold 1 of the reference's $runs" "$work/subset.out"
+
+# A report that cannot be written: exit 2, and the verdict printed all the same.
+touch "$work/afile"
+"$forage" verify "$golden" "$work/subset" --report "$work/afile/verification" > "$work/noreport.out" 2>&1
+check "unwritable report: exit 2" test $? -eq 2
+check "unwritable report: the verdict printed" grep -q "^verified 1 run(s)" "$work/noreport.out"
+check "unwritable report: says so" grep -q "forage: verify: the report: cannot write" "$work/noreport.out"
 
 # Bad input.
 verify missing "$golden" "$work/nowhere"

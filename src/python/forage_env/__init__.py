@@ -13,6 +13,7 @@ the same seed and team actions give the episode of `forage simulate --seed`.
 """
 
 import json
+import os
 
 import numpy as np
 
@@ -41,6 +42,42 @@ def _toml_value(key, value):
                      "(int, float, bool, str or a list of them)")
 
 
+SEED_MAX = 2**63 - 1  # forage's seeds: 0 to INT64_MAX, as `forage simulate --seed`
+PHASES = ("simulate", "eval")
+
+
+def _integer(name, value, lo, hi):
+    """value as an int in [lo, hi], else TypeError (not an integer: 1.7, True, "3") or
+    ValueError (out of range) naming it."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name}: {value!r} is not an integer")
+    if not lo <= int(value) <= hi:
+        raise ValueError(f"{name}: {int(value)} is not one of {lo}..{hi}")
+    return int(value)
+
+
+def _observations(core, agents, observations):
+    """The team's observations as float32 arrays of the window's shape, all finite, else
+    ValueError or TypeError naming the agent."""
+    if not isinstance(observations, dict):
+        raise TypeError(f"observations: a dict by agent name, not {type(observations).__name__}")
+    unknown = sorted(set(observations) - set(agents))
+    if unknown:
+        raise ValueError(f"observations: unknown agents {', '.join(map(str, unknown))}")
+    w = core.window
+    out = []
+    for a in agents:
+        if a not in observations:
+            raise ValueError(f"observations: none for {a}")
+        o = np.asarray(observations[a], dtype=np.float32)
+        if o.shape != (3, w, w):
+            raise ValueError(f"observations[{a!r}]: shape {o.shape}, the window's is {(3, w, w)}")
+        if not np.isfinite(o).all():
+            raise ValueError(f"observations[{a!r}]: not finite (NaN or infinity)")
+        out.append(o)
+    return out
+
+
 class ParallelEnv:
     """PettingZoo's ParallelEnv API, without importing PettingZoo (not in Debian)."""
 
@@ -49,6 +86,10 @@ class ParallelEnv:
     def __init__(self, suite, cell=None, render_mode=None, **overrides):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode {render_mode!r}: the one mode is 'rgb_array'")
+        if not isinstance(suite, (str, os.PathLike)):
+            raise TypeError(f"suite: a path, not {type(suite).__name__}")
+        if cell is not None and not isinstance(cell, str):
+            raise TypeError(f"cell: a cell's name (str), not {type(cell).__name__}")
         # Keys as in a suite file: "env.size" (pass with **{...}) or env__size.
         pairs = [(k.replace("__", "."), _toml_value(k, v)) for k, v in overrides.items()]
         self._core = EnvCore(str(suite), cell or "", pairs)
@@ -88,18 +129,32 @@ class ParallelEnv:
         same streams (seed 0 if none was given). options={"phase": "eval"} plays the worlds
         of a run's evaluation for that seed (default "simulate": those of `forage simulate`,
         the leader at the centre in the first episode)."""
+        if options is not None and not isinstance(options, dict):
+            raise TypeError(f"options: a dict, not {type(options).__name__}")
+        # Other keys are left alone, as PettingZoo's parallel_api_test passes one of its own.
         phase = (options or {}).get("phase", "simulate")
-        obs = self._core.reset(None if seed is None else int(seed), phase)
+        if phase not in PHASES:
+            raise ValueError(f"options: phase {phase!r} is none of {', '.join(PHASES)}")
+        if seed is not None:
+            seed = _integer("seed", seed, 0, SEED_MAX)
+        obs = self._core.reset(seed, phase)
         self.agents = list(self.possible_agents)
         return dict(zip(self.agents, obs)), {a: {} for a in self.agents}
 
     def step(self, actions):
         if not self.agents:
             raise RuntimeError("step() after the episode ended: call reset()")
+        if not isinstance(actions, dict):
+            raise TypeError(f"step(): actions is a dict by agent name, not {type(actions).__name__}")
         missing = [a for a in self.agents if a not in actions]
         if missing:
             raise ValueError(f"step(): no action for {', '.join(missing)}")
-        obs, outcomes = self._core.step([int(actions[a]) for a in self.possible_agents])
+        unknown = sorted(map(str, set(actions) - set(self.agents)))
+        if unknown:
+            raise ValueError(f"step(): unknown agents {', '.join(unknown)}")
+        team = [_integer(f"step(): the action of {a}", actions[a], 0, len(ACTIONS) - 1)
+                for a in self.possible_agents]
+        obs, outcomes = self._core.step(team)
         self._outcomes = outcomes
         done = self._core.step_count >= self._core.steps
         observations, rewards, infos = {}, {}, {}
@@ -170,7 +225,8 @@ class TeamPolicy:
         self.seed = core.seed
 
     def __call__(self, observations):
-        return dict(zip(self.agents, self._core.act([observations[a] for a in self.agents])))
+        return dict(zip(self.agents, self._core.act(_observations(self._core, self.agents,
+                                                                  observations))))
 
     def config_toml(self):
         """The run's config (every key), as its config.toml."""
