@@ -240,7 +240,8 @@ fuzz: deps
 
 # The confirmatory study (docs/confirmatory-plan.md): tuning, then the plan's seeds of every
 # primary cell, then the tuned cells, each stage from the plan's own commit (ci/study.sh
-# builds it in a worktree under BUILD). Resumable; the estimate is printed first.
+# builds it in a worktree under BUILD), then the claims report and the study's figures
+# (plots/out/confirmatory/). Resumable; the estimate is printed first.
 # `make confirmatory-timing` runs the timing rounds alone, on a quiet machine.
 .PHONY: confirmatory confirmatory-timing
 confirmatory: deps
@@ -249,6 +250,8 @@ confirmatory: deps
 	PYTHONPATH=plots $(PYTHON) -m forage_report tuning --root results --out results/tuning.md
 	bash ci/study.sh $(BUILD) $(JOBS) primary
 	bash ci/study.sh $(BUILD) $(JOBS) tuned
+	PYTHONPATH=plots $(PYTHON) -m forage_report claims --root results --out results/claims
+	PYTHONPATH=plots $(PYTHON) -m forage_report figures --root results --out plots/out/confirmatory --confirmatory suites/confirmatory/plan.toml
 
 confirmatory-timing: deps
 	bash ci/study.sh $(BUILD) 1 timing

@@ -4,8 +4,8 @@ import forage_results as R
 
 from . import plan as planmod
 from . import power_report, readings, report, tuning
-from . import (budget, compute_floor, figures, pareto, python_iql, replay, roles, sensitivity,
-               timing)
+from . import (budget, compare, compute_floor, figures, pareto, python_iql, replay, roles,
+               sensitivity, timing)
 
 
 def _power_args(p):
@@ -90,5 +90,7 @@ COMMANDS.update({
                       "floor", compute_floor.add_arguments),
     "python-iql": (python_iql.run, "the learning curve of examples/python_iql.py",
                    python_iql.add_arguments),
+    "compare": (compare.run, "a variant against a record: the keys that differ, and variant "
+                "minus record per cell with intervals (exploratory)", compare.add_arguments),
 })
 

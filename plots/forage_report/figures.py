@@ -440,7 +440,25 @@ def approach_label(a, split, short=False):
 
 def make_all(root, out, lr=0.001, compare_split=(10, 40), window=10, suites=None):
     """Write every figure the data allows (and aggregates.csv); returns the files written."""
-    res = R.load_root(root, suites=suites)
+    return draw_all(R.load_root(root, suites=suites), root, out, lr, compare_split, window)
+
+
+def confirmatory(root, out, plan_path, window=10):
+    """The figures of the confirmatory study's runs that count (forage_report.confirmatory),
+    at the plan's primary rate; returns the files written, [] while no run counts."""
+    from . import plan as planmod
+    from . import report
+    plan = planmod.load(plan_path)
+    st, _ = report.study(plan, root)
+    if not st.counted:
+        R.note("no confirmatory run counts under %s (%s): no figures" % (root, st.state))
+        return []
+    res = R.Results(root, st.counted)
+    return draw_all(res, root, out, plan.learning_rate, (10, 40), window)
+
+
+def draw_all(res, root, out, lr=0.001, compare_split=(10, 40), window=10):
+    """make_all's figures from the runs of res (an R.Results)."""
     os.makedirs(out, exist_ok=True)
     written = []
     lrs = res.lrs()
@@ -505,13 +523,19 @@ def add_arguments(p):
                    help="sharing split L,E for Figs. 3-6 and the learning curves (default 10,40)")
     p.add_argument("--window", type=int, default=10, help="learning-curve moving average")
     p.add_argument("--suites", help="comma-separated suite names: only their runs (default: all)")
+    p.add_argument("--confirmatory", metavar="PLAN",
+                   help="the confirmatory study of this plan instead: its runs that count, at "
+                        "its primary rate (--lr, --compare-split and --suites are ignored)")
 
 
 def run(a):
     try:
         R.check_root(a.root)
-        written = make_all(a.root, a.out, a.lr, R.parse_split(a.compare_split), a.window,
-                           R.parse_suites(a.suites))
+        if a.confirmatory:
+            written = confirmatory(a.root, a.out, a.confirmatory, a.window)
+        else:
+            written = make_all(a.root, a.out, a.lr, R.parse_split(a.compare_split), a.window,
+                               R.parse_suites(a.suites))
     except R.ResultsError as e:
         print("error: %s" % e, file=sys.stderr)
         return 1
