@@ -10,7 +10,8 @@
 
 namespace forage::cli {
 
-// The exit codes of every subcommand (docs/cli.md): a signal stop is 128 + the signal.
+// The exit codes of every subcommand (docs/architecture.md): a signal stop is 128 + the
+// signal.
 enum ExitCode : int {
   kExitOk = 0,
   kExitFailed = 1,    // a run or a check failed

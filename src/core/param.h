@@ -1,7 +1,7 @@
 // The one declaration of a parameter: its default, its unit, its valid values and a doc
 // line. Settings structs in each layer are generated from lists of FORAGE_PARAM rows; the
 // suite loader, `forage params` and the manifest all read the same rows through
-// ParamCheck and the registry in suite/params.h.
+// ParamCheck and the registry in config/config.h.
 #pragma once
 
 #include <cstdint>

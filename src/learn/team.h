@@ -1,4 +1,4 @@
-// The three ways a team decides and learns, behind one torch-free interface so that the
+// The four ways a team decides and learns, behind one torch-free interface so that the
 // runner, the CLI and the simulator never include torch.
 //
 //   sharing      one DQN leader learns; at the end of every lifetime each ally receives a
@@ -7,6 +7,8 @@
 //   marl         every team agent is an independent DQN learner.
 //   centralised  one DQN sees every team agent's window (stacked channels) and has a
 //                head of Q-values per agent.
+//   shared-dqn   one DQN every team agent acts on, trained on all their transitions
+//                (parameter sharing, beyond the paper).
 #pragma once
 
 #include <cstdint>
