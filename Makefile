@@ -14,8 +14,8 @@ DEPS := g++ cmake make git python3 libtorch-dev libcli11-dev libtomlplusplus-dev
         libbenchmark-dev libbenchmark-tools nlohmann-json3-dev libssl-dev libopenblas0-openmp libopenblas0-pthread python3-matplotlib \
         python3-numpy python3-pil python3-scipy python3-dev pybind11-dev python3-pytest python3-torch python3-statsmodels
 
-# The paper suites (seeds 0-4 of every cell) and the seeds that decide b3, x1 and d2
-# (issue 14: seeds 5-9 of the sharing splits, 5-7 of shared-dqn, 5 of the lr 0.01 cells).
+# The paper suites (seeds 0-4 of every cell) and the seeds added for b3, x1 and d2
+# (suites/seeds/: seeds 5-9 of the sharing splits, 5-7 of shared-dqn, 5 of the lr 0.01 cells).
 PAPER_SUITES := suites/paper/sharing.toml suites/paper/approaches.toml suites/paper/paper-lr.toml \
                 suites/seeds/sharing.toml suites/seeds/approaches.toml suites/seeds/paper-lr.toml
 
@@ -149,9 +149,10 @@ plots: deps
 clean:
 	rm -rf $(BUILD)
 
-# Where roles emerge (issue 7): the reward weights we x wa over {0, 0.5, 1, 2}^2 and the
-# mutation sigma over 0.01-0.3 (two suite files: the sweeps of one file multiply), sharing
-# 10 x 40, 3 seeds; over an hour of training (the estimate is printed first). Resumable.
+# Where roles emerge (docs/roles-and-sensitivity.md): the reward weights we x wa over
+# {0, 0.5, 1, 2}^2 and the mutation sigma over 0.01-0.3 (two suite files: the sweeps of one
+# file multiply), sharing 10 x 40, 3 seeds; over an hour of training (the estimate is
+# printed first). Resumable.
 # Then the role index of every run (results/roles_index.csv) and the figures.
 SENS_SUITES := suites/sensitivity.toml suites/sensitivity-sigma.toml
 .PHONY: sensitivity replay-demo
@@ -163,10 +164,9 @@ sensitivity: build
 	PYTHONPATH=plots $(PYTHON) -m forage_report sensitivity --root results --out plots/out/sensitivity --seeds 0,1,2 && \
 	echo "== make sensitivity took $$(( ($$(date +%s) - start) / 60 )) min"
 
-# The readings audit (issue 14, docs/readings.md): every reading of an open point of the
-# paper that could change a claim, run (resumable; the SPEC and Adam cells are copies of
-# the paper suites' runs) and reported per claim in results/readings.md and
-# plots/out/readings.png.
+# The readings audit (docs/readings.md): every reading of an open point of the paper that
+# could change a claim, run (resumable; the SPEC and Adam cells are copies of the paper
+# suites' runs) and reported per claim in results/readings.md and plots/out/readings.png.
 # forage run copies a run only from a complete one of the suites it is given, so the
 # paper suites the copies come from are named first (their complete runs are skipped).
 READINGS_SUITES := suites/readings/sharing.toml suites/readings/optimizer.toml
@@ -177,8 +177,8 @@ readings: build
 	$(BUILD)/forage run $(READINGS_SOURCES) $(READINGS_SUITES) --root results --jobs $(JOBS)
 	PYTHONPATH=plots $(PYTHON) -m forage_report readings --root results --out results/readings --figure plots/out
 
-# Verdicts that decide (issue 14): the seeds the claims report says would decide b3, x1
-# and d2 (10 or fewer per cell), added to the paper suites' 0-4 (resumable). They are part
+# The pilot's added seeds (suites/seeds/): the seeds b3, x1 and d2 need by the spread of
+# the paper suites' 0-4 (10 or fewer per cell), added to those (resumable). They are part
 # of PAPER_SUITES, so make plots pools them and make reproduce reruns them; make seeds
 # runs them alone into results/.
 SEED_SUITES := suites/seeds/sharing.toml suites/seeds/approaches.toml suites/seeds/paper-lr.toml
@@ -187,9 +187,9 @@ seeds: build
 	@echo "== make seeds: $$($(BUILD)/forage list $(SEED_SUITES) --jobs $(JOBS) | tail -n 1)"
 	$(BUILD)/forage run $(SEED_SUITES) --root results --jobs $(JOBS)
 
-# The training budget (issue 15): the four approaches at 400, 800 and 1,600 training
-# episodes, 3 seeds (resumable; the 400-episode cells are copies of the approaches suite's
-# runs, named first so that they can be copied), then wins against the budget.
+# The training budget (docs/paper-results.md): the four approaches at 400, 800 and 1,600
+# training episodes, 3 seeds (resumable; the 400-episode cells are copies of the approaches
+# suite's runs, named first so that they can be copied), then wins against the budget.
 BUDGET_SOURCES := suites/paper/approaches.toml
 .PHONY: budget
 budget: build

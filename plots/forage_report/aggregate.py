@@ -1,5 +1,5 @@
-"""Per-seed views of the evaluation wins beside Figs. 1-6 (issue "verdicts at their stated
-level"): every seed shown, and the rliable-style aggregates over seeds.
+"""Per-seed views of the evaluation wins beside Figs. 1-6: every seed shown, and the
+rliable-style aggregates over seeds.
 
     strip_wins       the win rate of every seed per cell (the sharing splits, the
                      approaches), the mean with its t interval, n under each cell

@@ -1,4 +1,4 @@
-"""The training budget (issue 15, beyond the paper): does the ranking of the approaches
+"""The training budget (beyond the paper): does the ranking of the approaches
 change when they train longer?
 
     python3 -m forage_report budget --root results --out results/budget [--figure plots/out]

@@ -6,8 +6,8 @@ the network-work floor that `forage list` estimates for it.
 
 ESTIMATES is `forage list --csv SUITES...` (suite, cell, approach, runs, estimated_s): the
 cost model of src/learn/cost_model.cc, i.e. the multiply-adds of every update and forward
-pass at the rates bench/learn_bench.cc measured, plus the simulator. It is the floor the
-reproduce issue states (about 100 minutes on 2 cores for the paper's suites). Each
+pass at the rates bench/learn_bench.cc measured, plus the simulator: what the runs would
+cost with nothing but the network work and the simulator on their cores. Each
 complete run under ROOT whose (suite, cell) is listed counts once: a run copied from an
 identical one (`same_as` in its manifest) is not counted again, since it cost nothing.
 

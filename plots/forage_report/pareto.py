@@ -1,5 +1,5 @@
 """Success per unit of compute: evaluation wins against training cost, with the Pareto
-frontier (beyond the paper; issue 15).
+frontier (beyond the paper).
 
     python3 -m forage_report pareto --root results --out plots/out [--lr 0.001]
         [--compare-split 10,40] [--suites sharing,approaches,paper-lr]

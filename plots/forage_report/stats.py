@@ -349,8 +349,8 @@ def profile_band(scores, taus, level=LEVEL):
 
 
 def percentile_bootstrap_diff(a, b, level=LEVEL, seed=BOOT_SEED, n_boot=N_BOOT):
-    """The percentile bootstrap of mean(a) - mean(b) that this project's reports used before
-    (kept to show in tests/plots/test_coverage.py that it does not hold its level)."""
+    """The percentile bootstrap of mean(a) - mean(b): no report uses it;
+    tests/plots/test_coverage.py shows that it does not hold its level at 3 and 5 seeds."""
     a, b = _clean(a), _clean(b)
     rng = np.random.default_rng(seed)
     ma = a[rng.integers(0, len(a), (n_boot, len(a)))].mean(axis=1)

@@ -21,7 +21,8 @@ std::int64_t IntKey(const ordered_json& j, const char* key, const std::string& p
   return j[key].get<std::int64_t>();
 }
 
-// Facts, provenance and timing are absent from older manifests: "" or 0 then.
+// Facts, provenance and timing a manifest may lack read as "" or 0: the reader takes
+// manifests of every forage version.
 std::string OptionalString(const ordered_json& j, const char* key, const std::string& path) {
   return j.contains(key) ? StringKey(j, key, path) : "";
 }

@@ -40,7 +40,8 @@ struct Manifest {
   // Provenance and timing.
   std::string cpu_model, forage_version, git_commit, started_utc, finished_utc;
   double wall_s = 0, cpu_s = 0;
-  // What the run wrote, in order; has_files is false in manifests from before forage 0.2.
+  // What the run wrote, in order; has_files is false when the manifest lists no files
+  // (InspectRun then asks only that every run file exists and is not empty).
   std::vector<FileEntry> files;
   bool has_files = true;
   nlohmann::ordered_json config;  // the resolved config, table by table

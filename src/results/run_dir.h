@@ -24,8 +24,8 @@ struct RunCheck {
 };
 
 // Whether DIR holds a complete run: the manifest parses, its status is complete, and
-// every file it lists has its recorded size and sha256 (a manifest from before the
-// checksums: every run file exists and is not empty).
+// every file it lists has its recorded size and sha256 (a manifest that lists no files:
+// every run file exists and is not empty).
 RunCheck InspectRun(const std::string& dir);
 
 // The lines of a result file that must be identical between two runs of one config with

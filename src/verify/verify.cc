@@ -150,7 +150,7 @@ std::map<std::string, Claim> ReadClaims(const std::string& root) {
                depends = index("depends_on");
   for (size_t r = 1; r < rows.size(); ++r) {
     if (std::max({id, lr, verdict}) >= rows[r].size()) continue;
-    // Records written before the depends_on column: e1 and e2 are the timing claims.
+    // Without a depends_on column, e1 and e2 are the timing claims.
     const std::string base = rows[r][id].substr(0, rows[r][id].find('.'));
     const bool timing = depends < rows[r].size() ? rows[r][depends] == "timing"
                                                  : base == "e1" || base == "e2";
@@ -171,7 +171,8 @@ std::string DescribeFacts(const Manifest& m) {
   for (const char* k : {"blas_variant", "cpu_model", "forage_version"}) {
     out += std::string(";") + k + "=" + results::KeyText(m, k);
   }
-  // Only runs made under an analysis plan name one: the facts of the others read as before.
+  // Only runs made under an analysis plan name one; the facts of the others have no
+  // plan_sha256.
   if (!m.plan_sha256.empty()) out += ";plan_sha256=" + m.plan_sha256;
   return out;
 }
