@@ -18,6 +18,34 @@ DEPS := g++ cmake make git python3 libtorch-dev libcli11-dev libtomlplusplus-dev
 # (suites/seeds/: seeds 5-9 of the sharing splits, 5-7 of shared-dqn, 5 of the lr 0.01 cells).
 PAPER_SUITES := suites/paper/sharing.toml suites/paper/approaches.toml suites/paper/paper-lr.toml \
                 suites/seeds/sharing.toml suites/seeds/approaches.toml suites/seeds/paper-lr.toml
+# Their names, as the reports' --suites takes them: the name of each file's [suite] table
+# (not its file name: suites/seeds/sharing.toml is seeds-sharing).
+comma := ,
+space := $(subst ,, )
+suite_names = $(subst $(space),$(comma),$(strip $(shell sed -s -n '/^\[suite\]/,/^\[/s/^name *= *"\([^"]*\)".*/\1/p' $(1))))
+PAPER_SUITE_NAMES := $(call suite_names,$(PAPER_SUITES))
+ifneq ($(words $(PAPER_SUITES)),$(words $(subst $(comma),$(space),$(PAPER_SUITE_NAMES))))
+$(error PAPER_SUITES: every file needs a [suite] name; found $(PAPER_SUITE_NAMES))
+endif
+
+# $(call report,ROOT,PLOTS,CLAIMS,FLAGS,STEPS[,lines]): the report chain on the runs under
+# ROOT, `python3 -m forage_report STEP` for each word of STEPS in its order, each with FLAGS:
+# figures and pareto draw into the directory PLOTS, claims writes the prefix CLAIMS (.md,
+# .csv, and cost.csv beside them). STEP:quiet sends that step's stdout to /dev/null. The
+# steps are joined by && (one shell command: the first failure stops it), or with `lines`
+# are one recipe line each. (Each step's spaces are held as ^ while the steps are joined.)
+define newline
+
+
+endef
+report_step = PYTHONPATH=plots $(PYTHON) -m forage_report $(word 1,$(subst :, ,$(1))) --root $(2) \
+  --out $(if $(filter claims claims:quiet,$(1)),$(4),$(3))$(if $(strip $(5)), $(strip $(5)))$(if $(filter %:quiet,$(1)), > /dev/null)
+define report
+$(subst ^,$(space),$(subst $(space),$(if $(filter lines,$(6)),$(newline),$(space)&&$(space)),$(strip \
+  $(foreach s,$(5),$(subst $(space),^,$(call report_step,$(s),$(1),$(2),$(3),$(4)))))))
+endef
+# The quick suite's report: its comparison split is 4 x 6 (suites/quick.toml).
+QUICK_FLAGS := --compare-split 4,6
 
 .PHONY: deps build test ci golden bench bench-baseline clean params-doc schema-doc reproduce reproduce-quick plots
 
@@ -49,7 +77,7 @@ test-slurm: build
 golden: build
 	rm -rf tests/golden/quick.new
 	$(BUILD)/forage run suites/quick.toml --out tests/golden/quick.new --jobs $(JOBS)
-	PYTHONPATH=plots $(PYTHON) -m forage_report claims --root tests/golden/quick.new --out tests/golden/quick.new/claims --compare-split 4,6 --suites quick > /dev/null
+	$(call report,tests/golden/quick.new,tests/golden/quick.new/plots,tests/golden/quick.new/claims,$(QUICK_FLAGS) --suites quick,claims:quiet)
 	rm -rf tests/golden/quick && mv tests/golden/quick.new tests/golden/quick
 	@echo "golden set refreshed: say why in the commit message"
 
@@ -116,33 +144,29 @@ reproduce: build
 	$(call write_estimates,$(OUT),$(PAPER_SUITES))
 	@start=$$(date +%s); \
 	$(BUILD)/forage run $(PAPER_SUITES) --root $(OUT) $(RUN_FLAGS) && \
-	PYTHONPATH=plots $(PYTHON) -m forage_report figures --root $(OUT) --out $(OUT)/plots --suites $(PAPER_SUITE_NAMES) && \
-	PYTHONPATH=plots $(PYTHON) -m forage_report pareto --root $(OUT) --out $(OUT)/plots --suites $(PAPER_SUITE_NAMES) > /dev/null && \
-	PYTHONPATH=plots $(PYTHON) -m forage_report claims --root $(OUT) --out $(OUT)/claims --suites $(PAPER_SUITE_NAMES) > /dev/null && \
+	$(call report,$(OUT),$(OUT)/plots,$(OUT)/claims,--suites $(PAPER_SUITE_NAMES),figures pareto:quiet claims:quiet) && \
 	echo "== make reproduce: trained and drawn in $$(( ($$(date +%s) - start) / 60 )) min (runs already complete in $(OUT) were skipped)"
 	$(call compute_report,$(OUT))
 	$(BUILD)/forage verify results $(OUT)
 
 # The same pipeline on the quick suite, verified against its committed record
-# (tests/golden/quick, which make test checks too), in about a minute.
+# (tests/golden/quick, which make test checks too), in about a minute. The figures take
+# every run in QUICK_OUT; claims, whose default suites are the pilot's, is told the suite.
 QUICK_OUT = $(if $(filter command line,$(origin OUT)),$(OUT),out/reproduce-quick)
 reproduce-quick: build
 	@echo "== make reproduce-quick into $(QUICK_OUT): $$($(BUILD)/forage list suites/quick.toml --jobs $(JOBS) | tail -n 1)"
 	@start=$$(date +%s); \
 	$(BUILD)/forage run suites/quick.toml --out $(QUICK_OUT) $(RUN_FLAGS) && \
-	PYTHONPATH=plots $(PYTHON) -m forage_report figures --root $(QUICK_OUT) --out $(QUICK_OUT)/plots --compare-split 4,6 > /dev/null && \
-	PYTHONPATH=plots $(PYTHON) -m forage_report claims --root $(QUICK_OUT) --out $(QUICK_OUT)/claims --compare-split 4,6 --suites quick > /dev/null && \
+	$(call report,$(QUICK_OUT),$(QUICK_OUT)/plots,$(QUICK_OUT)/claims,$(QUICK_FLAGS),figures:quiet) && \
+	$(call report,$(QUICK_OUT),$(QUICK_OUT)/plots,$(QUICK_OUT)/claims,$(QUICK_FLAGS) --suites quick,claims:quiet) && \
 	echo "== make reproduce-quick: trained and drawn in $$(( $$(date +%s) - start )) s" && \
 	$(BUILD)/forage verify tests/golden/quick $(QUICK_OUT)
 
 # Figures and the claims report from existing results, in seconds.
 # Only the paper suites' own runs: an identical run of another suite in the same root (the
 # sensitivity suite's default cell) has the same results but its own timing.
-PAPER_SUITE_NAMES := sharing,approaches,paper-lr,seeds-sharing,seeds-approaches,seeds-paper-lr
 plots: deps
-	PYTHONPATH=plots $(PYTHON) -m forage_report figures --root results --out plots/out --suites $(PAPER_SUITE_NAMES)
-	PYTHONPATH=plots $(PYTHON) -m forage_report claims --root results --out results/claims --suites $(PAPER_SUITE_NAMES)
-	PYTHONPATH=plots $(PYTHON) -m forage_report pareto --root results --out plots/out --suites $(PAPER_SUITE_NAMES)
+	$(call report,results,plots/out,results/claims,--suites $(PAPER_SUITE_NAMES),figures claims pareto,lines)
 	$(call compute_report,results)
 
 
