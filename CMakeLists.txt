@@ -211,3 +211,5 @@ add_test(NAME params_doc COMMAND bash -c "$<TARGET_FILE:forage> params | diff -u
 add_test(NAME schema_doc COMMAND bash -c "$<TARGET_FILE:forage> schema --json | diff -u ${CMAKE_SOURCE_DIR}/plots/schema.json - && $<TARGET_FILE:forage> schema --markdown | diff -u ${CMAKE_SOURCE_DIR}/docs/results-format.md - && echo '2 passed, 0 failed'")
 # forage eval: a run's saved networks give its eval.csv again (run.save_models).
 add_test(NAME eval COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/eval_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
+# Every repository path and make target that a doc or a comment names exists.
+add_test(NAME paths COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/ci/check_paths.py ${CMAKE_SOURCE_DIR})
