@@ -21,8 +21,10 @@ Not references, by rule:
 - the value of an output option (`--out`, `-o`, `--figure`, `--trace`, `--report`):
   the command makes that path;
 - anything under build/ or out/ (made by a build or a run, not in the tree);
-- a product of the pipeline that a stage makes before it is committed (PRODUCTS: each
-  names the file that makes it, and the check fails when that file does not name it).
+- what a Makefile recipe writes: the value of an output option there, or that value with
+  an extension (`--out results/claims` makes results/claims.md);
+- a file the analysis writes before it is committed (PRODUCTS: each names the file that
+  makes it, and the check fails when that file does not name it).
 
 Prints each missing path with the file and line that names it, then "N passed, M failed";
 exits 1 when any is missing. Usage: check_paths.py [REPO_ROOT]
@@ -48,9 +50,8 @@ PLACEHOLDER = re.compile(r"[<>*?{}$%]|\.\.\.|(^|/)[A-Z][A-Z0-9_]*(/|$)")
 # (cell names hold commas: `sharing-4x6,lr=0.01`), never the comma that ends a clause.
 PATH_CHARS = r"[A-Za-z0-9_.\-/@+=~<>*?{}$%]"
 PATH_BODY = rf"(?:{PATH_CHARS}|,(?={PATH_CHARS}))*"
-# Files a stage of `make confirmatory` writes, named before they exist; each with its maker.
+# Files `python3 -m forage_report tuning` writes, named before they exist; each with its maker.
 PRODUCTS = {
-    "results/tuning.md": "Makefile",
     "suites/confirmatory/tuned.toml": "plots/forage_report/tuning.py",
     "suites/confirmatory/tuned-cells.toml": "plots/forage_report/tuning.py",
 }
@@ -156,11 +157,26 @@ def is_reference(text, start, name):
     if PLACEHOLDER.search(name) or name.startswith(("build/", "out/")):
         return False
     before = text[:start].rstrip().split()
-    return not (before and before[-1] in OUTPUT_OPTIONS)
+    return not (before and before[-1].lstrip("`'\"([") in OUTPUT_OPTIONS)
 
 
-def exists(root, name):
-    if name in PRODUCTS:
+def recipe_outputs(root):
+    """The values of output options in the Makefile's recipes (no make variables)."""
+    outputs = set()
+    with open(os.path.join(root, "Makefile"), encoding="utf-8") as f:
+        for line in f:
+            if not line.startswith("\t"):
+                continue
+            words = line.split()
+            for option, value in zip(words, words[1:]):
+                if option in OUTPUT_OPTIONS and "$" not in value:
+                    outputs.add(value.rstrip("/"))
+    return outputs
+
+
+def exists(root, name, made):
+    name = name.rstrip("/")
+    if name in PRODUCTS or name in made or os.path.splitext(name)[0] in made:
         return True
     candidates = [os.path.join(root, name)]
     if name.endswith((".h", ".cc")):
@@ -213,7 +229,7 @@ def inside(root, path):
     return os.path.commonpath([root, path]) == root
 
 
-def scan(rel, lines, is_markdown, root, pattern, targets):
+def scan(rel, lines, is_markdown, root, pattern, targets, made):
     """(passed, [missing]) of the references in one file's text or comments."""
     text = "\n".join(t for _, t in lines)
     starts = [0]
@@ -228,7 +244,7 @@ def scan(rel, lines, is_markdown, root, pattern, targets):
         name = strip_end(m.group(1))
         if not is_reference(text, m.start(1), name):
             continue
-        if exists(root, name):
+        if exists(root, name, made):
             passed += 1
         else:
             missing.append(f"{rel}:{line_of(m.start(1))}: {name} does not exist")
@@ -275,9 +291,10 @@ def main():
                 if os.path.isdir(os.path.join(root, "src", d))]
     pattern = path_pattern(src_dirs)
     targets = make_targets(root)
+    made = recipe_outputs(root)
     passed, missing = 0, check_products(root)
     for rel, lines, is_doc in sources(root):
-        p, m = scan(rel, lines, is_doc and rel.endswith(".md"), root, pattern, targets)
+        p, m = scan(rel, lines, is_doc and rel.endswith(".md"), root, pattern, targets, made)
         passed += p
         missing += m
     for line in missing:
