@@ -60,9 +60,9 @@ std::string ResolvedToml(const Config& config, std::int64_t seed = -1, bool resu
 // Keys that change what is written but no result.
 bool OutputOnly(const ParamSpec& spec);
 // Whether `spec` is part of a run's recorded config (config.toml, the manifest's config,
-// the text of config_sha256): every key, except run.plan, which the manifest records on
-// its own (plan, plan_sha256), and a key the committed record's runs do not name while it
-// holds its default, so that every committed run keeps its files and sha.
+// the text of config_sha256): every key, except one added after the first published
+// record while it holds its default, so that every committed run keeps its files and sha,
+// and run.plan, which the manifest records on its own (plan, plan_sha256).
 bool Recorded(const ParamSpec& spec, const Config& config);
 
 // Markdown table of every parameter: default, unit, valid values, doc.

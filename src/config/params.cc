@@ -212,8 +212,8 @@ bool Recorded(const ParamSpec& spec, const Config& config) {
   // as another path would differ line for line. The manifest records it instead (plan,
   // plan_sha256).
   if (spec.table == "run" && spec.key == "plan") return false;
-  // Keys the committed record's runs do not name (run.save_models and the readings of
-  // docs/readings.md): recorded only away from their defaults, so those runs keep their sha.
+  // Added after the record of December 2026: run.save_models (issue 16) and the readings
+  // of issue 14.
   static const std::vector<std::string> kLate = {"run.save_models", "env.move_order",
                                                  "reward.shaping", "dqn.optimizer",
                                                  "mutation.probability", "mutation.lineage"};
