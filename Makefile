@@ -14,10 +14,38 @@ DEPS := g++ cmake make git python3 libtorch-dev libcli11-dev libtomlplusplus-dev
         libbenchmark-dev libbenchmark-tools nlohmann-json3-dev libssl-dev libopenblas0-openmp libopenblas0-pthread python3-matplotlib \
         python3-numpy python3-pil python3-scipy python3-dev pybind11-dev python3-pytest python3-torch python3-statsmodels
 
-# The paper suites (seeds 0-4 of every cell) and the seeds that decide b3, x1 and d2
-# (issue 14: seeds 5-9 of the sharing splits, 5-7 of shared-dqn, 5 of the lr 0.01 cells).
+# The paper suites (seeds 0-4 of every cell) and the seeds added for b3, x1 and d2
+# (suites/seeds/: seeds 5-9 of the sharing splits, 5-7 of shared-dqn, 5 of the lr 0.01 cells).
 PAPER_SUITES := suites/paper/sharing.toml suites/paper/approaches.toml suites/paper/paper-lr.toml \
                 suites/seeds/sharing.toml suites/seeds/approaches.toml suites/seeds/paper-lr.toml
+# Their names, as the reports' --suites takes them: the name of each file's [suite] table
+# (not its file name: suites/seeds/sharing.toml is seeds-sharing).
+comma := ,
+space := $(subst ,, )
+suite_names = $(subst $(space),$(comma),$(strip $(shell sed -s -n '/^\[suite\]/,/^\[/s/^name *= *"\([^"]*\)".*/\1/p' $(1))))
+PAPER_SUITE_NAMES := $(call suite_names,$(PAPER_SUITES))
+ifneq ($(words $(PAPER_SUITES)),$(words $(subst $(comma),$(space),$(PAPER_SUITE_NAMES))))
+$(error PAPER_SUITES: every file needs a [suite] name; found $(PAPER_SUITE_NAMES))
+endif
+
+# $(call report,ROOT,PLOTS,CLAIMS,FLAGS,STEPS[,lines]): the report chain on the runs under
+# ROOT, `python3 -m forage_report STEP` for each word of STEPS in its order, each with FLAGS:
+# figures and pareto draw into the directory PLOTS, claims writes the prefix CLAIMS (.md,
+# .csv, and cost.csv beside them). STEP:quiet sends that step's stdout to /dev/null. The
+# steps are joined by && (one shell command: the first failure stops it), or with `lines`
+# are one recipe line each. (Each step's spaces are held as ^ while the steps are joined.)
+define newline
+
+
+endef
+report_step = PYTHONPATH=plots $(PYTHON) -m forage_report $(word 1,$(subst :, ,$(1))) --root $(2) \
+  --out $(if $(filter claims claims:quiet,$(1)),$(4),$(3))$(if $(strip $(5)), $(strip $(5)))$(if $(filter %:quiet,$(1)), > /dev/null)
+define report
+$(subst ^,$(space),$(subst $(space),$(if $(filter lines,$(6)),$(newline),$(space)&&$(space)),$(strip \
+  $(foreach s,$(5),$(subst $(space),^,$(call report_step,$(s),$(1),$(2),$(3),$(4)))))))
+endef
+# The quick suite's report: its comparison split is 4 x 6 (suites/quick.toml).
+QUICK_FLAGS := --compare-split 4,6
 
 .PHONY: deps build test ci golden bench bench-baseline clean params-doc schema-doc reproduce reproduce-quick plots
 
@@ -49,7 +77,7 @@ test-slurm: build
 golden: build
 	rm -rf tests/golden/quick.new
 	$(BUILD)/forage run suites/quick.toml --out tests/golden/quick.new --jobs $(JOBS)
-	PYTHONPATH=plots $(PYTHON) -m forage_report claims --root tests/golden/quick.new --out tests/golden/quick.new/claims --compare-split 4,6 --suites quick > /dev/null
+	$(call report,tests/golden/quick.new,tests/golden/quick.new/plots,tests/golden/quick.new/claims,$(QUICK_FLAGS) --suites quick,claims:quiet)
 	rm -rf tests/golden/quick && mv tests/golden/quick.new tests/golden/quick
 	@echo "golden set refreshed: say why in the commit message"
 
@@ -116,42 +144,39 @@ reproduce: build
 	$(call write_estimates,$(OUT),$(PAPER_SUITES))
 	@start=$$(date +%s); \
 	$(BUILD)/forage run $(PAPER_SUITES) --root $(OUT) $(RUN_FLAGS) && \
-	PYTHONPATH=plots $(PYTHON) -m forage_report figures --root $(OUT) --out $(OUT)/plots --suites $(PAPER_SUITE_NAMES) && \
-	PYTHONPATH=plots $(PYTHON) -m forage_report pareto --root $(OUT) --out $(OUT)/plots --suites $(PAPER_SUITE_NAMES) > /dev/null && \
-	PYTHONPATH=plots $(PYTHON) -m forage_report claims --root $(OUT) --out $(OUT)/claims --suites $(PAPER_SUITE_NAMES) > /dev/null && \
+	$(call report,$(OUT),$(OUT)/plots,$(OUT)/claims,--suites $(PAPER_SUITE_NAMES),figures pareto:quiet claims:quiet) && \
 	echo "== make reproduce: trained and drawn in $$(( ($$(date +%s) - start) / 60 )) min (runs already complete in $(OUT) were skipped)"
 	$(call compute_report,$(OUT))
 	$(BUILD)/forage verify results $(OUT)
 
 # The same pipeline on the quick suite, verified against its committed record
-# (tests/golden/quick, which make test checks too), in about a minute.
+# (tests/golden/quick, which make test checks too), in about a minute. The figures take
+# every run in QUICK_OUT; claims, whose default suites are the pilot's, is told the suite.
 QUICK_OUT = $(if $(filter command line,$(origin OUT)),$(OUT),out/reproduce-quick)
 reproduce-quick: build
 	@echo "== make reproduce-quick into $(QUICK_OUT): $$($(BUILD)/forage list suites/quick.toml --jobs $(JOBS) | tail -n 1)"
 	@start=$$(date +%s); \
 	$(BUILD)/forage run suites/quick.toml --out $(QUICK_OUT) $(RUN_FLAGS) && \
-	PYTHONPATH=plots $(PYTHON) -m forage_report figures --root $(QUICK_OUT) --out $(QUICK_OUT)/plots --compare-split 4,6 > /dev/null && \
-	PYTHONPATH=plots $(PYTHON) -m forage_report claims --root $(QUICK_OUT) --out $(QUICK_OUT)/claims --compare-split 4,6 --suites quick > /dev/null && \
+	$(call report,$(QUICK_OUT),$(QUICK_OUT)/plots,$(QUICK_OUT)/claims,$(QUICK_FLAGS),figures:quiet) && \
+	$(call report,$(QUICK_OUT),$(QUICK_OUT)/plots,$(QUICK_OUT)/claims,$(QUICK_FLAGS) --suites quick,claims:quiet) && \
 	echo "== make reproduce-quick: trained and drawn in $$(( $$(date +%s) - start )) s" && \
 	$(BUILD)/forage verify tests/golden/quick $(QUICK_OUT)
 
 # Figures and the claims report from existing results, in seconds.
 # Only the paper suites' own runs: an identical run of another suite in the same root (the
 # sensitivity suite's default cell) has the same results but its own timing.
-PAPER_SUITE_NAMES := sharing,approaches,paper-lr,seeds-sharing,seeds-approaches,seeds-paper-lr
 plots: deps
-	PYTHONPATH=plots $(PYTHON) -m forage_report figures --root results --out plots/out --suites $(PAPER_SUITE_NAMES)
-	PYTHONPATH=plots $(PYTHON) -m forage_report claims --root results --out results/claims --suites $(PAPER_SUITE_NAMES)
-	PYTHONPATH=plots $(PYTHON) -m forage_report pareto --root results --out plots/out --suites $(PAPER_SUITE_NAMES)
+	$(call report,results,plots/out,results/claims,--suites $(PAPER_SUITE_NAMES),figures claims pareto,lines)
 	$(call compute_report,results)
 
 
 clean:
 	rm -rf $(BUILD)
 
-# Where roles emerge (issue 7): the reward weights we x wa over {0, 0.5, 1, 2}^2 and the
-# mutation sigma over 0.01-0.3 (two suite files: the sweeps of one file multiply), sharing
-# 10 x 40, 3 seeds; over an hour of training (the estimate is printed first). Resumable.
+# Where roles emerge (docs/roles-and-sensitivity.md): the reward weights we x wa over
+# {0, 0.5, 1, 2}^2 and the mutation sigma over 0.01-0.3 (two suite files: the sweeps of one
+# file multiply), sharing 10 x 40, 3 seeds; over an hour of training (the estimate is
+# printed first). Resumable.
 # Then the role index of every run (results/roles_index.csv) and the figures.
 SENS_SUITES := suites/sensitivity.toml suites/sensitivity-sigma.toml
 .PHONY: sensitivity replay-demo
@@ -163,10 +188,9 @@ sensitivity: build
 	PYTHONPATH=plots $(PYTHON) -m forage_report sensitivity --root results --out plots/out/sensitivity --seeds 0,1,2 && \
 	echo "== make sensitivity took $$(( ($$(date +%s) - start) / 60 )) min"
 
-# The readings audit (issue 14, docs/readings.md): every reading of an open point of the
-# paper that could change a claim, run (resumable; the SPEC and Adam cells are copies of
-# the paper suites' runs) and reported per claim in results/readings.md and
-# plots/out/readings.png.
+# The readings audit (docs/readings.md): every reading of an open point of the paper that
+# could change a claim, run (resumable; the SPEC and Adam cells are copies of the paper
+# suites' runs) and reported per claim in results/readings.md and plots/out/readings.png.
 # forage run copies a run only from a complete one of the suites it is given, so the
 # paper suites the copies come from are named first (their complete runs are skipped).
 READINGS_SUITES := suites/readings/sharing.toml suites/readings/optimizer.toml
@@ -177,8 +201,8 @@ readings: build
 	$(BUILD)/forage run $(READINGS_SOURCES) $(READINGS_SUITES) --root results --jobs $(JOBS)
 	PYTHONPATH=plots $(PYTHON) -m forage_report readings --root results --out results/readings --figure plots/out
 
-# Verdicts that decide (issue 14): the seeds the claims report says would decide b3, x1
-# and d2 (10 or fewer per cell), added to the paper suites' 0-4 (resumable). They are part
+# The pilot's added seeds (suites/seeds/): the seeds b3, x1 and d2 need by the spread of
+# the paper suites' 0-4 (10 or fewer per cell), added to those (resumable). They are part
 # of PAPER_SUITES, so make plots pools them and make reproduce reruns them; make seeds
 # runs them alone into results/.
 SEED_SUITES := suites/seeds/sharing.toml suites/seeds/approaches.toml suites/seeds/paper-lr.toml
@@ -187,9 +211,9 @@ seeds: build
 	@echo "== make seeds: $$($(BUILD)/forage list $(SEED_SUITES) --jobs $(JOBS) | tail -n 1)"
 	$(BUILD)/forage run $(SEED_SUITES) --root results --jobs $(JOBS)
 
-# The training budget (issue 15): the four approaches at 400, 800 and 1,600 training
-# episodes, 3 seeds (resumable; the 400-episode cells are copies of the approaches suite's
-# runs, named first so that they can be copied), then wins against the budget.
+# The training budget (docs/paper-results.md): the four approaches at 400, 800 and 1,600
+# training episodes, 3 seeds (resumable; the 400-episode cells are copies of the approaches
+# suite's runs, named first so that they can be copied), then wins against the budget.
 BUDGET_SOURCES := suites/paper/approaches.toml
 .PHONY: budget
 budget: build
