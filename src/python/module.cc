@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -31,35 +32,44 @@ Config LoadCell(const std::string& suite_path, const std::string& cell,
   return WithOverrides(base, overrides, suite_path + " (overrides)");
 }
 
-// One environment: the world, the adversaries' policy and the streams of `forage
-// simulate`, so that the same seed and team actions give the same episode as its trace.
-class EnvCore {
+void CheckPhase(const std::string& phase) {
+  if (phase != "simulate" && phase != "eval") {
+    throw py::value_error("phase '" + phase + "': it is 'simulate' or 'eval'");
+  }
+}
+
+// The grid of `world` into out (size x size bytes, [y, x]): 1 where a resource lies.
+void WriteResources(const World& world, std::uint8_t* out) {
+  for (int y = 0; y < world.size(); ++y)
+    for (int x = 0; x < world.size(); ++x) *out++ = world.resource({x, y});
+}
+
+// One world as `forage simulate` plays it: the world, the adversaries' greedy policy and
+// the world's streams, apart from how Python sees them, so that every core that plays
+// worlds plays this one.
+class PlayedWorld {
  public:
-  EnvCore(const std::string& suite_path, const std::string& cell,
-          const std::vector<std::pair<std::string, std::string>>& overrides)
-      : config_(LoadCell(suite_path, cell, overrides)),
-        world_(config_.world),
-        greedy_(config_.world.env.radius),
+  explicit PlayedWorld(const WorldConfig& config)
+      : world_(config),
+        greedy_(config.env.radius),
         actions_(world_.num_agents()),
         outcomes_(world_.num_agents()) {}
 
+  const World& world() const { return world_; }
   int team_size() const { return 1 + world_.num_allies(); }
-  int num_agents() const { return world_.num_agents(); }
-  int window() const { return config_.world.env.window(); }
-  int size() const { return world_.size(); }
-  int steps() const { return config_.world.env.steps; }
-  int step_count() const { return t_; }
+  bool started() const { return streams_.has_value(); }
+  const std::string& phase() const { return phase_; }
   int episode() const { return episode_; }
-  std::string config_toml() const { return ResolvedToml(config_); }
+  int step_count() const { return t_; }
+  // The last step's outcome of every agent by id, adversaries included.
+  const std::vector<StepOutcome>& outcomes() const { return outcomes_; }
 
   // A seed starts the streams anew at its first episode; without one the next episode of
-  // the same streams is played. Phase "simulate": the worlds of `forage simulate` (the
-  // leader at the centre in the first episode); "eval": those of a run's evaluation
-  // (WorldStreams(seed, "eval"), spawned around the centre every episode).
-  py::list Reset(std::optional<std::uint64_t> seed, const std::string& phase) {
-    if (phase != "simulate" && phase != "eval") {
-      throw py::value_error("phase '" + phase + "': it is 'simulate' or 'eval'");
-    }
+  // the same streams is played (seed 0 when there are none yet, or the phase changes).
+  // Phase "simulate": the worlds of `forage simulate` (the leader at the centre in the
+  // first episode); "eval": those of a run's evaluation (WorldStreams(seed, "eval"),
+  // spawned around the centre every episode). `phase` is checked by the caller.
+  void Reset(std::optional<std::uint64_t> seed, const std::string& phase) {
     if (seed || !streams_ || phase != phase_) {
       streams_.emplace(seed.value_or(0), phase);
       phase_ = phase;
@@ -70,32 +80,80 @@ class EnvCore {
     world_.Reset(world_.num_allies(), /*leader_at_centre=*/phase_ == "simulate" && episode_ == 0,
                  streams_->spawn, streams_->resources);
     t_ = 0;
-    return Observations();
   }
 
-  // The team's actions (index = agent id) and the adversaries' greedy ones, all from the
-  // same pre-step state, then one joint step. Returns (observations, outcomes).
-  py::tuple Step(const std::vector<int>& team_actions) {
-    if (!streams_) throw std::logic_error("step() before reset()");
-    if (t_ >= steps()) throw std::logic_error("step() after the episode ended: call reset()");
-    if (static_cast<int>(team_actions.size()) != team_size()) {
-      throw py::value_error("step() needs one action per team agent");
-    }
-    for (int id = 0; id < team_size(); ++id) {
-      if (team_actions[id] < 0 || team_actions[id] >= kNumActions) {
-        throw py::value_error("action " + std::to_string(team_actions[id]) +
-                              " is not one of 0..3 (up, down, left, right)");
-      }
-      actions_[id] = static_cast<Action>(team_actions[id]);
-    }
+  // The team's actions (index = agent id, each in 0..kNumActions - 1: the caller checks
+  // them) and the adversaries' greedy ones, all from the same pre-step state, then one
+  // joint step.
+  template <typename Int>
+  void Step(const Int* team_actions) {
+    for (int id = 0; id < team_size(); ++id) actions_[id] = static_cast<Action>(team_actions[id]);
     for (AgentId id = world_.first_adversary(); id < world_.num_agents(); ++id) {
       actions_[id] = greedy_.Choose(world_, id, streams_->adversaries);
     }
     world_.Step(actions_, streams_->contest, outcomes_);
     ++t_;
+  }
+
+  // The team's observations, agent after agent, each written in place by World::Observe.
+  void ObserveTeam(float* out) const {
+    for (int id = 0; id < team_size(); ++id) {
+      world_.Observe(id, out + static_cast<std::size_t>(id) * world_.observation_size());
+    }
+  }
+
+ private:
+  World world_;
+  GreedyPolicy greedy_;
+  std::optional<WorldStreams> streams_;
+  std::vector<Action> actions_;
+  std::vector<StepOutcome> outcomes_;
+  std::string phase_ = "simulate";
+  int episode_ = 0, t_ = 0;
+};
+
+// One environment, so that the same seed and team actions give the same episode as the
+// trace of `forage simulate`.
+class EnvCore {
+ public:
+  EnvCore(const std::string& suite_path, const std::string& cell,
+          const std::vector<std::pair<std::string, std::string>>& overrides)
+      : config_(LoadCell(suite_path, cell, overrides)), played_(config_.world) {}
+
+  int team_size() const { return played_.team_size(); }
+  int num_agents() const { return world().num_agents(); }
+  int window() const { return config_.world.env.window(); }
+  int size() const { return world().size(); }
+  int steps() const { return config_.world.env.steps; }
+  int step_count() const { return played_.step_count(); }
+  int episode() const { return played_.episode(); }
+  std::string config_toml() const { return ResolvedToml(config_); }
+
+  // PlayedWorld::Reset's seeds and phases.
+  py::list Reset(std::optional<std::uint64_t> seed, const std::string& phase) {
+    CheckPhase(phase);
+    played_.Reset(seed, phase);
+    return Observations();
+  }
+
+  // One joint step (PlayedWorld::Step). Returns (observations, outcomes).
+  py::tuple Step(const std::vector<int>& team_actions) {
+    if (!played_.started()) throw std::logic_error("step() before reset()");
+    if (step_count() >= steps()) {
+      throw std::logic_error("step() after the episode ended: call reset()");
+    }
+    if (static_cast<int>(team_actions.size()) != team_size()) {
+      throw py::value_error("step() needs one action per team agent");
+    }
+    for (int action : team_actions) {
+      if (action < 0 || action >= kNumActions) {
+        throw py::value_error("action " + std::to_string(action) +
+                              " is not one of 0..3 (up, down, left, right)");
+      }
+    }
+    played_.Step(team_actions.data());
     py::list outcomes;
-    for (AgentId id = 0; id < world_.num_agents(); ++id) {
-      const StepOutcome& o = outcomes_[id];
+    for (const StepOutcome& o : played_.outcomes()) {
       outcomes.append(py::make_tuple(o.collected, o.r_c, o.r_e, o.r_a));
     }
     return py::make_tuple(Observations(), outcomes);
@@ -104,17 +162,15 @@ class EnvCore {
   // Every agent's (x, y), adversaries included.
   std::vector<std::pair<int, int>> Positions() const {
     std::vector<std::pair<int, int>> out;
-    for (AgentId id = 0; id < world_.num_agents(); ++id)
-      out.emplace_back(world_.position(id).x, world_.position(id).y);
+    for (AgentId id = 0; id < world().num_agents(); ++id)
+      out.emplace_back(world().position(id).x, world().position(id).y);
     return out;
   }
 
   // The grid: 1 where a resource lies, indexed [y, x].
   py::array_t<std::uint8_t> Resources() const {
     py::array_t<std::uint8_t> grid({size(), size()});
-    auto g = grid.mutable_unchecked<2>();
-    for (int y = 0; y < size(); ++y)
-      for (int x = 0; x < size(); ++x) g(y, x) = world_.resource({x, y});
+    WriteResources(world(), grid.mutable_data());
     return grid;
   }
 
@@ -134,37 +190,33 @@ class EnvCore {
     };
     for (int y = 0; y < size(); ++y)
       for (int x = 0; x < size(); ++x)
-        world_.resource({x, y}) ? fill({x, y}, 60, 170, 60) : fill({x, y}, 255, 255, 255);
-    for (AgentId id = 0; id < world_.num_agents(); ++id) {
-      const Role role = world_.role(id);
-      if (role == Role::kAdversary) fill(world_.position(id), 210, 40, 40);
-      if (role == Role::kAlly) fill(world_.position(id), 110, 170, 230);
+        world().resource({x, y}) ? fill({x, y}, 60, 170, 60) : fill({x, y}, 255, 255, 255);
+    for (AgentId id = 0; id < world().num_agents(); ++id) {
+      const Role role = world().role(id);
+      if (role == Role::kAdversary) fill(world().position(id), 210, 40, 40);
+      if (role == Role::kAlly) fill(world().position(id), 110, 170, 230);
     }
-    fill(world_.position(0), 20, 60, 200);
+    fill(world().position(0), 20, 60, 200);
     return img;
   }
 
  private:
+  const World& world() const { return played_.world(); }
+
   // One new array per team agent, written in place by World::Observe: the only copy.
   py::list Observations() const {
     py::list out;
     const int w = window();
     for (int id = 0; id < team_size(); ++id) {
       py::array_t<float> obs({kObsChannels, w, w});
-      world_.Observe(id, obs.mutable_data());
+      world().Observe(id, obs.mutable_data());
       out.append(std::move(obs));
     }
     return out;
   }
 
   Config config_;
-  World world_;
-  GreedyPolicy greedy_;
-  std::optional<WorldStreams> streams_;
-  std::vector<Action> actions_;
-  std::vector<StepOutcome> outcomes_;
-  std::string phase_ = "simulate";
-  int episode_ = 0, t_ = 0;
+  PlayedWorld played_;
 };
 
 }  // namespace
