@@ -88,7 +88,7 @@ find_package(pybind11 CONFIG REQUIRED)
 pybind11_add_module(_forage_env src/python/module.cc)
 target_link_libraries(_forage_env PRIVATE forage_agents forage_suite)
 set_target_properties(_forage_env PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/forage_env)
-foreach(py __init__.py spaces.py)
+foreach(py __init__.py spaces.py vector.py)
   configure_file(src/python/forage_env/${py} ${CMAKE_BINARY_DIR}/python/forage_env/${py} COPYONLY)
 endforeach()
 
