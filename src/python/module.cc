@@ -251,9 +251,17 @@ struct VectorStepArrays {
         collected({num_envs, team}),
         stepped(num_envs) {}
 
+  // Gymnasium's (observations, rewards, terminations, truncations, infos), the infos
+  // with its masks: "_r_c" and the others are True where the world stepped. Built here,
+  // not in Python, as it is most of a call's cost at a few worlds.
   py::tuple Tuple() const {
-    return py::make_tuple(observations, rewards, terminations, truncations, r_c, r_e, r_a,
-                          collected, stepped);
+    py::dict infos;
+    infos["r_c"] = r_c;
+    infos["r_e"] = r_e;
+    infos["r_a"] = r_a;
+    infos["collected"] = collected;
+    for (const char* mask : {"_r_c", "_r_e", "_r_a", "_collected"}) infos[mask] = stepped;
+    return py::make_tuple(observations, rewards, terminations, truncations, infos);
   }
 
   py::array_t<float> observations;
@@ -325,7 +333,7 @@ class VectorCore {
   }
 
   // One step of every world, actions[i, id] for team agent id of world i. Returns
-  // (observations, rewards, terminations, truncations, r_c, r_e, r_a, collected, stepped).
+  // VectorStepArrays::Tuple().
   py::tuple Step(const py::array& actions) {
     if (!worlds_.front().started()) throw std::logic_error("step() before reset()");
     const py::array_t<std::int64_t> checked = CheckedActions(actions);

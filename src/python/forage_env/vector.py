@@ -29,9 +29,6 @@ try:  # Gymnasium 1.x names the modes; without it, the value of its NEXT_STEP
 except ImportError:
     AUTORESET_MODE = "NextStep"
 
-_INFO_KEYS = ("r_c", "r_e", "r_a", "collected")
-
-
 def _is_int(x):
     return isinstance(x, numbers.Integral) and not isinstance(x, (bool, np.bool_))
 
@@ -109,11 +106,7 @@ class VectorEnv:
                 actions = np.asarray(actions)
             except ValueError as e:  # a ragged nesting
                 raise ValueError(f"actions: {e}") from None
-        obs, rewards, terminations, truncations, r_c, r_e, r_a, collected, stepped = (
-            self._core.step(actions))
-        infos = dict(zip(_INFO_KEYS, (r_c, r_e, r_a, collected)))
-        infos.update(("_" + k, stepped) for k in _INFO_KEYS)
-        return obs, rewards, terminations, truncations, infos
+        return self._core.step(actions)
 
     def close(self):
         pass
