@@ -19,8 +19,10 @@ import numpy as np
 
 from . import spaces
 from ._forage_env import EnvCore
+from .vector import vector_env, VectorEnv  # noqa: E402 (vector imports this module's names)
 
-__all__ = ["parallel_env", "ParallelEnv", "ACTIONS", "load_team", "TeamPolicy"]
+__all__ = ["parallel_env", "ParallelEnv", "vector_env", "VectorEnv", "ACTIONS", "load_team",
+           "TeamPolicy"]
 
 ACTIONS = ("up", "down", "left", "right")
 
