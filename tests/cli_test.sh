@@ -93,7 +93,7 @@ expect "another seed gives another trace" differ "$tmp/sim1/trace.csv" "$tmp/sim
 run simulate suites/quick.toml --episodes 0 --trace "$tmp/sim0"
 expect "--episodes 0 is refused" test "$rc" -ne 0
 expect "--episodes 0 writes nothing" test ! -e "$tmp/sim0"
-expect "--episodes 0 names a short range" has "$err" "not in range [1 - 1000000]"
+expect "--episodes 0 names a short range" has "$err" "not in range 1 to 1000000"
 
 # --trace into a directory of other files (a run's): refused, nothing replaced; into its
 # own output again: replaced.

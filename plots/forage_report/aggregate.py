@@ -233,8 +233,11 @@ def make(split_groups, approach_groups, split, lr, out, sfx, written):
         R.note("profiles and aggregates at %s: %d approach(es), need 2, skipped"
                % (at, len(approach_groups)))
         return []
-    written += draw_profiles(profile_rows(approach_groups, split),
-                             "Win rate of the approaches over seeds (%s)" % at,
+    profiles = profile_rows(approach_groups, split)
+    if not profiles:  # runs without evaluation (timing rounds): no win rates to profile
+        R.note("profiles and aggregates at %s: no approach has evaluation wins, skipped" % at)
+        return []
+    written += draw_profiles(profiles, "Win rate of the approaches over seeds (%s)" % at,
                              os.path.join(out, "profiles" + sfx))
     iqm, poi = aggregate_rows(approach_groups, split)
     written += draw_aggregates(iqm, poi, "Aggregates of the win rate over seeds (%s)" % at,

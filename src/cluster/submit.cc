@@ -88,8 +88,9 @@ int SubmitCommand(const std::vector<PlannedRun>& runs, const SubmitOptions& opti
     MakeDirs(slurm_dir);
     WriteFileAtomic(script_path, script);
   } catch (const OutputError& e) {
-    std::fprintf(stderr, "forage: submit: %s\n", e.what());
-    return 3;
+    std::fprintf(stderr, "forage: submit: %s (-o names a directory that cannot be written)\n",
+                 e.what());
+    return 2;  // a bad option, as for forage run
   }
   // Runs an unfinished earlier submission is still working on would run twice.
   {
@@ -115,7 +116,7 @@ int SubmitCommand(const std::vector<PlannedRun>& runs, const SubmitOptions& opti
   } catch (const std::runtime_error& e) {
     std::fprintf(stderr, "forage: submit: %s\nforage: the batch script is %s\n", e.what(),
                  script_path.c_str());
-    return 4;
+    return 1;  // the submission failed
   }
   try {
     WriteFileAtomic(slurm_dir + "/" + name + ".jobid", job + "\n");

@@ -19,7 +19,8 @@ std::string Sbatch(const std::string& script_path, const std::string& sbatch = "
 // to out_dir/.slurm/<suite>-<time>.sbatch, and submits it (unless dry_run: then the
 // script goes to stdout and nothing is written). Prints what it did and how to follow
 // the job; `forage_command` is how a user types `forage status` ("build/forage").
-// Returns the exit code: 0 also when nothing is left to run. Errors go to stderr.
+// Returns the exit code: 0 also when nothing is left to run, 1 when sbatch fails, 2 when
+// the script cannot be written (a bad -o). Errors go to stderr.
 int SubmitCommand(const std::vector<PlannedRun>& runs, const SubmitOptions& options, bool dry_run,
                   const std::string& forage_command, const std::string& sbatch = "sbatch");
 

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -86,23 +87,37 @@ struct flock WholeFile(short type) {
 }
 }  // namespace
 
-RunLock::RunLock(const std::string& final_dir) {
-  const std::string path = LockPathFor(final_dir);
+RunLock::RunLock(const std::string& final_dir) : path_(LockPathFor(final_dir)) {
   MakeDirs(fs::path(final_dir).parent_path().string());
-  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw OutputError("cannot open " + path + ": " + std::strerror(errno));
-  struct flock fl = WholeFile(F_WRLCK);
-  if (::fcntl(fd_, F_OFD_SETLK, &fl) == 0) return;
-  const int err = errno;
-  ::close(fd_);
-  fd_ = -1;
-  if (err != EAGAIN && err != EACCES) {
-    throw OutputError("cannot lock " + path + ": " + std::strerror(err));
+  // A holder removes the file as it lets go: a lock taken on a file no longer at the
+  // path (removed meanwhile) is no lock, so take it again on the new one.
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw OutputError("cannot open " + path_ + ": " + std::strerror(errno));
+    struct flock fl = WholeFile(F_WRLCK);
+    if (::fcntl(fd_, F_OFD_SETLK, &fl) != 0) {
+      const int err = errno;
+      ::close(fd_);
+      fd_ = -1;
+      if (err == EAGAIN || err == EACCES) return;  // another holder has it
+      throw OutputError("cannot lock " + path_ + ": " + std::strerror(err));
+    }
+    struct stat held {
+    }, now{};
+    if (::fstat(fd_, &held) == 0 && ::stat(path_.c_str(), &now) == 0 && held.st_ino == now.st_ino &&
+        held.st_dev == now.st_dev) {
+      return;
+    }
+    ::close(fd_);
+    fd_ = -1;
   }
+  throw OutputError("cannot lock " + path_ + ": it keeps being replaced");
 }
 
 RunLock::~RunLock() {
-  if (fd_ >= 0) ::close(fd_);  // closing the description releases its lock
+  if (fd_ < 0) return;
+  ::unlink(path_.c_str());  // before the lock goes: a waiter then finds the path renewed
+  ::close(fd_);             // closing the description releases its lock
 }
 
 LockState RunLockState(const std::string& final_dir) {

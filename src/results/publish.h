@@ -44,8 +44,8 @@ std::string LockPathFor(const std::string& final_dir);
 
 // An exclusive lock on one run (an open-file-description lock on its lock file), held
 // while the run is made, so two runners (processes, threads, or nodes sharing the
-// directory) never make one run at once. The lock file stays after: removing it would let
-// a late opener lock a file no one else sees.
+// directory) never make one run at once. The holder removes the lock file as it lets go;
+// a lock taken on a file no longer at its path is taken again, so two never hold it.
 class RunLock {
  public:
   // Takes the lock, creating the cell directory if need be; held() is false when another
@@ -57,6 +57,7 @@ class RunLock {
   bool held() const { return fd_ >= 0; }
 
  private:
+  std::string path_;
   int fd_ = -1;
 };
 

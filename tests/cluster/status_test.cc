@@ -239,8 +239,9 @@ TEST_CASE("status: a run's lock decides running, whatever its temporary director
   // A live-looking pid and another host's directory, their locks free: interrupted.
   fs::create_directories(out + "/c/.seed-0.tmp-4242@" + here);
   fs::create_directories(out + "/c/.seed-1.tmp-4242@not-" + here);
-  { const results::RunLock taken(out + "/c/seed-0"); }
-  { const results::RunLock taken(out + "/c/seed-1"); }
+  // Lock files no one holds: left by runners that died (a holder removes its own).
+  WriteText(out + "/c/.seed-0.lock", "");
+  WriteText(out + "/c/.seed-1.lock", "");
   // A held lock: running, with no temporary directory at all.
   const results::RunLock held(out + "/c/seed-2");
   REQUIRE(held.held());
@@ -264,6 +265,9 @@ TEST_CASE("a run's lock is held by one holder at a time and tested without takin
     CHECK_FALSE(second.held());
     CHECK(results::RunLockState(run) == results::LockState::kHeld);
   }
+  // The holder removed its file as it let go; one left by a dead runner is free.
+  CHECK(results::RunLockState(run) == results::LockState::kNone);
+  WriteText(results::LockPathFor(run), "");
   CHECK(results::RunLockState(run) == results::LockState::kFree);
   const results::RunLock again(run);
   CHECK(again.held());

@@ -103,11 +103,17 @@ TEST_CASE("submit writes the script of the missing runs only, and submits it", "
     CHECK(!fs::exists(out));
     CHECK(!fs::exists(sbatch + ".got"));
   }
+  SECTION("an -o that is a file: exit 2, a bad option, and no job") {
+    WriteText(tmp / "afile", "x");
+    SubmitOptions bad = Options(tmp / "afile");
+    CHECK(SubmitCommand(runs, bad, false, "forage", sbatch) == 2);
+    CHECK(!fs::exists(sbatch + ".got"));
+  }
   SECTION("sbatch missing or failing: an error exit") {
-    CHECK(SubmitCommand(runs, o, false, "forage", tmp / "no-sbatch") != 0);
+    CHECK(SubmitCommand(runs, o, false, "forage", tmp / "no-sbatch") == 1);
     const std::string failing = tmp / "failing";
     WriteExecutable(failing, "#!/bin/bash\necho nope >&2\nexit 3\n");
-    CHECK(SubmitCommand(runs, o, false, "forage", failing) != 0);
+    CHECK(SubmitCommand(runs, o, false, "forage", failing) == 1);
     // The scripts stay for a person to look at; status does not take them for jobs.
     CheckAllMissing(out, 3, "no job id");
   }

@@ -120,7 +120,7 @@ cp -r "$run" "$work/own"
 cp "$work/ev/sharing/eval.json" "$work/own/"
 "$forage" eval "$work/own" --out "$work/own" > "$work/own.out" 2>&1
 check "--out the run itself: exit 1" test $? -eq 1
-check "--out the run itself: says what it holds" grep -q "holds what its eval.json does not list (.*train.csv" "$work/own.out"
+check "--out the run itself: says what it holds" grep -q "holds what its eval.json does not list (.*config.toml" "$work/own.out"
 check "--out the run itself: kept" cmp "$run/train.csv" "$work/own/train.csv"
 echo "mine" > "$work/ev/sharing/notes.txt"
 "$forage" eval "$run" --out "$work/ev/sharing" > "$work/notes.out" 2>&1

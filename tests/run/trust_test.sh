@@ -40,7 +40,16 @@ damage() {  # damage NAME COMMAND...: damage the run, expect status and run to s
 }
 damage "deleted train.csv" rm "$run/train.csv"
 damage "emptied eval.csv" truncate -s 0 "$run/eval.csv"
-damage "truncated manifest" truncate -s 400 "$run/manifest.json"
+# A truncated manifest proves nothing: the directory is left as it is, with an error.
+cp "$run/manifest.json" "$work/manifest.good"
+truncate -s 400 "$run/manifest.json"
+"$forage" status "$out" "$suite" > "$work/st-truncated" 2>&1
+check "truncated manifest: status says damaged" grep -q "^sharing/seed-0 *damaged" "$work/st-truncated"
+"$forage" run "$suite" --out "$out" --only sharing/seed-0 > "$work/run-truncated" 2>&1
+check "truncated manifest: run refuses, exit 1" test $? -eq 1
+check "truncated manifest: says it cannot prove it wrote it" grep -q "is no manifest forage can read" "$work/run-truncated"
+check "truncated manifest: left as it is" test "$(stat -c %s "$run/manifest.json")" -eq 400
+cp "$work/manifest.good" "$run/manifest.json"
 damage "changed number" sed -i '2s/,[0-9]*,/,777,/' "$run/eval.csv"
 unlist() {  # train.csv deleted and left out of the manifest's list: still damaged
   rm "$run/train.csv"
@@ -181,12 +190,12 @@ check "first runner: exit 0" test $? -eq 0
 check "the run made once" test "$(cat "$work/two-a.log" "$work/two-b.log" | grep -c "done marl/seed-0")" -eq 1
 # A temporary directory of a live unrelated pid and of another host, with the lock free:
 # status says interrupted, and run clears them.
-mkdir -p "$work/two/marl/.seed-1.tmp-1@$(hostname -s)" "$work/two/marl/.seed-1.tmp-1@elsewhere"
-( exec 9> "$work/two/marl/.seed-1.lock" )
+mkdir -p "$work/two/centralised/.seed-0.tmp-1@$(hostname -s)" "$work/two/centralised/.seed-0.tmp-1@elsewhere"
+( exec 9> "$work/two/centralised/.seed-0.lock" )
 "$forage" status "$work/two" > "$work/two-status2.log" 2>&1
-check "stale temporaries, lock free: interrupted" grep -q "^marl/seed-1 *interrupted" "$work/two-status2.log"
-"$forage" run "$suite" --out "$work/two" --only marl/seed-1 > /dev/null 2>&1
-check "run clears them" test -z "$(ls -A "$work/two/marl" | grep tmp-)"
+check "stale temporaries, lock free: interrupted" grep -q "^centralised/seed-0 *interrupted" "$work/two-status2.log"
+"$forage" run "$suite" --out "$work/two" --only centralised/seed-0 > /dev/null 2>&1
+check "run clears them" test -z "$(ls -A "$work/two/centralised" | grep tmp-)"
 
 # A suite is a regular file with a table: not a FIFO (no hang), a device or an empty file.
 mkfifo "$work/fifo.toml"
