@@ -195,7 +195,8 @@ def confirmatory_section(plan, st):
     elif st.state != confirmatory.COMPLETE:
         why = ("**in progress**: a verdict needs every seed the plan names in every cell"
                if st.state == confirmatory.IN_PROGRESS else "**%s**" % st.state)
-        out += [head + " " + why + ".", "", seeds_table({"confirmatory seeds": st.seeds})]
+        every = {c: st.seeds.get(c, []) for c in list(plan.cells) + sorted(set(st.seeds) - set(plan.cells))}
+        out += [head + " " + why + ".", "", seeds_table({"confirmatory seeds (of the plan's)": every})]
     else:
         out += [head + " Runs from the plan's commit `%s`, %d evaluation episodes, portable "
                 "numerics; timing rounds on %s; verdicts by the plan's rules, Holm over each "
