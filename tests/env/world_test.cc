@@ -760,7 +760,7 @@ TEST_CASE("The World is a copyable value", "[world]") {
   CHECK(w.position(0) != Pos{0, 0});
 }
 
-// --- Readings of the paper's open points (issue 14): env.move_order, reward.shaping ------
+// --- Readings of the paper's open points: env.move_order, reward.shaping --------------
 
 TEST_CASE("move_order sequential: the first mover takes a contested cell", "[world][readings]") {
   WorldConfig c = Cfg(5, 0, 1);  // leader 0, adversary 1

@@ -342,7 +342,7 @@ TEST_CASE("a trained leader collects more than a random mover") {
 }
 
 
-// --- Readings of the paper's open points (issue 14) --------------------------------------
+// --- Readings of the paper's open points -------------------------------------------------
 
 TEST_CASE("dqn.optimizer: adam, sgd (plain steps) and rmsprop") {
   for (const std::string name : {"adam", "sgd", "rmsprop"}) {

@@ -131,7 +131,7 @@ class SchemaTest(ReaderTestCase):
 
     def test_no_script_reads_a_run_directory_itself(self):
         # The package is the one reader: the scripts and forage_report neither open a
-        # manifest nor take file times, and none imports the old plots/results.py.
+        # manifest nor take file times, and none imports a reader of its own.
         paths = (glob.glob(os.path.join(PLOTS, "*.py"))
                  + glob.glob(os.path.join(PLOTS, "forage_report", "*.py")))
         self.assertTrue(any(p.endswith("figures.py") for p in paths))
@@ -145,7 +145,7 @@ class SchemaTest(ReaderTestCase):
 
 
 class SymlinkTest(ReaderTestCase):
-    """One rule for symlinks in the one reader (issue 26, item 10): run and cell
+    """One rule for symlinks in the one reader : run and cell
     directories that are symlinks are followed, each directory is read once however many
     names it has (a loop ends), and a dangling symlink is a note."""
 

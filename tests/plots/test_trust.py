@@ -1,5 +1,5 @@
-"""The reader counts a run only when its files check out against its manifest (issue 26,
-items 1, 2 and 5 as the analysis sees them): every file the manifest's "files" lists is a
+"""The reader counts a run only when its files check out against its manifest (the
+checks the analysis relies on): every file the manifest's "files" lists is a
 regular file of the listed size and sha256, and the manifest lists at least eval.csv. A
 damaged or untrusted run is left out of every figure and claim, with a note naming its
 directory and the reason, which the claims report prints under "Notes from loading".
@@ -104,7 +104,7 @@ class TrustTest(synth.TempDirTest):
         self.assert_dropped(self.load(), self.victim, "manifest lists no files")
 
     def test_a_manifest_that_disagrees_with_its_place_or_itself_is_not_trusted(self):
-        # issue 26 item 6: seed -1 in seed-1/, a cell of another directory, config null,
+        # seed -1 in seed-1/, a cell of another directory, config null,
         # eval_episodes -3 (the manifest is not in its own files map: no re-signing).
         for change, reason in ((lambda m: m.update(seed=-1), "seed is -1"),
                                (lambda m: m.update(seed=2), "says seed 2, its directory is seed-1"),
@@ -113,7 +113,7 @@ class TrustTest(synth.TempDirTest):
                                (lambda m: m.update(config=[1]), "config is not a table"),
                                (lambda m: m.update(eval_episodes=-3), "eval_episodes is -3"),
                                (lambda m: m.update(eval_successes=9), "exceeds eval_episodes"),
-                               # item 7: these were tracebacks in every script
+                               # a config the reader cannot use: a note, no traceback
                                (lambda m: m.update(config={"run": 5}), "not a table of tables"),
                                (lambda m: m["config"]["env"].update(allies="x"),
                                 "config env.allies is 'x'")):

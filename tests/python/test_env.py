@@ -193,7 +193,7 @@ def test_bad_actions_are_refused():
 
 
 def test_bad_arguments_raise_value_or_type_errors_naming_them():
-    """issue 26 item 11: nothing truncated or accepted silently, no pybind11 TypeError
+    """Nothing truncated or accepted silently, no pybind11 TypeError
     with C++ signatures."""
     env = small_env()
     env.reset(seed=0)

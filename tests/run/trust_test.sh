@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # What is on disk is never trusted without checking it, and never overwritten unless
-# forage wrote it (issue 13, items 1-5 and forage status's exit codes):
+# forage wrote it, and forage status's exit codes say so:
 #  - a damaged run (a file deleted or emptied, a truncated manifest) is "damaged" in
 #    forage status and rerun by forage run;
 #  - two suite files with one suite name in one invocation are an error naming both;

@@ -205,7 +205,7 @@ TEST_CASE("Defaults when keys are omitted", "[loader]") {
   REQUIRE(s.cells.size() == 1);
   CHECK(s.cells[0].name == "default");
   const Config& c = s.cells[0].config;
-  // SPEC.md: the paper's values and this project's defaults.
+  // docs/spec.md: the paper's values and this project's defaults.
   CHECK(c.world.env.size == 100);
   CHECK(c.world.env.density == 0.1);
   CHECK(c.world.env.steps == 200);
@@ -612,7 +612,7 @@ TEST_CASE("sweeps that expand to more than 100000 cells are an error", "[sweep]"
 // suites of millions of runs, and an integer beyond 32 bits without its range.
 
 TEST_CASE("a key swept in two [[sweep]] tables is an error naming both places", "[sweep]") {
-  // The later table used to win: the cell 'size=12,size=16' ran size 16.
+  // One table's value must not replace the other's: the cell 'size=12,size=16' would run size 16.
   ExpectError(
       "[[sweep]]\n\"env.size\" = [12]\n[[sweep]]\n\"env.size\" = [16]\n", 4, 1, "sweep.env.size",
       {"in two [[sweep]] tables", "x.toml:2:1", "x.toml:4:1", "vary in one [[sweep]] table"});
