@@ -111,7 +111,8 @@ struct Found {
   std::vector<std::int64_t> tmp_pids;                   // this host's temporary directories
   std::string tmp_elsewhere;                            // the host of another node's one
   results::LockState lock = results::LockState::kNone;  // its lock file (results/publish.h)
-  int task = -1;                                        // the latest log naming it
+  std::string failure;       // what forage run recorded when the run failed here, or ""
+  int task = -1;             // the latest log naming it
   std::string submitted_in;  // the latest script naming it, and its job id
 };
 
@@ -253,6 +254,8 @@ RunStatus Classify(const ExpectedRun& want, const Found& f, const std::vector<Ta
         "pid " + std::to_string(live_pid) + " on " + host + " (writing results)");
   } else if (!f.tmp_elsewhere.empty() && !unlocked && !(task && task->ended)) {
     set(RunState::kRunning, "a temporary directory of " + f.tmp_elsewhere);
+  } else if (!f.failure.empty() && !(task && task->started && !task->ended)) {
+    set(RunState::kFailed, "forage run: " + f.failure);
   } else if (task && task->failed.count(id)) {
     set(RunState::kFailed, task->failed.at(id) + " (" + task->file + ")");
   } else if (task && !task->cancelled.empty()) {
@@ -320,6 +323,7 @@ std::vector<RunStatus> ScanStatus(const std::string& out_dir, const StatusOption
     const auto it = found.find(want.id);
     Found f = it == found.end() ? Found{} : it->second;
     f.lock = results::RunLockState(out_dir + "/" + want.id);
+    f.failure = results::RecordedFailure(out_dir + "/" + want.id);
     out.push_back(Classify(want, f, tasks, host, alive));
   }
   return out;

@@ -48,7 +48,8 @@ struct StatusOptions {
 //               (or of another host, whose task has not ended), or the log of
 //               the task holding it has started and not ended (on another host, or its
 //               shell still alive here);
-//   failed      the task's log under .slurm/ has "forage: run <id> failed:", or the task
+//   failed      forage run recorded its failure beside it (.seed-<k>.failed), or the
+//               task's log under .slurm/ has "forage: run <id> failed:", or the task
 //               ended with a non-zero code or was cancelled (a time limit) without it;
 //   interrupted a temporary directory whose run's lock no one holds, or of a process
 //               that is gone, or a started task whose process is gone;

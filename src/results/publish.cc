@@ -129,6 +129,35 @@ LockState RunLockState(const std::string& final_dir) {
   return held ? LockState::kHeld : LockState::kFree;
 }
 
+namespace {
+std::string FailurePathFor(const std::string& final_dir) {
+  const fs::path p(final_dir);
+  return (p.parent_path() / ("." + p.filename().string() + ".failed")).string();
+}
+}  // namespace
+
+void RecordFailure(const std::string& final_dir, const std::string& message) {
+  try {
+    WriteFileAtomic(FailurePathFor(final_dir), message.substr(0, 300) + "\n");
+  } catch (const OutputError&) {
+    // Best effort: the error itself is already on stderr.
+  }
+}
+
+void ClearFailure(const std::string& final_dir) {
+  std::error_code ec;
+  fs::remove(FailurePathFor(final_dir), ec);
+}
+
+std::string RecordedFailure(const std::string& final_dir) {
+  const std::string path = FailurePathFor(final_dir);
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) > 4096) return "";
+  std::string text = ReadFile(path);
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
+  return text.empty() ? "failed" : text;
+}
+
 void ClearTemps(const std::string& final_dir) {
   std::error_code ec;
   const fs::path dir = fs::path(final_dir).parent_path();

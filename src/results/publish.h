@@ -65,6 +65,14 @@ enum class LockState { kNone, kFree, kHeld };
 // Whether FINAL_DIR's run has a lock file and whether someone holds it (tested, not taken).
 LockState RunLockState(const std::string& final_dir);
 
+// A run that failed says so beside its directory (.<seed-K>.failed, hidden, one line: the
+// error), so that forage status reports it as failed rather than missing; best effort (a
+// full disk may refuse even that line). Cleared when the run completes.
+void RecordFailure(const std::string& final_dir, const std::string& message);
+void ClearFailure(const std::string& final_dir);
+// The recorded failure of FINAL_DIR's run, or "" when there is none.
+std::string RecordedFailure(const std::string& final_dir);
+
 // Removes every temporary directory of FINAL_DIR's run, whatever its pid and host: called
 // with the run's lock held, when none of them can be a live runner's.
 void ClearTemps(const std::string& final_dir);

@@ -33,8 +33,17 @@ bool MakeOne(const RunRequest& run, ProgressReport& progress) {
     return true;
   }
   results::ClearTemps(run.dir);
-  const int wins = ExecuteRun(run, [&] { progress.Episode(); });
-  progress.Done(run.id, wins, run.cell->config.run.eval_episodes);
+  try {
+    const int wins = ExecuteRun(run, [&] { progress.Episode(); });
+    results::ClearFailure(run.dir);
+    progress.Done(run.id, wins, run.cell->config.run.eval_episodes);
+  } catch (const RunInterrupted&) {
+    throw;
+  } catch (const std::exception& e) {
+    const std::string what = e.what();  // LibTorch's errors carry a backtrace: the first line
+    results::RecordFailure(run.dir, what.substr(0, what.find('\n')));
+    throw;
+  }
   return true;
 }
 

@@ -50,6 +50,10 @@ check "full disk: message says why" grep -q "File too large" "$work/full.out"
 after=$(cat "$work/res/sharing/seed-0"/*.csv | md5sum)
 check "full disk: earlier results intact" test "$before" = "$after"
 check "full disk: no temporary directory left" test -z "$(ls -A "$work/res/sharing" | grep tmp)"
+"$forage" status "$work/res" "$work/changed.toml" > "$work/full-status.out" 2>&1
+check "full disk: status says failed, with the error" grep -q "^sharing/seed-0 *failed *forage run: .*File too large" "$work/full-status.out"
+"$forage" run "$work/changed.toml" --out "$work/res" --only "$only" --force > /dev/null 2>&1
+check "full disk, then room: the run completes and its failure is cleared" test ! -e "$work/res/sharing/.seed-0.failed"
 
 # A run whose cell path cannot be written is refused before any run trains: its error is
 # the first thing said, and the other runs still run.
