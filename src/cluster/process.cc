@@ -141,9 +141,13 @@ bool ForagePidAlive(std::int64_t pid) {
   } catch (const OutputError&) {
     return true;  // alive, and no /proc to say what it is
   }
-  // A forage binary, or the batch script of a Slurm task running one.
-  return cmdline.find("forage") != std::string::npos ||
-         cmdline.find("slurm_script") != std::string::npos;
+  // A forage binary (by its executable, not by a word in its arguments: an editor open on
+  // forage.toml is none), or the batch script of a Slurm task running one.
+  std::error_code ec;
+  const std::string exe =
+      std::filesystem::read_symlink("/proc/" + std::to_string(pid) + "/exe", ec).filename();
+  if (!ec && exe.rfind("forage", 0) == 0) return true;
+  return cmdline.find("slurm_script") != std::string::npos;
 }
 
 }  // namespace forage

@@ -241,7 +241,8 @@ RunStatus Classify(const ExpectedRun& want, const Found& f, const std::vector<Ta
     s.detail = std::move(detail);
   };
   // A lock that no one holds says that the runner that took it is gone, whatever pids
-  // and hosts its temporary directories name; without a lock file they are all there is.
+  // and hosts its temporary directories name; without a lock file, only a live forage
+  // process of this host (one older than the locks) still counts as running.
   const bool unlocked = f.lock == results::LockState::kFree;
   std::int64_t live_pid = 0;
   for (std::int64_t pid : f.tmp_pids) {
@@ -252,8 +253,6 @@ RunStatus Classify(const ExpectedRun& want, const Found& f, const std::vector<Ta
   } else if (live_pid && !unlocked) {
     set(RunState::kRunning,
         "pid " + std::to_string(live_pid) + " on " + host + " (writing results)");
-  } else if (!f.tmp_elsewhere.empty() && !unlocked && !(task && task->ended)) {
-    set(RunState::kRunning, "a temporary directory of " + f.tmp_elsewhere);
   } else if (!f.failure.empty() && !(task && task->started && !task->ended)) {
     set(RunState::kFailed, "forage run: " + f.failure);
   } else if (task && task->failed.count(id)) {
@@ -272,9 +271,12 @@ RunStatus Classify(const ExpectedRun& want, const Found& f, const std::vector<Ta
                                   (task->host.empty() ? "?" : task->host) + " (" + task->file +
                                   ")");
     }
-  } else if (unlocked && (!f.tmp_pids.empty() || !f.tmp_elsewhere.empty())) {
-    set(RunState::kInterrupted,
-        "a temporary directory is left and no process holds the run's lock (forage run clears it)");
+  } else if (!f.tmp_elsewhere.empty() || (unlocked && !f.tmp_pids.empty())) {
+    // Another node's runner holds the lock on a shared file system while it works.
+    set(RunState::kInterrupted, "a temporary directory" +
+                                    (f.tmp_elsewhere.empty() ? "" : " of " + f.tmp_elsewhere) +
+                                    " is left and no process holds the run's lock (forage "
+                                    "run clears it)");
   } else if (!f.tmp_pids.empty()) {
     set(RunState::kInterrupted, "pid " + std::to_string(f.tmp_pids.back()) + " left .seed-*.tmp-" +
                                     std::to_string(f.tmp_pids.back()) + " and is not running on " +

@@ -187,7 +187,8 @@ TEST_CASE("status: the default liveness check of a temporary directory's pid", "
   auto st = ScanStatus(out, StatusOptions{});
   REQUIRE(st.size() == 3);
   CHECK(st[2].id == "d/seed-0");
-  CHECK(st[2].state == RunState::kRunning);  // another node's: not judged by a pid here
+  // Another node's, with no lock held on it: its runner would hold one while it works.
+  CHECK(st[2].state == RunState::kInterrupted);
   CHECK(st[2].detail.find("another-node") != std::string::npos);
   st.pop_back();
   REQUIRE(st.size() == 2);
@@ -224,8 +225,9 @@ TEST_CASE("status: temporary directories as results/publish.h names them", "[slu
   CHECK(Find(st, "live/seed-1").state == RunState::kRunning);
   CHECK(Find(st, "dead/seed-3").state == RunState::kInterrupted);
   CHECK(Find(st, "dead/seed-3").detail.find(std::to_string(dead)) != std::string::npos);
-  CHECK(Find(st, "away/seed-2").state == RunState::kRunning);  // its pid means nothing here
-  CHECK(Find(st, "away/seed-2").detail == "a temporary directory of not-" + here);
+  // Another node's runner would hold the run's lock on the shared file system.
+  CHECK(Find(st, "away/seed-2").state == RunState::kInterrupted);
+  CHECK(Find(st, "away/seed-2").detail.find("a temporary directory of not-" + here) == 0);
   CHECK(Find(st, "nohost/seed-4").state == RunState::kRunning);
 }
 
