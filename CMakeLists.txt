@@ -76,7 +76,9 @@ target_link_libraries(forage_sim PUBLIC forage_agents forage_config forage_resul
 # The cost model of learning (learn/cost_model.h) is torch-free: a library of its own, so
 # that list, submit and the torch-free tests use it without LibTorch.
 add_library(forage_cost_model STATIC src/learn/cost_model.cc)
-target_link_libraries(forage_cost_model PUBLIC forage_config)
+target_link_libraries(forage_cost_model PUBLIC forage_config nlohmann_json::nlohmann_json)
+# bench/calibration.json is looked for under the working directory, then the source tree.
+target_compile_definitions(forage_cost_model PRIVATE FORAGE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # The world for Python (src/python): the package forage_env in build/python, the .py files
 # beside two extensions: _forage_env (the world, torch-free) and _forage_team (saved teams,
@@ -202,6 +204,7 @@ add_test(NAME trust COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/trust_test.sh $<T
 # run.plan: the analysis plan's sha256 in every manifest, and resumes refused when it changed.
 add_test(NAME plan COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/plan_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 add_test(NAME signal COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/signal_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
+add_test(NAME build_dir COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/build_dir_test.sh ${CMAKE_SOURCE_DIR})
 # forage_env from Python (pytest): the simulate trace step for step, PettingZoo's API rules.
 add_test(NAME python COMMAND ${FORAGE_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
 set_tests_properties(python PROPERTIES ENVIRONMENT

@@ -52,10 +52,14 @@ QUICK_FLAGS := --compare-split 4,6
 deps:
 	@bash ci/deps.sh $(DEPS)
 
+# ci/check_build_dir.sh: a BUILD configured from another source tree is refused, not
+# rebuilt from that tree's sources.
 $(BUILD)/CMakeCache.txt: CMakeLists.txt | deps
+	@bash ci/check_build_dir.sh $(BUILD) .
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
 
 build: deps $(BUILD)/CMakeCache.txt
+	@bash ci/check_build_dir.sh $(BUILD) .
 	cmake --build $(BUILD) -j $(JOBS)
 
 test: build
@@ -70,7 +74,7 @@ ci: build
 # part of make test.
 .PHONY: test-slurm
 test-slurm: build
-	bash ci/slurm_test.sh
+	bash ci/slurm_test.sh $(BUILD)/forage
 
 # Refresh the golden set (the quick suite's committed record, with its claims)
 # deliberately, and say why in the commit.
@@ -113,6 +117,20 @@ example-iql: build
 # Make the last `make bench` the committed baseline (say in the commit on what machine).
 bench-baseline:
 	cp results/bench/bench.json bench/baseline.json
+
+# The cost model's calibration (docs/reproducing.md): per CPU model and approach, the
+# record's measured training and evaluation time over the model's floor, written to
+# bench/calibration.json (forage list and forage run read it) with its check against
+# every suite, the study's suites held out, in results/bench/estimates.md.
+CALIBRATION_SUITES = $(filter-out %/plan.toml,$(wildcard suites/*.toml suites/*/*.toml))
+CALIBRATION_HOLDOUT := tuning,confirmatory-timing,confirmatory-sharing,confirmatory-approaches
+.PHONY: calibrate
+calibrate: build
+	$(BUILD)/forage list --csv $(CALIBRATION_SUITES) > $(BUILD)/calibration-floors.csv
+	PYTHONPATH=plots $(PYTHON) -m forage_report calibrate --root results \
+	  --estimates $(BUILD)/calibration-floors.csv --holdout $(CALIBRATION_HOLDOUT) \
+	  --json bench/calibration.json --out results/bench/estimates > /dev/null
+	@tail -n +1 results/bench/estimates.md | grep -E "held out|fitted" | head -n 40
 
 params-doc: build
 	$(BUILD)/forage params > docs/params.md
@@ -162,7 +180,7 @@ reproduce-quick: build
 	echo "== make reproduce-quick: trained and drawn in $$(( $$(date +%s) - start )) s" && \
 	$(BUILD)/forage verify tests/golden/quick $(QUICK_OUT)
 
-# Figures and the claims report from existing results, in seconds.
+# Figures and the claims report from existing results: about 40 s.
 # Only the paper suites' own runs: an identical run of another suite in the same root (the
 # sensitivity suite's default cell) has the same results but its own timing.
 plots: deps
