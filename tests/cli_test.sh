@@ -194,19 +194,23 @@ expect "params lists env.size" has "$out" '`env.size`'
 expect "params lists run.seeds" has "$out" '`run.seeds`'
 
 # --- list --csv ----------------------------------------------------------------------------
-# One row per cell; cell names hold commas, so they are quoted; the estimates are the ones
-# of the plain listing.
+# One row per cell; cell names hold commas, so they are quoted; the floor is its parts'
+# sum, and the expected seconds are the ones of the plain listing.
 run list --csv suites/paper/sharing.toml
 expect "list --csv exits 0" test "$rc" -eq 0
-expect "list --csv header" has_line "$out" '^suite,cell,approach,runs,estimated_s,peak_bytes$'
+expect "list --csv header" has_line "$out" '^suite,cell,approach,runs,estimated_s,peak_bytes,train_s,eval_s,expected_s$'
 expect "list --csv quotes a cell name with commas" \
-  has_line "$out" '^"sharing","lifetimes=10,episodes_per_lifetime=40",sharing,5,[0-9]+\.[0-9]{3},[0-9]+$'
+  has_line "$out" '^"sharing","lifetimes=10,episodes_per_lifetime=40",sharing,5,[0-9]+\.[0-9]{3},[0-9]+,[0-9]+\.[0-9]{3},[0-9]+\.[0-9]{3},[0-9]+\.[0-9]{3}$'
 expect "list --csv has one row per cell" test "$(printf '%s\n' "$out" | wc -l)" -eq 7
-csv_est=$(printf '%s\n' "$out" | grep 'lifetimes=2,' | sed 's/.*,\([0-9]*\)\.[0-9]*,[0-9]*$/\1/')
+row=$(printf '%s\n' "$out" | grep 'lifetimes=2,' | sed 's/^"[^"]*","[^"]*",//')
+expect "list --csv: the floor is training plus evaluation" \
+  awk -F, -v r="$row" 'BEGIN { split(r, f, ","); d = f[3] - f[5] - f[6]; exit !(d > -0.01 && d < 0.01) }'
+csv_est=$(printf '%s\n' "$row" | awk -F, '{ printf "%d", $7 }')
 run list suites/paper/sharing.toml
 plain_est=$(printf '%s\n' "$out" | grep 'lifetimes=2,' | sed 's/.*~\([0-9]*\) s, ~.* each/\1/')
 expect "list shows each run's memory" has_line "$out" 'lifetimes=2,.*~[0-9]+ MB each$'
 expect "list --csv agrees with list" test "$(( csv_est - plain_est ))" -ge -1 -a "$(( csv_est - plain_est ))" -le 1
+expect "list names its calibration" has "$out" "bench/calibration.json ("
 run list --csv tests/data/bad/unknown_key.toml
 expect "list --csv of a bad suite fails" test "$rc" -ne 0
 
@@ -307,6 +311,9 @@ expect "list --baseline missing: exit 2" test "$rc" -eq 2
 printf '{"benchmarks": []}' > "$tmp/empty.json"
 run list suites/paper/sharing.toml --baseline "$tmp/empty.json"
 expect "list --baseline without the benchmarks: exit 2, named" has "$err" "no benchmark BM_Update"
+printf '{"benchmarks": [{"name": "BM_Update", "cpu_time": 1e999}]}' > "$tmp/huge.json"
+run list suites/paper/sharing.toml --baseline "$tmp/huge.json"
+expect "list --baseline with a number past double: exit 2, named" test "$rc" -eq 2 -a -n "$(printf '%s' "$err" | grep 'huge.json: not valid JSON')"
 run list suites/paper/sharing.toml --seeds 0
 expect "list --seeds 0 counts one run a cell" has_line "$out" 'lifetimes=10,episodes_per_lifetime=40 +sharing +1 run'
 

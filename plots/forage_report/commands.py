@@ -4,7 +4,7 @@ import forage_results as R
 
 from . import plan as planmod
 from . import power_report, readings, report, tuning
-from . import (budget, compare, compute_floor, figures, pareto, python_iql, replay, roles,
+from . import (budget, calibrate, compare, compute_floor, figures, pareto, python_iql, replay, roles,
                sensitivity, timing)
 
 
@@ -88,6 +88,9 @@ COMMANDS.update({
                timing.add_arguments),
     "compute-floor": (compute_floor.run, "measured CPU and wall time against the cost model's "
                       "floor", compute_floor.add_arguments),
+    "calibrate": (calibrate.run, "the cost model's factors per CPU and approach from the "
+                  "record (bench/calibration.json), and its estimates against measured time",
+                  calibrate.add_arguments),
     "python-iql": (python_iql.run, "the learning curve of examples/python_iql.py",
                    python_iql.add_arguments),
     "compare": (compare.run, "a variant against a record: the keys that differ, and variant "

@@ -6,6 +6,7 @@
 
 #include "cli/command.h"
 #include "learn/cost_model.h"
+#include "numerics/numerics.h"
 #include "results/run_dir.h"
 #include "suite/loader.h"
 
@@ -21,7 +22,7 @@ std::optional<EstimateRates> RatesFromBaseline(const std::string& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(*text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or a number's overflow
     throw results::ResultsError(path + ": not valid JSON (" + std::string(e.what()) + ")");
   }
   auto median_s = [&](const std::string& name) {
@@ -50,8 +51,10 @@ class ListCommand : public Command {
   void AddOptions(CLI::App& c) override {
     c.add_option("suites", files_, "suite files")->required();
     c.add_flag("--csv", csv_,
-               "print CSV (suite,cell,approach,runs,estimated_s,peak_bytes): the per-run floor "
-               "that forage_report compute-floor compares measured CPU time against");
+               "print CSV (suite,cell,approach,runs,estimated_s,peak_bytes,train_s,eval_s,"
+               "expected_s): estimated_s is the per-run floor (train_s + eval_s) that "
+               "forage_report compute-floor compares measured CPU time against; expected_s "
+               "is what a run takes on this CPU (bench/calibration.json)");
     c.add_option("--seeds", seeds_, "count only the runs of these seeds, as forage run --seeds")
         ->delimiter(',');
     c.add_option("-j,--jobs", jobs_,
@@ -63,6 +66,9 @@ class ListCommand : public Command {
   }
 
   int Run(const Context&) override {
+    const Calibration calibration = LoadCalibration();
+    const std::string cpu = numerics::CpuModel();
+    std::string note;
     EstimateRates rates;
     if (auto from_file = RatesFromBaseline(baseline_)) {
       rates = *from_file;
@@ -70,8 +76,10 @@ class ListCommand : public Command {
       std::fprintf(stderr, "forage: list: cannot read %s\n", baseline_.c_str());
       return kExitBadInput;
     }
-    double total = 0;
-    if (csv_) std::printf("suite,cell,approach,runs,estimated_s,peak_bytes\n");
+    double total = 0, expected_total = 0;
+    if (csv_) {
+      std::printf("suite,cell,approach,runs,estimated_s,peak_bytes,train_s,eval_s,expected_s\n");
+    }
     for (const std::string& f : files_) {
       const Suite s = LoadSuite(f);
       if (!csv_) std::printf("%s (suite %s)\n", f.c_str(), s.name.c_str());
@@ -81,24 +89,30 @@ class ListCommand : public Command {
           runs += seeds_.empty() || std::find(seeds_.begin(), seeds_.end(), seed) != seeds_.end();
         }
         if (runs == 0) continue;
-        const double est = EstimateRunSeconds(c.config, rates);
+        const RunEstimate floor = EstimateRunParts(c.config, rates);
+        const double expected = ExpectedRunSeconds(c.config, calibration, cpu, &note);
         const auto peak = static_cast<long long>(EstimatePeakMemory(c.config).total());
-        total += est * runs;
+        total += floor.total() * runs;
+        expected_total += expected * runs;
         if (csv_) {
-          std::printf("%s,%s,%s,%zu,%.3f,%lld\n", results::CsvField(s.name).c_str(),
-                      results::CsvField(c.name).c_str(), c.config.run.approach.c_str(), runs, est,
-                      peak);
+          std::printf("%s,%s,%s,%zu,%.3f,%lld,%.3f,%.3f,%.3f\n", results::CsvField(s.name).c_str(),
+                      results::CsvField(c.name).c_str(), c.config.run.approach.c_str(), runs,
+                      floor.total(), peak, floor.train_s, floor.eval_s, expected);
         } else {
           std::printf("  %-48s %-12s %zu run(s)  ~%.0f s, ~%s each\n", c.name.c_str(),
-                      c.config.run.approach.c_str(), runs, est, FormatBytes(peak).c_str());
+                      c.config.run.approach.c_str(), runs, expected, FormatBytes(peak).c_str());
         }
       }
     }
     if (csv_) return kExitOk;
+    if (!note.empty()) std::printf("note: %s\n", note.c_str());
+    std::printf(
+        "floor: %.0f s of network work and simulation (rates: %s); expected on %s: %.0f s\n",
+        total, rates.source.c_str(), cpu.c_str(), expected_total);
     std::printf(
         "estimated compute: %.0f s (%.1f min with --jobs %d, before sharing identical "
-        "runs; rates: %s)\n",
-        total, total / 60 / jobs_, jobs_, rates.source.c_str());
+        "runs; %s)\n",
+        expected_total, expected_total / 60 / jobs_, jobs_, calibration.source.c_str());
     return kExitOk;
   }
 

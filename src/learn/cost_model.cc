@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 
 #include "env/world.h"
@@ -64,14 +68,102 @@ double EstimateTrainStepSeconds(const Config& c, const EstimateRates& rates) {
   return step;
 }
 
-double EstimateRunSeconds(const Config& c, const EstimateRates& rates) {
+RunEstimate EstimateRunParts(const Config& c, const EstimateRates& rates) {
   const double train_steps = static_cast<double>(c.run.training_episodes()) * c.world.env.steps;
   const double eval_steps = static_cast<double>(c.run.eval_episodes) * c.world.env.steps;
   Config eval = c;
   eval.dqn.batch_size = 0;  // no updates in evaluation
   eval.run.lifetimes = 1 << 20;
-  return train_steps * EstimateTrainStepSeconds(c, rates) +
-         eval_steps * EstimateTrainStepSeconds(eval, rates);
+  return {train_steps * EstimateTrainStepSeconds(c, rates),
+          eval_steps * EstimateTrainStepSeconds(eval, rates)};
+}
+
+double EstimateRunSeconds(const Config& c, const EstimateRates& rates) {
+  return EstimateRunParts(c, rates).total();
+}
+
+TimeFactors Calibration::For(const std::string& cpu_model, const std::string& approach,
+                             std::string* note) const {
+  auto mean_of = [](const std::vector<TimeFactors>& v) {
+    TimeFactors m{0, 0};
+    for (const auto& f : v) m.train += f.train / v.size(), m.eval += f.eval / v.size();
+    return v.empty() ? TimeFactors{} : m;
+  };
+  const auto cpu = cpus.find(cpu_model);
+  if (cpu != cpus.end()) {
+    if (auto a = cpu->second.find(approach); a != cpu->second.end()) return a->second;
+    std::vector<TimeFactors> all;
+    for (const auto& [_, f] : cpu->second) all.push_back(f);
+    if (note) *note = "no calibration of " + approach + " on " + cpu_model + ": its other approaches' mean";
+    return mean_of(all);
+  }
+  std::vector<TimeFactors> same, all;
+  for (const auto& [_, per] : cpus) {
+    for (const auto& [a, f] : per) {
+      all.push_back(f);
+      if (a == approach) same.push_back(f);
+    }
+  }
+  if (note && !cpus.empty()) *note = "no calibration for CPU '" + cpu_model + "': the mean of the calibrated CPUs'";
+  return mean_of(same.empty() ? all : same);
+}
+
+Calibration ParseCalibration(const std::string& text, const std::string& path) {
+  auto fail = [&](const std::string& what) {
+    throw std::invalid_argument(path + ": " + what + " (python3 -m forage_report calibrate writes it)");
+  };
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or a number's overflow
+    fail(std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object() || j.value("format", "") != "forage-calibration-1") {
+    fail("format: not \"forage-calibration-1\"");
+  }
+  if (!j.contains("cpus") || !j["cpus"].is_object()) fail("cpus: missing or not a table");
+  Calibration c;
+  for (const auto& [cpu, per] : j["cpus"].items()) {
+    if (!per.is_object()) fail("cpus." + cpu + ": not a table");
+    for (const auto& [approach, f] : per.items()) {
+      const std::string key = "cpus." + cpu + "." + approach;
+      TimeFactors t;
+      for (auto [name, field] : {std::pair{"train", &t.train}, std::pair{"eval", &t.eval}}) {
+        if (!f.is_object() || !f.contains(name) || !f[name].is_number()) {
+          fail(key + "." + name + ": missing or not a number");
+        }
+        *field = f[name].get<double>();
+        if (!std::isfinite(*field) || *field <= 0 || *field > 1000) {
+          fail(key + "." + name + ": not a factor in (0, 1000]");
+        }
+      }
+      c.cpus[cpu][approach] = t;
+    }
+  }
+  c.source = path + " (" + j.value("fitted_from", std::string("?")) + ")";
+  return c;
+}
+
+Calibration LoadCalibration() {
+  std::vector<std::string> paths = {kCalibrationFile};
+#ifdef FORAGE_SOURCE_DIR
+  paths.push_back(std::string(FORAGE_SOURCE_DIR) + "/" + kCalibrationFile);
+#endif
+  for (const std::string& path : paths) {
+    std::ifstream in(path);
+    if (!in) continue;
+    std::stringstream text;
+    text << in.rdbuf();
+    return ParseCalibration(text.str(), path);
+  }
+  return {};
+}
+
+double ExpectedRunSeconds(const Config& c, const Calibration& calibration,
+                          const std::string& cpu_model, std::string* note) {
+  const RunEstimate floor = EstimateRunParts(c);
+  const TimeFactors f = calibration.For(cpu_model, c.run.approach, note);
+  return floor.train_s * f.train + floor.eval_s * f.eval;
 }
 
 std::int64_t ReplaySlots(const Config& c, int transitions_per_step) {

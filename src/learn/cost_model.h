@@ -5,7 +5,9 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
+#include <vector>
 
 #include "config/config.h"
 
@@ -32,6 +34,39 @@ EstimateRates RatesFromBench(const Config& paper, double update_s, double forwar
 // on one core.
 double EstimateTrainStepSeconds(const Config& config, const EstimateRates& rates = {});
 double EstimateRunSeconds(const Config& config, const EstimateRates& rates = {});
+// The same, as its training and its evaluation episodes.
+struct RunEstimate {
+  double train_s = 0, eval_s = 0;
+  double total() const { return train_s + eval_s; }
+};
+RunEstimate EstimateRunParts(const Config& config, const EstimateRates& rates = {});
+
+// What runs measure against that floor (at the compiled-in rates), per CPU model and
+// approach, for training and for evaluation: fitted from the record's runs by
+// `python3 -m forage_report calibrate` into bench/calibration.json (docs/reproducing.md).
+// The floor misses the replay sampling, the optimiser's bookkeeping and the caches a
+// whole run meets, so measured seconds run two to three times over it.
+struct TimeFactors {
+  double train = 1, eval = 1;
+};
+struct Calibration {
+  // cpu model -> approach -> factors.
+  std::map<std::string, std::map<std::string, TimeFactors>> cpus;
+  std::string source = "uncalibrated: the cost model's floor";
+  // This CPU's factors for the approach. A CPU or approach the file lacks takes the mean
+  // over the CPUs (or the approaches) it has, and *note says so.
+  TimeFactors For(const std::string& cpu_model, const std::string& approach,
+                  std::string* note = nullptr) const;
+};
+inline constexpr const char* kCalibrationFile = "bench/calibration.json";
+// Parses a calibration file's text; throws std::invalid_argument naming PATH and the key.
+Calibration ParseCalibration(const std::string& text, const std::string& path);
+// kCalibrationFile under the working directory, else under the source tree forage was
+// built from; the uncalibrated floor when neither exists. Throws when one is damaged.
+Calibration LoadCalibration();
+// The expected CPU seconds of one run on CPU_MODEL: the floor's parts times the factors.
+double ExpectedRunSeconds(const Config& config, const Calibration& calibration,
+                          const std::string& cpu_model, std::string* note = nullptr);
 
 // The memory one run takes at its peak, from its config: the replay memories (never
 // allocated beyond what the run can store: training steps x transitions per step), the

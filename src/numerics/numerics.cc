@@ -90,7 +90,9 @@ std::string DefiningFile(const char* symbol) {
   return ec ? std::string(info.dli_fname) : real.string();
 }
 
-std::string ReadCpuModel() {
+}  // namespace
+
+std::string CpuModel() {
   std::ifstream in("/proc/cpuinfo");
   std::string line;
   while (std::getline(in, line)) {
@@ -101,8 +103,6 @@ std::string ReadCpuModel() {
   }
   return "unknown";
 }
-
-}  // namespace
 
 std::string_view ModeName(Mode mode) { return mode == Mode::kNative ? "native" : "portable"; }
 
@@ -212,7 +212,7 @@ Facts LoadedFacts() {
         std::to_string(v->major) + "." + std::to_string(v->minor) + "." + std::to_string(v->patch);
   }
   if (auto isa = Symbol<int (*)()>("dnnl_get_effective_cpu_isa")) f.onednn_isa = DnnlIsaName(isa());
-  f.cpu_model = ReadCpuModel();
+  f.cpu_model = CpuModel();
   return f;
 }
 

@@ -63,6 +63,9 @@ struct Facts {
   int threads = 1;
 };
 
+// /proc/cpuinfo's "model name" ("unknown" without one): what time, never bits, depends on.
+std::string CpuModel();
+
 // The torch-free part of Facts (everything but torch_version and aten_capability).
 Facts LoadedFacts();
 

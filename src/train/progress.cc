@@ -84,14 +84,13 @@ void ProgressReport::Say(const std::string& line) {
   std::fflush(out_);
 }
 
-void ProgressReport::Finish(double estimated_wall_s) {
+void ProgressReport::Finish(double estimated_wall_s, const std::string& source) {
   if (mode_ == Progress::kTerminal) ClearLine();
   if (mode_ != Progress::kOff && runs_done_ > 0 && estimated_wall_s > 0) {
     std::fprintf(out_,
-                 "%d run(s) made in %s wall time; estimated %s at the cost model's compiled-in "
-                 "rates (%.2fx)\n",
-                 runs_done_, Duration(Elapsed()).c_str(), Duration(estimated_wall_s).c_str(),
-                 Elapsed() / estimated_wall_s);
+                 "%d run(s) made in %s wall time; expected %s (%.2fx; %s)\n", runs_done_,
+                 Duration(Elapsed()).c_str(), Duration(estimated_wall_s).c_str(),
+                 Elapsed() / estimated_wall_s, source.c_str());
   }
   std::fflush(out_);
 }

@@ -26,8 +26,8 @@ class ProgressReport {
   // Any other message (an error), on its own line.
   void Say(const std::string& line);
   // The end: a terminal's line is closed, and (when runs were made) the wall time beside
-  // the estimate made before they started.
-  void Finish(double estimated_wall_s = 0);
+  // the expected one, with where the expectation comes from (SOURCE).
+  void Finish(double estimated_wall_s = 0, const std::string& source = "");
 
  private:
   double Elapsed() const;

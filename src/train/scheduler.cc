@@ -11,6 +11,7 @@
 
 #include "learn/cost_model.h"
 #include "learn/team.h"
+#include "numerics/numerics.h"
 #include "results/publish.h"
 #include "train/plan.h"
 #include "train/progress.h"
@@ -122,10 +123,12 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
   for (int j = 1; j < plan.jobs; ++j) threads.emplace_back(worker);
   worker();
   for (auto& t : threads) t.join();
-  // The cost model's estimate (its compiled-in rates): CPU seconds over the runs at once.
-  double estimated = 0;
-  for (const RunRequest& r : plan.runs) estimated += EstimateRunSeconds(r.cell->config);
-  progress.Finish(StopSignal() ? 0 : estimated / std::max(1, plan.jobs));
+  // The expected CPU seconds on this CPU (bench/calibration.json) over the runs at once.
+  double expected = 0;
+  const Calibration calibration = LoadCalibration();
+  const std::string cpu = numerics::CpuModel();
+  for (const RunRequest& r : plan.runs) expected += ExpectedRunSeconds(r.cell->config, calibration, cpu);
+  progress.Finish(StopSignal() ? 0 : expected / std::max(1, plan.jobs), calibration.source);
   if (const int sig = StopSignal()) {
     SayStopped(plan, ok, sig);
     return failures;
