@@ -44,8 +44,8 @@ define report
 $(subst ^,$(space),$(subst $(space),$(if $(filter lines,$(6)),$(newline),$(space)&&$(space)),$(strip \
   $(foreach s,$(5),$(subst $(space),^,$(call report_step,$(s),$(1),$(2),$(3),$(4)))))))
 endef
-# The quick suite's report: its comparison split is 4 x 6 (suites/quick.toml).
-QUICK_FLAGS := --compare-split 4,6
+# The quick suite's report: its comparison split is 4 x 15 (suites/quick.toml).
+QUICK_FLAGS := --compare-split 4,15
 
 .PHONY: deps build test ci golden bench bench-baseline clean params-doc schema-doc reproduce reproduce-quick plots
 
@@ -168,7 +168,7 @@ reproduce: build
 	$(BUILD)/forage verify results $(OUT)
 
 # The same pipeline on the quick suite, verified against its committed record
-# (tests/golden/quick, which make test checks too), in about a minute. The figures take
+# (tests/golden/quick, which make test checks too), in about two minutes (150 CPU s of training). The figures take
 # every run in QUICK_OUT; claims, whose default suites are the pilot's, is told the suite.
 QUICK_OUT = $(if $(filter command line,$(origin OUT)),$(OUT),out/reproduce-quick)
 reproduce-quick: build
@@ -242,8 +242,8 @@ budget: build
 # One episode of scripted (greedy) teams on the quick world, traced and replayed: a GIF
 # and a PNG of the trajectories under plots/out/replay-demo/. Seconds.
 replay-demo: build
-	$(BUILD)/forage simulate suites/quick.toml --episodes 1 --seed 0 --trace plots/out/replay-demo
-	PYTHONPATH=plots $(PYTHON) -m forage_report replay plots/out/replay-demo --episode 0 --out plots/out/replay-demo/replay-ep0
+	$(BUILD)/forage simulate suites/quick.toml --episodes 1 --seed 0 --trace plots/out/replay-demo/trace
+	PYTHONPATH=plots $(PYTHON) -m forage_report replay plots/out/replay-demo/trace --episode 0 --out plots/out/replay-demo/replay-ep0
 
 # The trained team of the README's replay, with its networks (run.save_models, about 8 MB),
 # so that forage eval and forage_env.load_team play it again without training: one run.

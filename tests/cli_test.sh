@@ -273,7 +273,7 @@ expect "help has -j and -o" has "$out" "-j,--jobs"
 # quick.toml's cells differ only in learning: one world, played without --cell, said so.
 run simulate suites/quick.toml --trace "$tmp/sim-one-world"
 expect "simulate of cells that share a world: exit 0" test "$rc" -eq 0
-expect "simulate says which cell's config.toml it wrote" has "$err" "play one world; config.toml is cell sharing-2x12,lr=0.001's"
+expect "simulate says which cell's config.toml it wrote" has "$err" "play one world; config.toml is cell sharing-2x30,lr=0.001's"
 cat > "$tmp/worlds.toml" <<'TOML'
 [env]
 radius = 3

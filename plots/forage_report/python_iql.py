@@ -31,7 +31,7 @@ def run(a):
     ax.set_xlabel("training episode")
     ax.set_ylabel("resources per episode")
     ax.legend(fontsize=8)
-    ax.set_title("examples/python_iql.py on the quick world (30x30, 50 steps)\none run: "
+    ax.set_title("examples/python_iql.py on the quick world (suites/quick.toml)\none run: "
                  "no interval", fontsize=9)
     fig.tight_layout()
     base = out[:-len(".png")] if out.endswith(".png") else out

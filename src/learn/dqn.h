@@ -5,6 +5,9 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <memory>
 
 #include "learn/qnet.h"
@@ -12,6 +15,19 @@
 #include "learn/team.h"
 
 namespace forage::learn {
+
+// FORAGE_FAULT=td-sign breaks every DQN learner on purpose (its TD target negated), so that
+// tests/run/learning_test.sh can show the golden check failing for a learner that does not
+// learn. Never set otherwise: it is said on stderr once per process.
+inline bool TdSignFault() {
+  static const bool on = [] {
+    const char* v = std::getenv("FORAGE_FAULT");
+    const bool set = v && std::string(v) == "td-sign";
+    if (set) std::fprintf(stderr, "forage: FORAGE_FAULT=td-sign: every DQN learner is broken on purpose\n");
+    return set;
+  }();
+  return on;
+}
 
 // dqn.optimizer at dqn.learning_rate, with torch's defaults otherwise.
 inline std::unique_ptr<torch::optim::Optimizer> MakeOptimizer(
@@ -73,6 +89,7 @@ class DqnLearner {
           target_->forward(batch.next_states.view(view)).view({B, shape_.heads, kNumActions});
       // Episodes end by time limit only: bootstrap from the next state (not terminal).
       y = batch.rewards + params_.discount * std::get<0>(next_q.max(2));
+      if (TdSignFault()) y = -y;
     }
     auto q = online_->forward(batch.states.view(view))
                  .view({B, shape_.heads, kNumActions})

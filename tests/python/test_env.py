@@ -19,8 +19,12 @@ FORAGE = os.environ.get("FORAGE", os.path.join(ROOT, "build", "forage"))
 ACTION_INDEX = {name: i for i, name in enumerate(forage_env.ACTIONS)}
 
 
+# The world these tests assume (30x30, radius 5), whatever suites/quick.toml holds.
+WORLD = {"env.size": 30, "env.radius": 5}
+
+
 def small_env(**overrides):
-    return forage_env.parallel_env(QUICK, **{"env.steps": 20, **overrides})
+    return forage_env.parallel_env(QUICK, **{**WORLD, "env.steps": 20, **overrides})
 
 
 def simulate(tmp, seed, episodes, policy):

@@ -14,12 +14,16 @@ QUICK = os.path.join(ROOT, "suites", "quick.toml")
 STEPS = 12  # short episodes: several of them, and their auto-resets, in a few calls
 
 
+# The world these tests assume (30x30, radius 5), whatever suites/quick.toml holds.
+WORLD = {"env.size": 30, "env.radius": 5}
+
+
 def small_vector(num_envs, **overrides):
-    return vector_env(QUICK, num_envs=num_envs, **{"env.steps": STEPS, **overrides})
+    return vector_env(QUICK, num_envs=num_envs, **{**WORLD, "env.steps": STEPS, **overrides})
 
 
 def small_parallel(**overrides):
-    return forage_env.parallel_env(QUICK, **{"env.steps": STEPS, **overrides})
+    return forage_env.parallel_env(QUICK, **{**WORLD, "env.steps": STEPS, **overrides})
 
 
 def assert_same_world(vec, vec_obs, i, env, env_obs):

@@ -15,7 +15,7 @@ cd "$repo"
 same() {  # same A B: every run bit-identical, timing apart (forage verify)
   "$forage" verify "$1" "$2" --report "$work/verify" | grep -q " 0 agreed statistically, 0 differed"
 }
-runs=(--only "sharing-4x6,lr=0.001/seed-0" --only "marl,lr=0.001/seed-0" --only "centralised,lr=0.001/seed-0")
+runs=(--only "sharing-4x15,lr=0.001/seed-0" --only "marl,lr=0.001/seed-0" --only "centralised,lr=0.001/seed-0")
 quick() {  # quick OUT [env assignments...]: three quick runs, one of each approach
   local out=$1
   shift

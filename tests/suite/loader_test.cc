@@ -435,9 +435,9 @@ TEST_CASE("The shipped suites load", "[loader]") {
   const Suite quick = LoadSuite(std::string(FORAGE_SOURCE_DIR) + "/suites/quick.toml");
   CHECK(quick.name == "quick");
   const Config& c = quick.cells[0].config;
-  CHECK(c.world.env.size == 30);
+  CHECK(c.world.env.size == 15);
   CHECK(c.world.env.steps == 50);
-  CHECK(c.world.env.radius == 5);
+  CHECK(c.world.env.radius == 3);
   CHECK(c.world.env.spawn_sigma == 3.0);
   CHECK(c.dqn.warmup == 200);
   // Every TOML file there is a suite, except the analysis plans suites name (run.plan).

@@ -128,7 +128,7 @@ check "another suite's run: named" grep -q "marl/seed-0: no such run in $golden 
 # Another numerics mode: bit-identical where its facts equal portable's (a CPU without
 # AVX-512), else judged by the statistical rule, which the report states.
 "$forage" run suites/quick.toml --out "$work/native" --numerics native --jobs 2 \
-  --only "marl,lr=0.001/seed-0" --only "sharing-4x6,lr=0.001/seed-1" > /dev/null 2>&1
+  --only "marl,lr=0.001/seed-0" --only "sharing-4x15,lr=0.001/seed-1" > /dev/null 2>&1
 verify native "$golden" "$work/native"
 check "native: exit 0" test $rc -eq 0
 if grep -q '"openblas_core": "SkylakeX"' "$work/native/$run/manifest.json"; then
