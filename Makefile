@@ -105,14 +105,18 @@ bench: build
 	PYTHONPATH=$(BUILD)/python $(PYTHON) bench/python_env.py $(BUILD)/forage_bench results/bench/python_env.md
 BENCH_MODES_FILTER = BM_Forward1$$|BM_ForwardTeamBatched|BM_Update|BM_Share|BM_TrainingStep
 
-# The Python example (docs/python.md): independent DQN from Python on the quick world, its
-# learning curve committed in results/examples/ and plots/out/python_iql.png.
+# The Python example (docs/python.md): independent DQN from Python on the quick world at its
+# suite's settings, on 8 worlds at once, then its evaluation worlds; the learning curve and
+# the evaluation committed in results/examples/ and plots/out/python_iql.png.
 .PHONY: example-iql
 example-iql: build
 	@mkdir -p results/examples
-	PYTHONPATH=$(BUILD)/python $(PYTHON) examples/python_iql.py --episodes 60 --out results/examples/python_iql.csv.tmp
+	PYTHONPATH=$(BUILD)/python $(PYTHON) examples/python_iql.py --num-envs 8 \
+	  --out results/examples/python_iql.csv.tmp --eval-out results/examples/python_iql_eval.csv.tmp
 	mv results/examples/python_iql.csv.tmp results/examples/python_iql.csv
-	PYTHONPATH=plots $(PYTHON) -m forage_report python-iql results/examples/python_iql.csv plots/out/python_iql.png
+	mv results/examples/python_iql_eval.csv.tmp results/examples/python_iql_eval.csv
+	PYTHONPATH=plots $(PYTHON) -m forage_report python-iql results/examples/python_iql.csv \
+	  plots/out/python_iql.png --eval results/examples/python_iql_eval.csv
 
 # Make the last `make bench` the committed baseline (say in the commit on what machine).
 bench-baseline:

@@ -1,31 +1,40 @@
 """Independent DQN (IQL) on forage's foraging world, from Python: every team agent learns
-its own Q-network from its own transitions. A starting point to copy, not a result of
-the paper: about 150 lines of PyTorch against forage_env's parallel API.
+its own Q-network from its own transitions, on num_envs worlds stepped at once
+(forage_env.vector_env), then plays the run's evaluation worlds greedily. Its settings are
+the suite's (SPEC's DQN: discount, replay, warm-up, an update every update_every
+transitions, the target period, the epsilon schedule, the network), read from the cell's
+resolved configuration, so that it is compared with forage's approaches on their terms.
+A starting point to copy, not a result of the paper.
 
-    PYTHONPATH=build/python /usr/bin/python3 examples/python_iql.py --episodes 60 --out iql.csv
+    PYTHONPATH=build/python /usr/bin/python3 examples/python_iql.py --out iql.csv
 """
 
 import argparse
 import csv
+import math
 import time
+import tomllib
 
 import numpy as np
 import torch
 import torch.nn as nn
 
 import forage_env
+from forage_env.vector import vector_env
 
 
 class QNet(nn.Module):
-    """forage's Q-network shape: two convolutions and two linear layers."""
+    """forage's Q-network: a 3x3 convolution (padding 1), a 3x3 stride-2 convolution, a
+    hidden linear layer and the four action values, sized by the suite's [network]."""
 
-    def __init__(self, channels, window, actions):
+    def __init__(self, channels, window, actions, net):
         super().__init__()
         side = (window - 3) // 2 + 1
+        c1, c2, hidden = net["conv1_channels"], net["conv2_channels"], net["hidden"]
         self.net = nn.Sequential(
-            nn.Conv2d(channels, 16, 3, padding=1), nn.ReLU(),
-            nn.Conv2d(16, 32, 3, stride=2), nn.ReLU(), nn.Flatten(),
-            nn.Linear(32 * side * side, 128), nn.ReLU(), nn.Linear(128, actions))
+            nn.Conv2d(channels, c1, 3, padding=1), nn.ReLU(),
+            nn.Conv2d(c1, c2, 3, stride=2), nn.ReLU(), nn.Flatten(),
+            nn.Linear(c2 * side * side, hidden), nn.ReLU(), nn.Linear(hidden, actions))
 
     def forward(self, x):
         return self.net(x)
@@ -40,10 +49,12 @@ class Replay:
         self.capacity, self.size, self.at = capacity, 0, 0
 
     def add(self, o, a, r, o2):
-        i = self.at
-        self.obs[i], self.action[i], self.reward[i], self.next_obs[i] = o, a, r, o2
-        self.at = (i + 1) % self.capacity
-        self.size = min(self.size + 1, self.capacity)
+        """A batch of transitions (one per world)."""
+        for k in range(len(a)):
+            i = self.at
+            self.obs[i], self.action[i], self.reward[i], self.next_obs[i] = o[k], a[k], r[k], o2[k]
+            self.at = (i + 1) % self.capacity
+            self.size = min(self.size + 1, self.capacity)
 
     def sample(self, n, rng):
         i = rng.integers(self.size, size=n)
@@ -52,95 +63,161 @@ class Replay:
 
 
 class Learner:
-    """One agent's DQN: online and target networks, Adam, its own replay."""
+    """One agent's DQN: online and target networks, the suite's optimiser step (Adam at
+    dqn.learning_rate, Huber loss, gradient clipping), its own replay."""
 
-    def __init__(self, obs_shape, actions, args):
-        self.q = QNet(obs_shape[0], obs_shape[1], actions)
-        self.target = QNet(obs_shape[0], obs_shape[1], actions)
+    def __init__(self, obs_shape, actions, cfg):
+        self.dqn = cfg["dqn"]
+        self.q = QNet(obs_shape[0], obs_shape[1], actions, cfg["network"])
+        self.target = QNet(obs_shape[0], obs_shape[1], actions, cfg["network"])
         self.target.load_state_dict(self.q.state_dict())
-        self.opt = torch.optim.Adam(self.q.parameters(), lr=args.lr)
-        self.replay = Replay(args.replay, obs_shape)
-        self.args, self.updates = args, 0
+        self.opt = torch.optim.Adam(self.q.parameters(), lr=self.dqn["learning_rate"])
+        self.replay = Replay(self.dqn["replay_capacity"], obs_shape)
+        self.updates = 0
+        self.due = 0.0  # updates owed: one per update_every stored transitions
 
     def act(self, obs, epsilon, rng):
-        if rng.random() < epsilon:
-            return int(rng.integers(4))
+        """Actions for a batch of observations (one per world), epsilon-greedy per world."""
         with torch.no_grad():
-            return int(self.q(torch.from_numpy(obs)[None]).argmax())
+            greedy = self.q(torch.from_numpy(obs)).argmax(1).numpy()
+        if rng is None:  # evaluation: epsilon 0
+            return greedy
+        explore = rng.random(len(obs)) < epsilon
+        return np.where(explore, rng.integers(4, size=len(obs)), greedy)
 
-    def learn(self, rng):
-        if self.replay.size < self.args.warmup:
+    def store_and_learn(self, o, a, r, o2, rng):
+        self.replay.add(o, a, r, o2)
+        if self.replay.size < max(self.dqn["warmup"], 1):
             return
-        o, a, r, o2 = self.replay.sample(self.args.batch, rng)
+        self.due += len(a) / self.dqn["update_every"]
+        while self.due >= 1:
+            self.due -= 1
+            self.update(rng)
+
+    def update(self, rng):
+        o, a, r, o2 = self.replay.sample(self.dqn["batch_size"], rng)
         with torch.no_grad():
             # Episodes end only by their length: no terminal state to cut the bootstrap.
-            y = r + self.args.gamma * self.target(o2).max(1).values
+            y = r + self.dqn["discount"] * self.target(o2).max(1).values
         q = self.q(o).gather(1, a[:, None])[:, 0]
-        loss = nn.functional.smooth_l1_loss(q, y)
+        loss = nn.functional.huber_loss(q, y, delta=self.dqn["huber_delta"])
         self.opt.zero_grad()
         loss.backward()
+        if self.dqn["grad_clip"] > 0:
+            nn.utils.clip_grad_norm_(self.q.parameters(), self.dqn["grad_clip"])
         self.opt.step()
         self.updates += 1
-        if self.updates % self.args.target_every == 0:
+        if self.updates % self.dqn["target_update"] == 0:
             self.target.load_state_dict(self.q.state_dict())
+
+
+def epsilon_at(eps, episode):
+    """The suite's [epsilon] schedule at a training episode (forage's EpsilonAt)."""
+    if eps["schedule"] == "exponential":
+        return max(eps["min"], eps["start"] * math.exp(-eps["decay"] * episode))
+    return max(eps["min"], eps["start"] * eps["decay"] ** episode)
+
+
+def train(args, cfg, rng):
+    """Training on num_envs worlds, args.episodes rounded up to a multiple of num_envs:
+    rows of the learning curve (a row per world-episode), the learners, the world steps."""
+    env = vector_env(args.suite, num_envs=args.num_envs, cell=args.cell)
+    n, steps = env.num_envs, cfg["env"]["steps"]
+    shape = env.observation_space("leader").shape
+    learners = [Learner(shape, 4, cfg) for _ in env.possible_agents]
+    rows, done = [], 0
+    obs, _ = env.reset(seed=args.seed)
+    while done < args.episodes:
+        # World i plays training episode done + i, at that episode's epsilon.
+        epsilon = np.array([epsilon_at(cfg["epsilon"], done + i) for i in range(n)])
+        team = np.zeros(n)
+        for _ in range(steps):
+            actions = np.stack([l.act(obs[:, k], epsilon, rng) for k, l in enumerate(learners)], 1)
+            next_obs, rewards, _, truncations, infos = env.step(actions)
+            for k, learner in enumerate(learners):
+                learner.store_and_learn(obs[:, k], actions[:, k], rewards[:, k], next_obs[:, k], rng)
+            team += infos["collected"].sum(1)
+            obs = next_obs
+        assert truncations.all()  # every world's episode has the same length
+        obs, *_ = env.step(np.zeros_like(actions))  # next-step autoreset: the new episodes
+        for i in range(n):
+            rows.append({"episode": done + i, "epsilon": round(float(epsilon[i]), 4),
+                         "team_resources": int(team[i])})
+        done += n
+        print(f"episodes {done:5d}  epsilon {epsilon[0]:.2f}  team {team.mean():5.1f} a world",
+              flush=True)
+    return rows, learners, done * steps
+
+
+def evaluate(args, cfg, learners):
+    """The run's evaluation worlds for the seed (reset phase "eval"), epsilon 0: a row per
+    episode with the team's and the greedy adversaries' resources."""
+    env = forage_env.parallel_env(args.suite, cell=args.cell)
+    team_size = len(env.possible_agents)
+    rows = []
+    for e in range(args.eval_episodes):
+        obs, _ = env.reset(seed=args.seed if e == 0 else None, options={"phase": "eval"})
+        team = adversaries = 0
+        while env.agents:
+            actions = {a: int(learners[k].act(obs[a][None], 0.0, None)[0])
+                       for k, a in enumerate(env.possible_agents)}
+            obs, *_ = env.step(actions)
+            # outcomes(): every agent's (collected, ...) at this step, the team first.
+            outcomes = env.outcomes()
+            team += sum(o[0] for o in outcomes[:team_size])
+            adversaries += sum(o[0] for o in outcomes[team_size:])
+        rows.append({"episode": e, "team_resources": team, "adversary_resources": adversaries,
+                     "success": int(team > adversaries)})
+    return rows
+
+
+def write_csv(path, rows):
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--suite", default="suites/quick.toml")
-    p.add_argument("--episodes", type=int, default=60)
+    p.add_argument("--cell", help="the cell whose world and settings to take (default: the first)")
+    p.add_argument("--num-envs", type=int, default=8, help="worlds stepped at once")
+    p.add_argument("--episodes", type=int, help="training episodes (default: the suite's)")
+    p.add_argument("--eval-episodes", type=int, help="evaluation episodes (default: the suite's)")
+    p.add_argument("--warmup", type=int, help="replay warm-up in transitions (default: the suite's)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--lr", type=float, default=1e-3)
-    p.add_argument("--gamma", type=float, default=0.9)
-    p.add_argument("--batch", type=int, default=32)
-    p.add_argument("--replay", type=int, default=5000)
-    p.add_argument("--warmup", type=int, default=200)
-    p.add_argument("--target-every", type=int, default=100)
-    p.add_argument("--out", help="CSV of the learning curve: a row per episode")
+    p.add_argument("--out", help="CSV of the learning curve: a row per training episode")
+    p.add_argument("--eval-out", help="CSV of the evaluation: a row per evaluation episode")
     args = p.parse_args()
+
+    probe = forage_env.parallel_env(args.suite, cell=args.cell)
+    cfg = tomllib.loads(probe.config_toml())
+    run = cfg["run"]
+    args.episodes = args.episodes or run["lifetimes"] * run["episodes_per_lifetime"]
+    args.eval_episodes = args.eval_episodes if args.eval_episodes is not None else run["eval_episodes"]
+    if args.warmup is not None:
+        cfg["dqn"]["warmup"] = args.warmup
+    print("settings:", {k: cfg["dqn"][k] for k in ("discount", "learning_rate", "batch_size",
+                                                   "replay_capacity", "warmup", "update_every",
+                                                   "target_update")}, cfg["epsilon"])
 
     torch.set_num_threads(1)
     torch.manual_seed(args.seed)
     rng = np.random.default_rng(args.seed)
-    env = forage_env.parallel_env(args.suite)
-    shape = env.observation_space("leader").shape
-    learners = {a: Learner(shape, env.action_space(a).n, args) for a in env.possible_agents}
-
-    rows, env_seconds, env_steps = [], 0.0, 0
-    start = time.perf_counter()
-    for episode in range(args.episodes):
-        epsilon = max(0.05, 1.0 - episode / (0.6 * args.episodes))
-        obs, _ = env.reset(seed=args.seed if episode == 0 else None)
-        team = adversaries = 0
-        returns = dict.fromkeys(env.possible_agents, 0.0)
-        while env.agents:
-            actions = {a: learners[a].act(obs[a], epsilon, rng) for a in env.agents}
-            t = time.perf_counter()
-            next_obs, rewards, _, _, infos = env.step(actions)
-            env_seconds += time.perf_counter() - t
-            env_steps += 1
-            for a, learner in learners.items():
-                learner.replay.add(obs[a], actions[a], rewards[a], next_obs[a])
-                learner.learn(rng)
-                returns[a] += rewards[a]
-                team += infos[a]["collected"]
-            # The adversaries are the environment's: what they collected is in outcomes().
-            adversaries += sum(o[0] for o in env.outcomes()[len(env.possible_agents):])
-            obs = next_obs
-        rows.append({"episode": episode, "epsilon": round(epsilon, 4), "team_resources": team,
-                     "adversary_resources": adversaries, "success": int(team > adversaries),
-                     "team_return": round(sum(returns.values()), 4)})
-        print(f"episode {episode:4d}  epsilon {epsilon:.2f}  team {team:3d}  "
-              f"adversaries {adversaries:3d}", flush=True)
-    wall = time.perf_counter() - start
-    updates = sum(learner.updates for learner in learners.values())
-    print(f"{args.episodes} episodes, {updates} updates in {wall:.1f} s; env.step: {env_steps / env_seconds:.0f} "
-          f"steps/s from Python ({1e6 * env_seconds / env_steps:.1f} us per joint step)")
+    start = time.process_time()
+    rows, learners, steps = train(args, cfg, rng)
+    train_cpu = time.process_time() - start
+    evaluation = evaluate(args, cfg, learners) if args.eval_episodes > 0 else []
+    wins = sum(r["success"] for r in evaluation)
+    updates = sum(learner.updates for learner in learners)
+    print(f"{len(rows)} training episodes on {args.num_envs} worlds at once, {steps} world "
+          f"steps, {updates} updates, {train_cpu:.1f} CPU s; evaluation: {wins} of "
+          f"{len(evaluation)} episodes won against the greedy adversaries")
     if args.out:
-        with open(args.out, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
+        write_csv(args.out, rows)
+    if args.eval_out and evaluation:
+        write_csv(args.eval_out, evaluation)
 
 
 if __name__ == "__main__":

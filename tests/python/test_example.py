@@ -1,4 +1,5 @@
-"""examples/python_iql.py runs as a user copies it: a few episodes, learning included."""
+"""examples/python_iql.py runs as a user copies it: a few episodes on vector_env at the
+suite's settings, learning included, then the evaluation worlds."""
 
 import csv
 import os
@@ -9,17 +10,26 @@ import tempfile
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
-def test_iql_example_trains_and_writes_its_curve():
+def test_iql_example_trains_evaluates_and_writes_both():
     with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "iql.csv")
-        # 3 episodes of 50 steps with a warmup of 40: every learner makes updates.
+        out, ev = os.path.join(tmp, "iql.csv"), os.path.join(tmp, "eval.csv")
+        # 4 worlds x 2 episodes of 50 steps with a warm-up of 40: every learner updates.
         run = subprocess.run([sys.executable, os.path.join(ROOT, "examples", "python_iql.py"),
-                              "--episodes", "3", "--warmup", "40", "--out", out],
+                              "--num-envs", "4", "--episodes", "8", "--warmup", "40",
+                              "--eval-episodes", "2", "--out", out, "--eval-out", ev],
                              cwd=ROOT, capture_output=True, text=True, env=os.environ)
         assert run.returncode == 0, run.stderr
-        assert "steps/s from Python" in run.stdout
+        # The suite's DQN settings, not the example's own: SPEC's discount 0.8.
+        assert "'discount': 0.8" in run.stdout and "'update_every': 4" in run.stdout
+        assert "8 training episodes on 4 worlds at once, 400 world steps" in run.stdout
         with open(out) as f:
             rows = list(csv.DictReader(f))
-    assert [int(r["episode"]) for r in rows] == [0, 1, 2]
-    assert all(int(r["team_resources"]) >= 0 for r in rows)
-    assert float(rows[0]["epsilon"]) == 1.0
+        with open(ev) as f:
+            evaluation = list(csv.DictReader(f))
+    assert [int(r["episode"]) for r in rows] == list(range(8))
+    # World i of the first batch plays training episode i at its epsilon (start 1, x 0.995).
+    assert [float(r["epsilon"]) for r in rows[:2]] == [1.0, 0.995]
+    assert len(evaluation) == 2
+    for r in evaluation:
+        assert int(r["success"]) == int(int(r["team_resources"]) > int(r["adversary_resources"]))
+        assert int(r["adversary_resources"]) > 0  # the greedy adversaries collect
