@@ -125,6 +125,7 @@ add_library(forage_train STATIC
   src/train/step_timer.cc
   src/train/version.cc
   src/train/saved_team.cc
+  src/train/probe.cc
 )
 target_link_libraries(forage_train PUBLIC forage_learn forage_agents forage_suite forage_results forage_cost_model)
 add_dependencies(forage_train forage_git_commit)
@@ -177,6 +178,7 @@ add_executable(forage_tests_learn
   tests/learn/learn_test.cc
   tests/learn/approaches_test.cc
   tests/train/runner_test.cc
+  tests/train/probe_test.cc
 )
 target_link_libraries(forage_tests_learn PRIVATE forage_train Catch2::Catch2)
 target_compile_definitions(forage_tests_learn PRIVATE FORAGE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -130,7 +130,7 @@ CALIBRATION_SUITES = $(filter-out %/plan.toml,$(wildcard suites/*.toml suites/*/
 CALIBRATION_HOLDOUT := tuning,confirmatory-timing,confirmatory-sharing,confirmatory-approaches
 .PHONY: calibrate
 calibrate: build
-	$(BUILD)/forage list --csv $(CALIBRATION_SUITES) > $(BUILD)/calibration-floors.csv
+	$(BUILD)/forage list --csv --no-probe $(CALIBRATION_SUITES) > $(BUILD)/calibration-floors.csv
 	PYTHONPATH=plots $(PYTHON) -m forage_report calibrate --root results \
 	  --estimates $(BUILD)/calibration-floors.csv --holdout $(CALIBRATION_HOLDOUT) \
 	  --json bench/calibration.json --out results/bench/estimates > /dev/null
@@ -147,7 +147,7 @@ schema-doc: build
 
 # $(call write_estimates,ROOT,SUITES): the per-run floor of `forage list --csv`, for
 # $(call compute_report,ROOT) (ROOT/compute.md), which make plots draws when it exists.
-write_estimates = @mkdir -p $(1) && $(BUILD)/forage list --csv $(2) > $(1)/.estimates.csv.tmp && \
+write_estimates = @mkdir -p $(1) && $(BUILD)/forage list --csv --no-probe $(2) > $(1)/.estimates.csv.tmp && \
 	mv $(1)/.estimates.csv.tmp $(1)/estimates.csv
 compute_report = @if [ -f $(1)/estimates.csv ]; then PYTHONPATH=plots $(PYTHON) -m forage_report compute-floor --root $(1) \
 	--estimates $(1)/estimates.csv --out $(1)/compute | tail -n 4; fi

@@ -195,8 +195,9 @@ expect "params lists run.seeds" has "$out" '`run.seeds`'
 
 # --- list --csv ----------------------------------------------------------------------------
 # One row per cell; cell names hold commas, so they are quoted; the floor is its parts'
-# sum, and the expected seconds are the ones of the plain listing.
-run list --csv suites/paper/sharing.toml
+# sum, and the expected seconds are the ones of the plain listing (from the calibration
+# file: a probe measures anew each time).
+run list --csv --no-probe suites/paper/sharing.toml
 expect "list --csv exits 0" test "$rc" -eq 0
 expect "list --csv header" has_line "$out" '^suite,cell,approach,runs,estimated_s,peak_bytes,train_s,eval_s,expected_s$'
 expect "list --csv quotes a cell name with commas" \
@@ -206,11 +207,15 @@ row=$(printf '%s\n' "$out" | grep 'lifetimes=2,' | sed 's/^"[^"]*","[^"]*",//')
 expect "list --csv: the floor is training plus evaluation" \
   awk -F, -v r="$row" 'BEGIN { split(r, f, ","); d = f[3] - f[5] - f[6]; exit !(d > -0.01 && d < 0.01) }'
 csv_est=$(printf '%s\n' "$row" | awk -F, '{ printf "%d", $7 }')
-run list suites/paper/sharing.toml
+run list --no-probe suites/paper/sharing.toml
 plain_est=$(printf '%s\n' "$out" | grep 'lifetimes=2,' | sed 's/.*~\([0-9]*\) s, ~.* each/\1/')
 expect "list shows each run's memory" has_line "$out" 'lifetimes=2,.*~[0-9]+ MB each$'
 expect "list --csv agrees with list" test "$(( csv_est - plain_est ))" -ge -1 -a "$(( csv_est - plain_est ))" -le 1
-expect "list names its calibration" has "$out" "bench/calibration.json ("
+expect "list --no-probe names its calibration" has "$out" "bench/calibration.json ("
+run list suites/quick.toml
+expect "list measures by default" has "$out" "measured now: a few steps of each of 4 distinct network(s)"
+probed=$(printf '%s\n' "$out" | grep 'marl,lr=0.001 ' | sed 's/.*~\([0-9]*\) s, ~.* each/\1/')
+expect "list: a probed estimate is a positive number of seconds" test "${probed:-0}" -ge 1
 run list --csv tests/data/bad/unknown_key.toml
 expect "list --csv of a bad suite fails" test "$rc" -ne 0
 
@@ -293,11 +298,11 @@ expect "simulate --cell: exit 0" test "$rc" -eq 0
 expect "simulate --cell: that cell's world" grep -q '^size = 30$' "$tmp/sim-30/config.toml"
 
 # --- list: the wall time from --jobs, the rates from a bench baseline ------------------------
-run list suites/paper/sharing.toml --jobs 1 --baseline bench/baseline.json
+run list --no-probe suites/paper/sharing.toml --jobs 1 --baseline bench/baseline.json
 expect "list --jobs 1 says so" has "$out" "with --jobs 1"
 expect "list names where its rates come from" has "$out" "rates: bench/baseline.json (update"
 one=$(printf '%s\n' "$out" | sed -n 's/.*(\([0-9.]*\) min with --jobs 1.*/\1/p')
-run list suites/paper/sharing.toml --jobs 2 --baseline bench/baseline.json
+run list --no-probe suites/paper/sharing.toml --jobs 2 --baseline bench/baseline.json
 two=$(printf '%s\n' "$out" | sed -n 's/.*(\([0-9.]*\) min with --jobs 2.*/\1/p')
 expect "list: two jobs take half the wall time" awk -v a="$one" -v b="$two" 'BEGIN { exit !(a > 0 && (a / b) > 1.9 && (a / b) < 2.1) }'
 printf '{"benchmarks": [{"name": "BM_Update_median", "cpu_time": 1.0, "time_unit": "ms"}, {"name": "BM_Forward1_median", "cpu_time": 10.0, "time_unit": "us"}, {"name": "BM_EnvStep_median", "cpu_time": 1.0, "time_unit": "us"}]}' > "$tmp/fast.json"

@@ -9,6 +9,7 @@
 #include "numerics/numerics.h"
 #include "results/run_dir.h"
 #include "suite/loader.h"
+#include "train/probe.h"
 
 namespace forage::cli {
 namespace {
@@ -60,13 +61,20 @@ class ListCommand : public Command {
     c.add_option("-j,--jobs", jobs_,
                  "runs at once, as forage run --jobs: the wall time divides by it")
         ->check(CLI::Range(1, 256));
+    c.add_flag("--no-probe", no_probe_,
+               "expect each run's time from bench/calibration.json (the record's factors per "
+               "CPU model) instead of measuring a few steps of each distinct network now");
     baseline_opt_ = c.add_option("--baseline", baseline_,
                                  "the rates from this `make bench` JSON; without it, "
                                  "bench/baseline.json when it exists, else compiled-in rates");
   }
 
+  // The probe trains a few steps: under the numerics forage run would use.
+  bool Computes() const override { return !no_probe_; }
+
   int Run(const Context&) override {
     const Calibration calibration = LoadCalibration();
+    ProbedEstimates probed;
     const std::string cpu = numerics::CpuModel();
     std::string note;
     EstimateRates rates;
@@ -90,7 +98,8 @@ class ListCommand : public Command {
         }
         if (runs == 0) continue;
         const RunEstimate floor = EstimateRunParts(c.config, rates);
-        const double expected = ExpectedRunSeconds(c.config, calibration, cpu, &note);
+        const double expected = no_probe_ ? ExpectedRunSeconds(c.config, calibration, cpu, &note)
+                                          : probed.Expected(c.config);
         const auto peak = static_cast<long long>(EstimatePeakMemory(c.config).total());
         total += floor.total() * runs;
         expected_total += expected * runs;
@@ -109,10 +118,14 @@ class ListCommand : public Command {
     std::printf(
         "floor: %.0f s of network work and simulation (rates: %s); expected on %s: %.0f s\n",
         total, rates.source.c_str(), cpu.c_str(), expected_total);
+    const std::string source =
+        no_probe_ ? calibration.source
+                  : "measured now: a few steps of each of " + std::to_string(probed.probes()) +
+                        " distinct network(s)";
     std::printf(
         "estimated compute: %.0f s (%.1f min with --jobs %d, before sharing identical "
         "runs; %s)\n",
-        expected_total, expected_total / 60 / jobs_, jobs_, calibration.source.c_str());
+        expected_total, expected_total / 60 / jobs_, jobs_, source.c_str());
     return kExitOk;
   }
 
@@ -120,6 +133,7 @@ class ListCommand : public Command {
   std::vector<std::string> files_;
   std::vector<std::int64_t> seeds_;
   bool csv_ = false;
+  bool no_probe_ = false;
   int jobs_ = 2;
   std::string baseline_ = "bench/baseline.json";
   CLI::Option* baseline_opt_ = nullptr;

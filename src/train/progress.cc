@@ -1,5 +1,7 @@
 #include "train/progress.h"
 
+#include <sys/resource.h>
+
 #include <cstdio>
 
 namespace forage {
@@ -19,13 +21,21 @@ std::string Duration(double s) {
 }
 }  // namespace
 
+double ProcessCpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  auto s = [](const timeval& t) { return t.tv_sec + t.tv_usec * 1e-6; };
+  return s(u.ru_utime) + s(u.ru_stime);
+}
+
 ProgressReport::ProgressReport(Progress mode, int runs_total, std::int64_t episodes_total,
                                std::FILE* out, std::chrono::milliseconds heartbeat)
     : mode_(mode),
       runs_total_(runs_total),
       episodes_total_(episodes_total),
       out_(out),
-      heartbeat_(heartbeat) {}
+      heartbeat_(heartbeat),
+      cpu_start_(ProcessCpuSeconds()) {}
 
 double ProgressReport::Elapsed() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -84,13 +94,15 @@ void ProgressReport::Say(const std::string& line) {
   std::fflush(out_);
 }
 
-void ProgressReport::Finish(double estimated_wall_s, const std::string& source) {
+void ProgressReport::Finish(double expected_cpu_s, const std::string& source) {
   if (mode_ == Progress::kTerminal) ClearLine();
-  if (mode_ != Progress::kOff && runs_done_ > 0 && estimated_wall_s > 0) {
+  if (mode_ != Progress::kOff && runs_done_ > 0 && expected_cpu_s > 0) {
+    const double cpu = ProcessCpuSeconds() - cpu_start_;
     std::fprintf(out_,
-                 "%d run(s) made in %s wall time; expected %s (%.2fx; %s)\n", runs_done_,
-                 Duration(Elapsed()).c_str(), Duration(estimated_wall_s).c_str(),
-                 Elapsed() / estimated_wall_s, source.c_str());
+                 "%d run(s) made in %s wall time and %.0f CPU s; expected %.0f CPU s (%.2fx; "
+                 "%s)\n",
+                 runs_done_, Duration(Elapsed()).c_str(), cpu, expected_cpu_s,
+                 cpu / expected_cpu_s, source.c_str());
   }
   std::fflush(out_);
 }

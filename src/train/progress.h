@@ -14,6 +14,9 @@
 
 namespace forage {
 
+// User and system CPU seconds of this process so far.
+double ProcessCpuSeconds();
+
 class ProgressReport {
  public:
   ProgressReport(Progress mode, int runs_total, std::int64_t episodes_total,
@@ -25,9 +28,9 @@ class ProgressReport {
   void Done(const std::string& id, int wins, int eval_episodes);
   // Any other message (an error), on its own line.
   void Say(const std::string& line);
-  // The end: a terminal's line is closed, and (when runs were made) the wall time beside
-  // the expected one, with where the expectation comes from (SOURCE).
-  void Finish(double estimated_wall_s = 0, const std::string& source = "");
+  // The end: a terminal's line is closed, and (when runs were made) the wall time and the
+  // process's CPU seconds beside the expected CPU seconds, from SOURCE.
+  void Finish(double expected_cpu_s = 0, const std::string& source = "");
 
  private:
   double Elapsed() const;
@@ -44,6 +47,7 @@ class ProgressReport {
   const std::chrono::milliseconds heartbeat_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point last_line_ = start_;
+  const double cpu_start_;
   std::mutex mu_;
 };
 

@@ -11,9 +11,9 @@
 
 #include "learn/cost_model.h"
 #include "learn/team.h"
-#include "numerics/numerics.h"
 #include "results/publish.h"
 #include "train/plan.h"
+#include "train/probe.h"
 #include "train/progress.h"
 
 namespace forage {
@@ -99,6 +99,12 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
   for (const RunRequest& r : plan.runs) {
     episodes_total += r.cell->config.run.training_episodes() + r.cell->config.run.eval_episodes;
   }
+  // The expected CPU seconds, from a few steps of each distinct network measured now.
+  ProbedEstimates probed;
+  double expected = 0;
+  if (options.progress != Progress::kOff) {
+    for (const RunRequest& r : plan.runs) expected += probed.Expected(r.cell->config);
+  }
   ProgressReport progress(options.progress, static_cast<int>(plan.runs.size()), episodes_total);
   std::atomic<size_t> next{0};
   std::atomic<int> failures{plan.refused};
@@ -123,12 +129,9 @@ int RunSuites(const std::vector<const Suite*>& suites, const RunnerOptions& opti
   for (int j = 1; j < plan.jobs; ++j) threads.emplace_back(worker);
   worker();
   for (auto& t : threads) t.join();
-  // The expected CPU seconds on this CPU (bench/calibration.json) over the runs at once.
-  double expected = 0;
-  const Calibration calibration = LoadCalibration();
-  const std::string cpu = numerics::CpuModel();
-  for (const RunRequest& r : plan.runs) expected += ExpectedRunSeconds(r.cell->config, calibration, cpu);
-  progress.Finish(StopSignal() ? 0 : expected / std::max(1, plan.jobs), calibration.source);
+  progress.Finish(StopSignal() ? 0 : expected,
+                  "measured at the start: a few steps of each of " +
+                      std::to_string(probed.probes()) + " distinct network(s)");
   if (const int sig = StopSignal()) {
     SayStopped(plan, ok, sig);
     return failures;
