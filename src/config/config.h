@@ -20,6 +20,7 @@ struct Config {
   DqnParams dqn;
   EpsilonParams epsilon;
   MutationParams mutation;
+  ChannelParams channel;
 };
 
 using ParamValue = std::variant<std::int64_t, double, bool, std::string, IntList>;

@@ -74,6 +74,21 @@ namespace forage {
     "decay factor (multiplicative) or rate (exponential)")                                   \
   X(double, min, 0.1, Range(0, 1), "probability", "floor of epsilon")
 
+// Model sharing's channel: what reaches each ally at a sharing. Every default is today's
+// perfect channel, so a suite that sets none of them has the bits and config_sha256 it had.
+#define FORAGE_CHANNEL_PARAMS(X)                                                            \
+  X(std::string, precision, "fp32", OneOf("fp32|fp16|int8").With(kRecordedWhenSet), "",    \
+    "each sent weight as fp32 (SPEC), fp16, or int8 with one fp32 scale per tensor "        \
+    "(max |value| / 127); the ally acts on the decoded weights, the leader keeps its fp32") \
+  X(double, loss, 0.0, Range(0, 1).With(kRecordedWhenSet), "probability",                   \
+    "each transmission to each ally is lost with this probability (its own stream); a "     \
+    "lost share leaves the ally on its last received model (the leader's initial network "  \
+    "before any)")                                                                           \
+  X(double, top_fraction, 1.0, Range(0, 1).With(kRecordedWhenSet), "fraction",              \
+    "1 (SPEC): the whole network; below 1: only the change since the ally's last received " \
+    "model, that fraction of the weights with the largest change by magnitude, each with " \
+    "a 4-byte index")
+
 #define FORAGE_MUTATION_PARAMS(X)                                                           \
   X(double, sigma, 0.01, Range(0, 1e6), "",                                                 \
     "std dev of the noise added to each parameter at a sharing")                            \
@@ -99,6 +114,11 @@ struct DqnParams {
 };
 struct EpsilonParams {
   FORAGE_EPSILON_PARAMS(FORAGE_DECLARE_FIELD)
+};
+struct ChannelParams {
+  FORAGE_CHANNEL_PARAMS(FORAGE_DECLARE_FIELD)
+  // Today's perfect channel: the whole fp32 network, never lost.
+  bool perfect() const { return precision == "fp32" && loss == 0 && top_fraction >= 1; }
 };
 struct MutationParams {
   FORAGE_MUTATION_PARAMS(FORAGE_DECLARE_FIELD)

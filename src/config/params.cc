@@ -72,6 +72,7 @@ std::vector<ParamSpec> BuildRegistry() {
   FORAGE_TABLE("dqn", dqn, FORAGE_DQN_PARAMS)
   FORAGE_TABLE("epsilon", epsilon, FORAGE_EPSILON_PARAMS)
   FORAGE_TABLE("mutation", mutation, FORAGE_MUTATION_PARAMS)
+  FORAGE_TABLE("channel", channel, FORAGE_CHANNEL_PARAMS)
 #undef FORAGE_TABLE
   return specs;
 }

@@ -36,7 +36,7 @@ struct Approach {
 const Approach kApproachFactory[] = {
     {"sharing",
      [](const Config& c, std::uint64_t s) -> std::unique_ptr<TeamLearner> {
-       return std::make_unique<SharingTeam>(TeamSettingsFor(c, s), c.mutation);
+       return std::make_unique<SharingTeam>(TeamSettingsFor(c, s), c.mutation, c.channel);
      }},
     {"marl",
      [](const Config& c, std::uint64_t s) -> std::unique_ptr<TeamLearner> {

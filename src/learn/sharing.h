@@ -1,5 +1,6 @@
 // The paper's approach: one DQN leader learns; at the end of each lifetime its model,
-// mutated, is shared with the allies, who act on it without exploring or learning.
+// mutated, is shared with the allies, who act on it without exploring or learning. The
+// sharing goes through [channel] (learn/channel.h); its defaults are a perfect channel.
 #pragma once
 
 #include <memory>
@@ -7,17 +8,25 @@
 #include <vector>
 
 #include "learn/approach.h"
+#include "learn/channel.h"
 #include "learn/stacked_allies.h"
 
 namespace forage::learn {
 
 class SharingTeam final : public TeamLearner {
  public:
-  SharingTeam(const TeamSettings& team, const MutationParams& mutation)
+  SharingTeam(const TeamSettings& team, const MutationParams& mutation,
+              const ChannelParams& channel = {})
       : team_(team),
         mutation_(mutation),
+        channel_(channel),
         leader_(team.agent_shape, team.dqn, team.seed, 0),
-        mutation_stream_(team.seed, "mutation") {
+        mutation_stream_(team.seed, "mutation"),
+        loss_stream_(team.seed, "channel/loss") {
+    // What an ally holds before its first share arrives: the leader's initial network.
+    if (!channel_.perfect()) {
+      for (int i = 0; i < team_.allies; ++i) received_.push_back(DeepCopy(leader_.online()));
+    }
     cost_.learners = 1;
     cost_.params_per_copy = CountParameters(leader_.online());
     cost_.parameters_trained = cost_.params_per_copy;
@@ -62,11 +71,16 @@ class SharingTeam final : public TeamLearner {
       } else {
         Mutate(copy, mutation_, mutation_stream_);
       }
-      allies_.push_back(copy);
+      if (channel_.perfect()) {
+        allies_.push_back(copy);
+        cost_.bytes_shared += cost_.params_per_copy * 4;
+        continue;
+      }
+      cost_.bytes_shared += Transmit(copy, received_[i], channel_, loss_stream_);
+      allies_.push_back(DeepCopy(received_[i]));
     }
     stacked_.Stack(allies_);
     cost_.sharings++;
-    cost_.bytes_shared += static_cast<int64_t>(allies_.size()) * cost_.params_per_copy * 4;
   }
 
   LearnCost cost() const override { return cost_; }
@@ -113,11 +127,14 @@ class SharingTeam final : public TeamLearner {
  private:
   TeamSettings team_;
   MutationParams mutation_;
+  ChannelParams channel_;
   DqnLearner leader_;
   std::vector<QNet> allies_;
   StackedAllies stacked_;
   std::vector<float> ally_q_;
   Stream mutation_stream_;
+  Stream loss_stream_;
+  std::vector<QNet> received_;  // what each ally holds, through an imperfect channel
   LearnCost cost_;
 };
 

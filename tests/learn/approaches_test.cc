@@ -10,6 +10,9 @@
 #include "learn/cost_model.h"
 #include "learn/team.h"
 
+// Last: CHECK is Catch's, not c10's.
+#include "support/catch_after_torch.h"
+
 namespace {
 
 std::vector<std::string> Accepted() {

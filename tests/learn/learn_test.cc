@@ -6,11 +6,15 @@
 #include "agents/scripted.h"
 #include "learn/approach.h"
 #include "learn/centralised.h"
+#include "learn/channel.h"
 #include "learn/marl.h"
 #include "learn/shared_dqn.h"
 #include "learn/sharing.h"
 #include "learn/stacked_allies.h"
 #include "train/episode.h"
+
+// Last: CHECK is Catch's, not c10's.
+#include "support/catch_after_torch.h"
 
 namespace forage {
 namespace {
@@ -404,6 +408,104 @@ TEST_CASE("mutation.lineage: persistent keeps each ally's noise across sharings"
     }
     CHECK(first[0] != first[1]);  // allies are different individuals either way
   }
+}
+
+// --- model sharing's channel ([channel], learn/channel.h) ---------------------------------
+
+TEST_CASE("channel: fp16 and int8 round trips stay within their error bounds") {
+  std::vector<float> v;
+  Stream s(3, "values");
+  for (int i = 0; i < 1000; ++i) v.push_back(static_cast<float>(s.Normal() * 0.2));
+  auto half = v;
+  learn::EncodeDecode(half, "fp16");
+  auto int8 = v;
+  learn::EncodeDecode(int8, "int8");
+  float max_abs = 0;
+  for (float x : v) max_abs = std::max(max_abs, std::fabs(x));
+  const float scale = max_abs / 127.0f;
+  bool half_changed = false;
+  for (size_t i = 0; i < v.size(); ++i) {
+    // fp16: 11 significant bits (relative error at most 2^-11), for normal halves.
+    CHECK(std::fabs(half[i] - v[i]) <= std::fabs(v[i]) * 0.00049f + 6e-8f);
+    CHECK(std::fabs(int8[i] - v[i]) <= 0.5f * scale * 1.0001f);
+    half_changed |= half[i] != v[i];
+  }
+  CHECK(half_changed);
+  auto fp32 = v;
+  learn::EncodeDecode(fp32, "fp32");
+  CHECK(fp32 == v);
+}
+
+Config ChannelConfig(const std::string& precision, double loss, double top_fraction) {
+  Config c;
+  c.channel.precision = precision;
+  c.channel.loss = loss;
+  c.channel.top_fraction = top_fraction;
+  return c;
+}
+
+TEST_CASE("channel: loss 1 leaves every ally on the leader's initial network") {
+  const Config c = ChannelConfig("fp32", 1.0, 1.0);
+  learn::SharingTeam team(learn::TeamSettingsFor(c, 7), c.mutation, c.channel);
+  const auto initial = Flat(team.leader());
+  team.EndLifetime(0);
+  team.EndLifetime(1);
+  REQUIRE(team.allies().size() == 4);
+  for (const auto& a : team.allies()) CHECK(Flat(a) == initial);
+  // Sent, though lost: the bytes are on the channel all the same.
+  CHECK(team.cost().bytes_shared == 2 * 4 * team.cost().params_per_copy * 4);
+}
+
+TEST_CASE("channel: the whole network at fp32 is the perfect channel, bit for bit") {
+  Config perfect;
+  // The channel's own path (Transmit) at fp32, whole network, a loss that never happens.
+  const Config full = ChannelConfig("fp32", 1e-300, 1.0);  // never lost, yet not "perfect"
+  REQUIRE(!full.channel.perfect());
+  learn::SharingTeam a(learn::TeamSettingsFor(perfect, 7), perfect.mutation, perfect.channel);
+  learn::SharingTeam b(learn::TeamSettingsFor(full, 7), full.mutation, full.channel);
+  a.EndLifetime(0);
+  b.EndLifetime(0);
+  for (size_t i = 0; i < a.allies().size(); ++i) CHECK(Flat(a.allies()[i]) == Flat(b.allies()[i]));
+  CHECK(a.cost().bytes_shared == b.cost().bytes_shared);
+}
+
+TEST_CASE("channel: bytes are what was sent, and a sparse share moves only the largest changes") {
+  learn::QNet sent = MakeNet(1, 7), held = MakeNet(2, 7);
+  const int64_t n = learn::CountParameters(sent);
+  const int64_t tensors = static_cast<int64_t>(sent->parameters().size());
+  Stream loss(0, "loss");
+  auto bytes = [&](const std::string& precision, double top) {
+    learn::QNet h = learn::DeepCopy(held);
+    ChannelParams ch = ChannelConfig(precision, 0.0, top).channel;
+    return learn::Transmit(sent, h, ch, loss);
+  };
+  CHECK(bytes("fp32", 1.0) == 4 * n);
+  CHECK(bytes("fp16", 1.0) == 2 * n);
+  CHECK(bytes("int8", 1.0) == n + 4 * tensors);
+  const int64_t k = static_cast<int64_t>(std::ceil(0.1 * n));
+  CHECK(bytes("fp32", 0.1) == k * (4 + 4));
+  // The k weights that moved are the ones whose change was largest.
+  learn::QNet h = learn::DeepCopy(held);
+  learn::Transmit(sent, h, ChannelConfig("fp32", 0.0, 0.1).channel, loss);
+  const auto s = Flat(sent), before = Flat(held), after = Flat(h);
+  float smallest_moved = 1e30f, largest_kept = 0;
+  int64_t moved = 0;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const float change = std::fabs(s[i] - before[i]);
+    if (after[i] != before[i]) {
+      ++moved;
+      smallest_moved = std::min(smallest_moved, change);
+      CHECK(after[i] == Approx(s[i]).margin(1e-6));
+    } else {
+      largest_kept = std::max(largest_kept, change);
+    }
+  }
+  CHECK(moved == k);
+  CHECK(smallest_moved >= largest_kept);
+  // Nothing sent, nothing moves.
+  learn::QNet z = learn::DeepCopy(held);
+  CHECK(learn::Transmit(sent, z, ChannelConfig("fp32", 0.0, 0.0).channel, loss) == 0);
+  CHECK(Flat(z) == before);
 }
 
 }  // namespace

@@ -5,6 +5,9 @@
 #include "config/config.h"
 #include "train/probe.h"
 
+// Last: CHECK is Catch's, not c10's.
+#include "support/catch_after_torch.h"
+
 namespace forage {
 namespace {
 

@@ -14,6 +14,9 @@
 #include "support/test_files.h"
 #include "train/progress.h"
 
+// Last: CHECK is Catch's, not c10's.
+#include "support/catch_after_torch.h"
+
 namespace forage {
 namespace {
 namespace fs = std::filesystem;
