@@ -126,6 +126,8 @@ add_library(forage_train STATIC
   src/train/version.cc
   src/train/saved_team.cc
   src/train/probe.cc
+  src/train/run_tables.cc
+  src/train/external.cc
 )
 target_link_libraries(forage_train PUBLIC forage_learn forage_agents forage_suite forage_results forage_cost_model)
 add_dependencies(forage_train forage_git_commit)

@@ -52,6 +52,7 @@ ordered_json ToJson(const Manifest& m) {
   j["suite"] = m.suite;
   j["cell"] = m.cell;
   j["approach"] = m.approach;
+  if (!m.external.is_null()) j["external"] = m.external;
   j["seed"] = m.seed;
   if (!m.same_as.empty()) j["same_as"] = m.same_as;
   j["config_sha256"] = m.config_sha256;
@@ -156,6 +157,10 @@ Manifest ParseManifest(const std::string& text, const std::string& path) {
   m.training_episodes = static_cast<int>(IntKey(j, "training_episodes", path));
   m.eval_episodes = static_cast<int>(IntKey(j, "eval_episodes", path));
   m.eval_successes = static_cast<int>(IntKey(j, "eval_successes", path));
+  if (j.contains("external")) {
+    if (!j["external"].is_object()) throw ResultsError(path + ": \"external\" is not an object");
+    m.external = j["external"];
+  }
   m.same_as = OptionalString(j, "same_as", path);
   m.plan = OptionalString(j, "plan", path);
   m.plan_sha256 = OptionalString(j, "plan_sha256", path);

@@ -31,6 +31,10 @@ struct Manifest {
   // empty, and absent from the file, without a plan.
   std::string plan, plan_sha256;
   std::string status = "complete";
+  // A team trained outside forage and played here on a cell's evaluation worlds
+  // (train/external.h): {"version", "facts", "reported"} as its caller gave them; null for
+  // forage's own runs, and absent from their files.
+  nlohmann::ordered_json external;
   std::int64_t seed = 0;
   int training_episodes = 0, eval_episodes = 0, eval_successes = 0;
   // Facts that decide the bits (BitDecidingKeys) and machine facts (MachineKeys).

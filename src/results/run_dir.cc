@@ -72,6 +72,7 @@ std::string PathProblem(const std::string& dir, const Manifest& m) {
 // A run made with run.save_models lists every model file its approach's layout names
 // (config/approaches.h), or "" when it does.
 std::string MissingModels(const Manifest& m) {
+  if (!m.external.is_null()) return "";  // a team trained elsewhere saves no forage models
   const auto run = m.config.find("run");
   const auto env = m.config.find("env");
   if (run == m.config.end() || !run->is_object() || !run->value("save_models", false)) return "";
@@ -124,7 +125,8 @@ RunCheck InspectRun(const std::string& dir) {
     check.problem = path + ": " + why;
     return check;
   }
-  for (const std::string& name : RunFiles()) {  // a list that leaves a run file out
+  for (const std::string& name :  // a list that leaves a run file out
+       m.external.is_null() ? RunFiles() : ExternalRunFiles()) {
     if (m.has_files && !m.FindFile(name)) {
       check.problem = path + ": does not list " + name;
       return check;

@@ -13,6 +13,11 @@ const std::vector<std::string>& RunFiles() {
   return v;
 }
 
+const std::vector<std::string>& ExternalRunFiles() {
+  static const std::vector<std::string> v = {"eval.csv", "rewards.csv", "roles.csv", "cost.csv"};
+  return v;
+}
+
 const std::vector<std::string>& TraceFiles() {
   static const std::vector<std::string> v = {"trace.csv", "resources.csv"};
   return v;
@@ -50,9 +55,10 @@ const std::vector<std::string>& MachineKeys() {
 const std::vector<std::string>& ProvenanceKeys() {
   // same_as: a copy names the run it copies; an executed run with the same bits does not.
   // plan, plan_sha256: the analysis plan a run answers to (run.plan), only when it names one.
+  // external: a team trained outside forage, played on a cell's evaluation worlds.
   static const std::vector<std::string> v = {"cpu_model",   "forage_version", "git_commit",
                                              "started_utc", "finished_utc",   "same_as",
-                                             "plan",        "plan_sha256"};
+                                             "plan",        "plan_sha256",    "external"};
   return v;
 }
 
@@ -76,10 +82,11 @@ std::string SchemaText() {
     return out;
   };
   return "run_files " + list(RunFiles()) + "\n" + "trace_files " + list(TraceFiles()) + "\n" +
-         "model_file_suffix " + kModelSuffix + "\n" + "manifest " + kManifest + "\n" +
-         "bit_deciding_keys " + list(BitDecidingKeys()) + "\n" + "machine_keys " +
-         list(MachineKeys()) + "\n" + "provenance_keys " + list(ProvenanceKeys()) + "\n" +
-         "timing_keys " + list(TimingKeys()) + "\n" + "integrity_key " + kFilesKey + "\n" +
+         "external_run_files " + list(ExternalRunFiles()) + "\n" + "model_file_suffix " +
+         kModelSuffix + "\n" + "manifest " + kManifest + "\n" + "bit_deciding_keys " +
+         list(BitDecidingKeys()) + "\n" + "machine_keys " + list(MachineKeys()) + "\n" +
+         "provenance_keys " + list(ProvenanceKeys()) + "\n" + "timing_keys " + list(TimingKeys()) +
+         "\n" + "integrity_key " + kFilesKey + "\n" +
          "timing_columns names ending in _s (every CSV)\n"
          "timing_metrics cost.csv metrics ending in _cpu_s\n";
 }
@@ -175,6 +182,23 @@ std::string SchemaMarkdown() {
       "exits 2 before it writes anything. A copy (`same_as`) is made only from a run of the same "
       "plan.\n";
   out +=
+      "\n## External runs\n\nA team trained outside forage and played by "
+      "`forage_env.evaluate` on a cell's evaluation worlds (the worlds and episodes a forage "
+      "run of that cell and seed plays) is a run directory `<out>/<approach>/seed-<k>/` "
+      "holding " +
+      list(ExternalRunFiles()) +
+      " and its manifest, written by forage's own writers. Its manifest's `external` object "
+      "holds the team's `version` and `facts` (what decided its bits, where known) as the "
+      "caller gave them, and which cell and seed it `played`; `approach` and `cell` are the "
+      "team's name; `config` holds the played cell's `run`, `env` and `reward` tables "
+      "(`run.approach` the team's name; no learner tables); `config_sha256` hashes the "
+      "name, the version and the played cell's `config_sha256`, so no forage run is taken "
+      "for a copy of it. `rewards.csv` is its header (training happened elsewhere), "
+      "`roles.csv` holds the evaluation rows, and `cost.csv` the training steps, bytes and "
+      "CPU seconds the caller reported (every other count 0), its `total_cpu_s` and the "
+      "manifest's `cpu_s` adding the evaluation's. forage status, verify and the "
+      "analysis package read it like any run; no claim's family takes it in.\n";
+  out +=
       "\n## Timing\n\nColumns whose names end in `_s` (every CSV) and `cost.csv` metrics "
       "ending in `_cpu_s` are timing: they differ from run to run. Everything else is "
       "deterministic: the same suite, seed and bit-deciding facts give the same bytes.\n";
@@ -185,6 +209,7 @@ std::string SchemaJson() {
   nlohmann::ordered_json j;
   j["run_files"] = RunFiles();
   j["trace_files"] = TraceFiles();
+  j["external_run_files"] = ExternalRunFiles();
   j["model_file_suffix"] = kModelSuffix;
   j["manifest"] = kManifest;
   j["bit_deciding_keys"] = BitDecidingKeys();

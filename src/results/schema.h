@@ -14,6 +14,8 @@ inline constexpr const char* kManifest = "manifest.json";
 // The files of a complete run besides the manifest (traces only with run.trace_eval).
 const std::vector<std::string>& RunFiles();
 const std::vector<std::string>& TraceFiles();
+// The files of a complete external run (a team trained elsewhere, train/external.h).
+const std::vector<std::string>& ExternalRunFiles();
 // Model files (run.save_models): one per network that acts in evaluation, named by the
 // learners (learn/team.h model_files), every one ending in kModelSuffix; LibTorch's format.
 inline constexpr const char* kModelSuffix = ".pt";

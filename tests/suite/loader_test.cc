@@ -337,7 +337,8 @@ TEST_CASE("ResolvedToml includes every recorded key, and only known keys", "[loa
   const std::string late =
       "[env]\nmove_order = \"shuffled\"\n[reward]\nshaping = \"every_step\"\n"
       "[dqn]\noptimizer = \"sgd\"\n[mutation]\nprobability = 0.5\nlineage = \"persistent\"\n"
-      "[run]\nsave_models = true\n";
+      "[run]\nsave_models = true\n[channel]\nprecision = \"int8\"\nloss = 0.1\n"
+      "top_fraction = 0.5\n";
   for (const std::string& text : {std::string(), late}) {
     const Config config = Parse(text);
     const toml::table root = toml::parse(ResolvedToml(config));
@@ -356,16 +357,17 @@ TEST_CASE("ResolvedToml includes every recorded key, and only known keys", "[loa
       CHECK((root[p.table][p.key].node() != nullptr) == Recorded(p, config));
     }
     CHECK(keys == recorded);
-    CHECK(root.size() == AllTables().size());
+    // [channel] holds only keys added after the record: absent while they keep their defaults.
+    CHECK(root.size() == AllTables().size() - (text.empty() ? 1 : 0));
     // Reading the text back gives the same config.
     CHECK(ResolvedToml(Parse(ResolvedToml(config))) == ResolvedToml(config));
     // run.plan never is: the manifest records the plan (plan, plan_sha256).
     if (!text.empty()) CHECK(recorded == AllParams().size() - 1);
-    if (text.empty()) CHECK(recorded == AllParams().size() - 7);
+    if (text.empty()) CHECK(recorded == AllParams().size() - 10);
   }
   // Registry sanity: the tables a suite file has.
   CHECK(AllTables() == std::vector<std::string_view>{"env", "reward", "run", "network", "dqn",
-                                                     "epsilon", "mutation"});
+                                                     "epsilon", "mutation", "channel"});
 }
 
 TEST_CASE("run.save_models is named only when true, and outside config_sha256's text", "[loader]") {

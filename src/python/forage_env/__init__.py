@@ -22,7 +22,7 @@ from ._forage_env import EnvCore
 from .vector import vector_env, VectorEnv  # noqa: E402 (vector imports this module's names)
 
 __all__ = ["parallel_env", "ParallelEnv", "vector_env", "VectorEnv", "ACTIONS", "load_team",
-           "TeamPolicy"]
+           "TeamPolicy", "evaluate"]
 
 ACTIONS = ("up", "down", "left", "right")
 
@@ -230,6 +230,11 @@ class TeamPolicy:
         return dict(zip(self.agents, self._core.act(_observations(self._core, self.agents,
                                                                   observations))))
 
+    def batch(self, observations):
+        """Actions (team order) from a team x 3 x window x window array: the policy form
+        evaluate() takes."""
+        return self._core.act(list(np.asarray(observations, dtype=np.float32)))
+
     def config_toml(self):
         """The run's config (every key), as its config.toml."""
         return self._core.config_toml()
@@ -247,3 +252,53 @@ def load_team(run_dir):
     from ._forage_team import TeamCore  # LibTorch is loaded here, not at import
     return TeamPolicy(TeamCore(str(run_dir)))
 
+
+
+def evaluate(policy, run_dir_or_suite, out, approach, seed=None, cell=None, version="",
+             facts="", training_episodes=0, training_steps=0, train_cpu_s=0.0,
+             bytes_shared=0):
+    """Plays `policy` on the evaluation worlds of a suite's cell -- the worlds and episodes
+    a forage run of that cell and seed plays -- and writes the results as a run directory,
+    out/<approach>/seed-<seed>/, marked external: forage status, forage verify and the
+    analysis package read it like any run. Returns its path.
+
+    policy: a callable from the team's observations, a (team, 3, window, window) float32
+        array (leader first, then the allies), to one action (0..3) per team agent.
+    run_dir_or_suite: a run directory (its config.toml and seed), or a suite file with
+        `seed` (and `cell` when its cells play different worlds or evaluation episodes).
+    approach: the team's name (lower-case letters, digits, '-'; none of forage's own).
+    version, facts: its code's version and what decided its bits, recorded as given.
+    training_episodes, training_steps, train_cpu_s, bytes_shared: what training cost, as
+        the caller measured it; recorded in cost.csv and the manifest as reported.
+
+    An existing out/<approach>/seed-<seed> is replaced only when it is an external run
+    that forage wrote. Bad input raises ValueError (TypeError for a non-integer seed).
+    """
+    from ._forage_team import ExternalTeam, evaluate_external  # LibTorch loads here
+    source = os.fspath(run_dir_or_suite)
+    suite_name = cell_name = ""
+    if os.path.isdir(source):
+        manifest_path = os.path.join(source, "manifest.json")
+        if not os.path.isfile(manifest_path):
+            raise ValueError(f"{source} holds no forage run (no manifest.json)")
+        with open(manifest_path, encoding="utf-8") as f:
+            m = json.load(f)
+        if m.get("external") is not None:
+            raise ValueError(f"{source} is an external run: play the run it played")
+        if seed is not None and _integer("seed", seed, 0, SEED_MAX) != m["seed"]:
+            raise ValueError(f"seed {seed}: {source} is seed {m['seed']}'s run")
+        seed, suite_name, cell_name = m["seed"], m["suite"], m["cell"]
+        source, cell = os.path.join(source, "config.toml"), ""
+    elif seed is None:
+        raise ValueError("evaluate(...) on a suite needs seed=K: the evaluation worlds are "
+                         "seed K's")
+    seed = _integer("seed", seed, 0, SEED_MAX)
+    team = ExternalTeam()
+    team.approach, team.version, team.facts = str(approach), str(version), str(facts)
+    team.training_episodes = _integer("training_episodes", training_episodes, 0, SEED_MAX)
+    team.training_steps = _integer("training_steps", training_steps, 0, SEED_MAX)
+    team.bytes_shared = _integer("bytes_shared", bytes_shared, 0, SEED_MAX)
+    team.train_cpu_s = float(train_cpu_s)
+    run_dir = os.path.join(os.fspath(out), team.approach, f"seed-{seed}")
+    evaluate_external(source, cell or "", seed, run_dir, team, policy, suite_name, cell_name)
+    return run_dir
