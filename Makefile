@@ -109,14 +109,19 @@ BENCH_MODES_FILTER = BM_Forward1$$|BM_ForwardTeamBatched|BM_Update|BM_Share|BM_T
 # suite's settings, on 8 worlds at once, then its evaluation worlds; the learning curve and
 # the evaluation committed in results/examples/ and plots/out/python_iql.png.
 .PHONY: example-iql
+# The IQL example on the quick world for the quick record's seeds: each seed's learning
+# curve, and its evaluation as an external run under results/examples/iql (forage_env.evaluate).
+IQL_SEEDS := 0 1
 example-iql: build
 	@mkdir -p results/examples
-	PYTHONPATH=$(BUILD)/python $(PYTHON) examples/python_iql.py --num-envs 8 \
-	  --out results/examples/python_iql.csv.tmp --eval-out results/examples/python_iql_eval.csv.tmp
-	mv results/examples/python_iql.csv.tmp results/examples/python_iql.csv
-	mv results/examples/python_iql_eval.csv.tmp results/examples/python_iql_eval.csv
-	PYTHONPATH=plots $(PYTHON) -m forage_report python-iql results/examples/python_iql.csv \
-	  plots/out/python_iql.png --eval results/examples/python_iql_eval.csv
+	for seed in $(IQL_SEEDS); do \
+	  PYTHONPATH=$(BUILD)/python $(PYTHON) examples/python_iql.py --num-envs 8 --seed $$seed \
+	    --out results/examples/python_iql_seed$$seed.csv.tmp --results results/examples/iql && \
+	  mv results/examples/python_iql_seed$$seed.csv.tmp results/examples/python_iql_seed$$seed.csv \
+	  || exit 1; \
+	done
+	PYTHONPATH=plots $(PYTHON) -m forage_report python-iql results/examples/python_iql_seed0.csv \
+	  plots/out/python_iql.png --eval results/examples/iql/iql-py/seed-0/eval.csv
 
 # Make the last `make bench` the committed baseline (say in the commit on what machine).
 bench-baseline:

@@ -1,17 +1,21 @@
 """Independent DQN (IQL) on forage's foraging world, from Python: every team agent learns
 its own Q-network from its own transitions, on num_envs worlds stepped at once
-(forage_env.vector_env), then plays the run's evaluation worlds greedily. Its settings are
+(forage_env.vector_env), then plays the cell's evaluation worlds greedily through
+forage_env.evaluate, which writes them as an external run directory that forage status,
+forage verify and the report read beside forage's own runs. Its settings are
 the suite's (SPEC's DQN: discount, replay, warm-up, an update every update_every
 transitions, the target period, the epsilon schedule, the network), read from the cell's
 resolved configuration, so that it is compared with forage's approaches on their terms.
 A starting point to copy, not a result of the paper.
 
-    PYTHONPATH=build/python /usr/bin/python3 examples/python_iql.py --out iql.csv
+    PYTHONPATH=build/python /usr/bin/python3 examples/python_iql.py --out iql.csv \
+        --results out/iql        # out/iql/iql-py/seed-0/: eval.csv, roles.csv, cost.csv, ...
 """
 
 import argparse
 import csv
 import math
+import os
 import time
 import tomllib
 
@@ -149,26 +153,13 @@ def train(args, cfg, rng):
     return rows, learners, done * steps
 
 
-def evaluate(args, cfg, learners):
-    """The run's evaluation worlds for the seed (reset phase "eval"), epsilon 0: a row per
-    episode with the team's and the greedy adversaries' resources."""
-    env = forage_env.parallel_env(args.suite, cell=args.cell)
-    team_size = len(env.possible_agents)
-    rows = []
-    for e in range(args.eval_episodes):
-        obs, _ = env.reset(seed=args.seed if e == 0 else None, options={"phase": "eval"})
-        team = adversaries = 0
-        while env.agents:
-            actions = {a: int(learners[k].act(obs[a][None], 0.0, None)[0])
-                       for k, a in enumerate(env.possible_agents)}
-            obs, *_ = env.step(actions)
-            # outcomes(): every agent's (collected, ...) at this step, the team first.
-            outcomes = env.outcomes()
-            team += sum(o[0] for o in outcomes[:team_size])
-            adversaries += sum(o[0] for o in outcomes[team_size:])
-        rows.append({"episode": e, "team_resources": team, "adversary_resources": adversaries,
-                     "success": int(team > adversaries)})
-    return rows
+def team_policy(learners):
+    """The trained team as forage_env.evaluate takes it: the team's observations (leader
+    first, one row per agent) to one action each, epsilon 0."""
+    def policy(batch):
+        return [int(learner.act(batch[k][None], 0.0, None)[0])
+                for k, learner in enumerate(learners)]
+    return policy
 
 
 def write_csv(path, rows):
@@ -184,18 +175,18 @@ def main():
     p.add_argument("--cell", help="the cell whose world and settings to take (default: the first)")
     p.add_argument("--num-envs", type=int, default=8, help="worlds stepped at once")
     p.add_argument("--episodes", type=int, help="training episodes (default: the suite's)")
-    p.add_argument("--eval-episodes", type=int, help="evaluation episodes (default: the suite's)")
     p.add_argument("--warmup", type=int, help="replay warm-up in transitions (default: the suite's)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", help="CSV of the learning curve: a row per training episode")
-    p.add_argument("--eval-out", help="CSV of the evaluation: a row per evaluation episode")
+    p.add_argument("--results", help="results root of the evaluation: an external run "
+                   "directory RESULTS/iql-py/seed-SEED (forage_env.evaluate)")
+    p.add_argument("--approach", default="iql-py", help="the external team's name")
     args = p.parse_args()
 
     probe = forage_env.parallel_env(args.suite, cell=args.cell)
     cfg = tomllib.loads(probe.config_toml())
     run = cfg["run"]
     args.episodes = args.episodes or run["lifetimes"] * run["episodes_per_lifetime"]
-    args.eval_episodes = args.eval_episodes if args.eval_episodes is not None else run["eval_episodes"]
     if args.warmup is not None:
         cfg["dqn"]["warmup"] = args.warmup
     print("settings:", {k: cfg["dqn"][k] for k in ("discount", "learning_rate", "batch_size",
@@ -208,16 +199,23 @@ def main():
     start = time.process_time()
     rows, learners, steps = train(args, cfg, rng)
     train_cpu = time.process_time() - start
-    evaluation = evaluate(args, cfg, learners) if args.eval_episodes > 0 else []
-    wins = sum(r["success"] for r in evaluation)
     updates = sum(learner.updates for learner in learners)
     print(f"{len(rows)} training episodes on {args.num_envs} worlds at once, {steps} world "
-          f"steps, {updates} updates, {train_cpu:.1f} CPU s; evaluation: {wins} of "
-          f"{len(evaluation)} episodes won against the greedy adversaries")
+          f"steps, {updates} updates, {train_cpu:.1f} CPU s")
     if args.out:
         write_csv(args.out, rows)
-    if args.eval_out and evaluation:
-        write_csv(args.eval_out, evaluation)
+    if args.results:
+        # The evaluation's episodes are the cell's (run.eval_episodes): a fair comparison.
+        run_dir = forage_env.evaluate(
+            team_policy(learners), args.suite, out=args.results, approach=args.approach,
+            seed=args.seed, cell=args.cell, version="examples/python_iql.py",
+            facts=f"torch {torch.__version__}, numpy {np.__version__}, 1 thread",
+            training_episodes=len(rows), training_steps=steps, train_cpu_s=train_cpu)
+        with open(os.path.join(run_dir, "eval.csv")) as f:
+            evaluation = list(csv.DictReader(f))
+        wins = sum(int(r["success"]) for r in evaluation)
+        print(f"evaluation: {wins} of {len(evaluation)} episodes won against the greedy "
+              f"adversaries ({run_dir})")
 
 
 if __name__ == "__main__":

@@ -3,8 +3,8 @@ world): the team's resources per training episode, with a 5-episode moving mean,
 --eval its evaluation: the team's and the greedy adversaries' mean resources an episode
 on the evaluation worlds, and the episodes won.
 
-    python3 -m forage_report python-iql results/examples/python_iql.csv plots/out/python_iql.png \
-        --eval results/examples/python_iql_eval.csv
+    python3 -m forage_report python-iql results/examples/python_iql_seed0.csv plots/out/python_iql.png \
+        --eval results/examples/iql/iql-py/seed-0/eval.csv
 """
 
 import argparse
@@ -18,7 +18,7 @@ from . import stats as S
 def add_arguments(p):
     p.add_argument("csv", help="the example's learning curve (examples/python_iql.py --out)")
     p.add_argument("png", help="the figure to write")
-    p.add_argument("--eval", help="the example's evaluation (examples/python_iql.py --eval-out)")
+    p.add_argument("--eval", help="the eval.csv of the example's external run (examples/python_iql.py --results)")
 
 
 def read_rows(path):
