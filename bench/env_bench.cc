@@ -38,7 +38,7 @@ void BM_EnvStep(benchmark::State& state) {
                           ? w.greedy.Choose(w.world, id, w.streams.adversaries)
                           : RandomAction(w.team);
     }
-    w.world.Step(w.actions, w.streams.contest, w.outcomes);
+    w.world.Step(w.actions, w.streams, w.outcomes);
     const auto& team = w.world.team();
     for (size_t i = 0; i < team.size(); ++i) {
       w.world.Observe(team[i], w.obs.data() + i * w.world.observation_size());

@@ -1,7 +1,8 @@
 """A variant against a record: `python3 -m forage_report compare REF NEW`.
 
-Cells are matched by name (the manifest's cell, whatever the suite). For each cell both
-roots hold: the config keys whose values differ (seeds and output-only keys apart), then
+Cells are matched by name (the manifest's cell, whatever the suite), or as
+``--against NEW_CELL=REF_CELL`` says (an external team, whose cell is its name, against a
+forage cell of the record). For each cell both roots hold: the config keys whose values differ (seeds and output-only keys apart), then
 the variant minus the record for the win rate, the team's collection per agent and the
 team's Ra share, each a Welch t interval over the seeds of each side (stats.diff_ci).
 Exploratory: no plan decided these comparisons, and the report says so. Writes OUT.md,
@@ -12,6 +13,7 @@ import argparse
 import json
 import math
 import os
+import sys
 
 import numpy as np
 
@@ -48,11 +50,19 @@ def _flat(config):
             for k, v in table.items()}
 
 
+# The tables an external run records: the world it was played in (its learner is its own).
+EXTERNAL_TABLES = ("run", "env", "reward")
+
+
 def differing_keys(ref_run, new_run):
     """["table.key: ref -> new"] of the configs' keys that differ, seeds and output-only
-    keys apart (a key one side lacks shows as its default, '(absent)')."""
+    keys apart (a key one side lacks shows as its default, '(absent)'); against an external
+    run only the tables it records (EXTERNAL_TABLES)."""
     free = {"run.seeds"} | set(R.schema.SCHEMA.output_only_config_keys)
     a, b = _flat(ref_run.config), _flat(new_run.config)
+    if new_run.manifest.get("external") is not None or ref_run.manifest.get("external") is not None:
+        a, b = ({k: v for k, v in d.items() if k.split(".", 1)[0] in EXTERNAL_TABLES}
+                for d in (a, b))
     out = []
     for k in sorted((set(a) | set(b)) - free):
         x, y = a.get(k, "(absent)"), b.get(k, "(absent)")
@@ -69,13 +79,27 @@ def by_cell(runs):
     return out
 
 
-def compare(ref_runs, new_runs):
-    """[row] per (cell both hold, measure): the means, the difference and its interval."""
+def pairs(ref, new, against=None):
+    """[(new cell, ref cell)]: the cells both hold by name, or the --against pairs."""
+    if against:
+        missing = [c for pair in against.items() for c, side in zip(pair, (new, ref))
+                   if c not in side]
+        if missing:
+            raise R.ResultsError("--against names cells the roots do not hold: %s"
+                                 % ", ".join(missing))
+        return sorted(against.items())
+    return [(c, c) for c in sorted(set(ref) & set(new))]
+
+
+def compare(ref_runs, new_runs, against=None):
+    """[row] per (cell pair, measure): the means, the difference and its interval."""
     ref, new = by_cell(ref_runs), by_cell(new_runs)
     rows = []
-    for cell in sorted(set(ref) & set(new)):
-        keys = differing_keys(ref[cell][0], new[cell][0])
-        m_ref = [measures(r) for r in ref[cell]]
+    for cell, ref_cell in pairs(ref, new, against):
+        keys = differing_keys(ref[ref_cell][0], new[cell][0])
+        if ref_cell != cell:
+            keys = ["cell: %s -> %s" % (ref_cell, cell)] + keys
+        m_ref = [measures(r) for r in ref[ref_cell]]
         m_new = [measures(r) for r in new[cell]]
         for name, _, _ in MEASURES:
             a = np.array([m[name] for m in m_new if name in m])
@@ -144,14 +168,14 @@ def draw(rows, prefix):
     return render.save(fig, prefix, tight=True)
 
 
-def write(ref_root, new_root, out_prefix):
+def write(ref_root, new_root, out_prefix, against=None):
     ref_runs, _, _ = R.unique_runs(ref_root, need_eval=True)
     new_runs, _, _ = R.unique_runs(new_root, need_eval=True)
     if not new_runs:
         raise R.ResultsError("%s: no complete run to compare" % new_root)
-    rows = compare(ref_runs, new_runs)
+    rows = compare(ref_runs, new_runs, against)
     cells_ref, cells_new = set(by_cell(ref_runs)), set(by_cell(new_runs))
-    unmatched = cells_ref ^ cells_new
+    unmatched = set() if against else cells_ref ^ cells_new
     if not rows:
         raise R.ResultsError("%s and %s hold no cell in common (cells by name)" % (ref_root,
                                                                                    new_root))
@@ -168,12 +192,31 @@ def add_arguments(p):
     p.add_argument("reference", help="the record's results root (e.g. tests/golden/quick)")
     p.add_argument("new", help="the variant's results root")
     p.add_argument("--out", default=None, help="output prefix (default NEW/compare)")
+    p.add_argument("--against", action="append", default=[], metavar="NEW_CELL=REF_CELL",
+                   help="compare NEW's cell with the record's cell of another name (an "
+                   "external team against a forage cell); repeat for more")
+
+
+def parse_against(items):
+    """{new cell: ref cell} from NEW_CELL=REF_CELL items; ValueError naming a bad one."""
+    out = {}
+    for item in items:
+        new, sep, ref = item.partition("=")
+        if not sep or not new or not ref:
+            raise ValueError("--against %s: it is NEW_CELL=REF_CELL" % item)
+        out[new] = ref
+    return out
 
 
 def run(a):
     R.check_root(a.reference)
     R.check_root(a.new)
-    for w in write(a.reference, a.new, a.out or os.path.join(a.new, "compare")):
+    try:
+        against = parse_against(a.against)
+    except ValueError as e:
+        print("forage_report compare: %s" % e, file=sys.stderr)
+        return 2
+    for w in write(a.reference, a.new, a.out or os.path.join(a.new, "compare"), against):
         print(w)
     return 0
 

@@ -25,7 +25,7 @@ Action GreedyPolicy::Choose(const World& world, AgentId id, Stream& stream) cons
     candidates_.clear();
     for (int i = ring_start_[d]; i < ring_start_[d + 1]; ++i) {
       const Pos p{me.x + offsets_[i].x, me.y + offsets_[i].y};
-      if (world.InBounds(p) && world.resource(p)) candidates_.push_back(p);
+      if (world.InBounds(p) && world.PerceivedResource(id, p)) candidates_.push_back(p);
     }
     if (candidates_.empty()) continue;
     const Pos target =

@@ -16,7 +16,8 @@ World::World(const WorldConfig& config)
       move_order_(config.env.move_order == "sequential" ? MoveOrder::kSequential
                   : config.env.move_order == "shuffled" ? MoveOrder::kShuffled
                                                         : MoveOrder::kSimultaneous),
-      shaping_every_step_(config.reward.shaping == "every_step") {
+      shaping_every_step_(config.reward.shaping == "every_step"),
+      limits_team_only_(config.env.limits_apply_to == "team") {
   SetActiveAllies(config.env.allies);
 }
 
@@ -143,13 +144,46 @@ void World::AddStepShaping(std::span<StepOutcome> out) const {
   }
 }
 
+void World::Reset(int active_allies, bool leader_at_centre, WorldStreams& streams) {
+  Reset(active_allies, leader_at_centre, streams.spawn, streams.resources);
+  if (config_.env.sensor_noise > 0) sensor_key_ = streams.sensor.Next();
+}
+
+bool World::Misread(AgentId id, Pos p) const {
+  const std::uint64_t h =
+      Mix64(sensor_key_ ^ Mix64((static_cast<std::uint64_t>(id) << 32) ^ Index(p)));
+  return static_cast<double>(h >> 11) * 0x1.0p-53 < config_.env.sensor_noise;
+}
+
 void World::Step(std::span<const Action> actions, Stream& contest, std::span<StepOutcome> out) {
+  FORAGE_CHECK(config_.env.sensor_noise == 0 && config_.env.actuator_failure == 0);
+  StepMoves(actions, nullptr, contest, out);
+}
+
+void World::Step(std::span<const Action> actions, WorldStreams& streams,
+                 std::span<StepOutcome> out) {
+  const std::uint8_t* stays = nullptr;
+  if (config_.env.actuator_failure > 0) {
+    stays_.assign(pos_.size(), 0);
+    for (AgentId id = 0; id < num_agents(); ++id) {
+      if (active(id) && limited(id)) {
+        stays_[id] = streams.actuator.Uniform() < config_.env.actuator_failure;
+      }
+    }
+    stays = stays_.data();
+  }
+  StepMoves(actions, stays, streams.contest, out);
+  if (config_.env.sensor_noise > 0) sensor_key_ = streams.sensor.Next();
+}
+
+void World::StepMoves(std::span<const Action> actions, const std::uint8_t* stays, Stream& contest,
+                      std::span<StepOutcome> out) {
   FORAGE_CHECK_EQ(actions.size(), pos_.size());
   FORAGE_CHECK_EQ(out.size(), pos_.size());
   for (AgentId id = 0; id < num_agents(); ++id) out[id] = StepOutcome{};
   if (move_order_ == MoveOrder::kSimultaneous) {
     for (AgentId id = 0; id < num_agents(); ++id) {
-      if (active(id)) Move(id, actions[id]);
+      if (active(id) && !(stays && stays[id])) Move(id, actions[id]);
     }
     // Collection. An agent is a contender for its cell's resource; the first contender
     // of a cell (in id order) resolves the whole cell, so each cell is decided once.
@@ -170,7 +204,7 @@ void World::Step(std::span<const Action> actions, Stream& contest, std::span<Ste
       for (size_t i = order_.size(); i > 1; --i) std::swap(order_[i - 1], order_[contest.Below(i)]);
     }
     for (AgentId id : order_) {
-      Move(id, actions[id]);
+      if (!(stays && stays[id])) Move(id, actions[id]);
       if (resource(pos_[id])) Collect(id, out);
     }
   }
@@ -186,11 +220,16 @@ void World::Observe(AgentId id, float* out) const {
   // Resources: copy the visible part of each grid row.
   const int y0 = std::max(0, me.y - r), y1 = std::min(size() - 1, me.y + r);
   const int x0 = std::max(0, me.x - r), x1 = std::min(size() - 1, me.x + r);
+  const bool noisy = noisy_sensors(id);
   for (int y = y0; y <= y1; ++y) {
     const std::uint8_t* row = &grid_[Index({0, y})];
     // dst points at window column x0 - me.x + r >= 0, inside out (not before it).
     float* dst = out + (y - me.y + r) * w + (x0 - me.x + r);
-    for (int x = x0; x <= x1; ++x) dst[x - x0] = row[x];
+    if (noisy) {
+      for (int x = x0; x <= x1; ++x) dst[x - x0] = PerceivedResource(id, {x, y});
+    } else {
+      for (int x = x0; x <= x1; ++x) dst[x - x0] = row[x];
+    }
   }
   for (AgentId other = 0; other < num_agents(); ++other) {
     if (other == id || !active(other)) continue;

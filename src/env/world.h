@@ -36,8 +36,13 @@ struct WorldStreams {
       : spawn(seed, std::string(phase) + "/spawn"),
         resources(seed, std::string(phase) + "/resources"),
         contest(seed, std::string(phase) + "/contest"),
-        adversaries(seed, std::string(phase) + "/adversaries") {}
+        adversaries(seed, std::string(phase) + "/adversaries"),
+        sensor(seed, std::string(phase) + "/sensor"),
+        actuator(seed, std::string(phase) + "/actuator") {}
   Stream spawn, resources, contest, adversaries;
+  // env.sensor_noise and env.actuator_failure: drawn only when they are above 0, so a
+  // world without them draws what it drew before they existed.
+  Stream sensor, actuator;
 };
 
 class World {
@@ -64,13 +69,20 @@ class World {
   // from the centred normal (the leader at the exact centre when leader_at_centre), then
   // each cell no agent stands on holds a resource with probability density.
   void Reset(int active_allies, bool leader_at_centre, Stream& spawn, Stream& resources);
+  // The same from the world's streams, and the sensor noise of the first observations.
+  void Reset(int active_allies, bool leader_at_centre, WorldStreams& streams);
 
   // One step: actions[id] for every agent id (inactive ones ignored), all chosen from the
   // same pre-step state. env.move_order simultaneous: moves are applied, then every cell
   // holding a resource and at least one agent is collected by one of them, at random
   // when several; sequential / shuffled: each agent moves and collects in turn (id order
   // / an order drawn from `contest`). out[id] receives each agent's outcome.
+  // Without the robots' limits (env.sensor_noise and env.actuator_failure 0) only.
   void Step(std::span<const Action> actions, Stream& contest, std::span<StepOutcome> out);
+  // The same with the limits: each affected agent's move fails (it stays) with
+  // env.actuator_failure, one actuator draw per affected active agent in id order; then
+  // the next observations' sensor noise is drawn.
+  void Step(std::span<const Action> actions, WorldStreams& streams, std::span<StepOutcome> out);
 
   // Writes the observation of `id` (kObsChannels x window x window) into out.
   void Observe(AgentId id, float* out) const;
@@ -79,6 +91,11 @@ class World {
   }
 
   bool resource(Pos p) const { return grid_[Index(p)] != 0; }
+  // Whether `id` sees a resource at p (in bounds) this step: resource(p), misread with
+  // env.sensor_noise when its limits apply to `id`.
+  bool PerceivedResource(AgentId id, Pos p) const {
+    return noisy_sensors(id) ? resource(p) != Misread(id, p) : resource(p);
+  }
   int resources_left() const { return resources_left_; }
   bool InBounds(Pos p) const { return p.x >= 0 && p.y >= 0 && p.x < size() && p.y < size(); }
 
@@ -101,6 +118,13 @@ class World {
   enum class MoveOrder { kSimultaneous, kSequential, kShuffled };
 
   int Index(Pos p) const { return p.y * size() + p.x; }
+  bool limited(AgentId id) const { return !limits_team_only_ || role(id) != Role::kAdversary; }
+  bool noisy_sensors(AgentId id) const { return config_.env.sensor_noise > 0 && limited(id); }
+  // This step's misreading of p by id: a hash of the step's sensor key, id and p (so that
+  // the team's observations and the adversaries' choices see one noisy view per step).
+  bool Misread(AgentId id, Pos p) const;
+  void StepMoves(std::span<const Action> actions, const std::uint8_t* stays, Stream& contest,
+                 std::span<StepOutcome> out);
   void Move(AgentId id, Action action);
   void Collect(AgentId winner, std::span<StepOutcome> out);
   // reward.shaping every_step: the team's we Re + wa Ra of this step's positions.
@@ -121,6 +145,9 @@ class World {
   std::vector<AgentId> order_;       // scratch for Step
   MoveOrder move_order_;
   bool shaping_every_step_;
+  bool limits_team_only_;
+  std::uint64_t sensor_key_ = 0;
+  std::vector<std::uint8_t> stays_;  // scratch for Step: 1 where a move failed
 };
 
 }  // namespace forage

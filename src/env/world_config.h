@@ -23,7 +23,17 @@ namespace forage {
     "(SPEC): every agent moves, then contested cells go to one contender at random; "       \
     "sequential: agents move and collect one after another in id order (leader, allies, "   \
     "adversaries), so the first mover takes a contested cell; shuffled: the same in a new " \
-    "random order each step, drawn from the contest stream")
+    "random order each step, drawn from the contest stream")                                \
+  X(double, sensor_noise, 0.0, Range(0, 1).With(kRecordedWhenSet), "probability",           \
+    "beyond the paper: each cell an agent sees is misread with this probability (a "        \
+    "resource seen where there is none, or missed), fresh each step, from the sensor "      \
+    "stream; the greedy adversaries read the same noisy view of their window")              \
+  X(double, actuator_failure, 0.0, Range(0, 1).With(kRecordedWhenSet), "probability",       \
+    "beyond the paper: each chosen move is replaced by staying in place with this "         \
+    "probability, from the actuator stream")                                                \
+  X(std::string, limits_apply_to, "all", OneOf("all|team").With(kRecordedWhenSet), "",      \
+    "whom sensor_noise and actuator_failure affect: all (the team and the adversaries "     \
+    "alike) or team")
 
 #define FORAGE_REWARD_PARAMS(X)                                                                    \
   X(double, collect, 1.0, Range(0, 1e9), "reward", "Rc: base reward for collecting a resource")    \

@@ -80,7 +80,7 @@ class PlayedWorld {
       ++episode_;
     }
     world_.Reset(world_.num_allies(), /*leader_at_centre=*/phase_ == "simulate" && episode_ == 0,
-                 streams_->spawn, streams_->resources);
+                 *streams_);
     t_ = 0;
   }
 
@@ -93,7 +93,7 @@ class PlayedWorld {
     for (AgentId id = world_.first_adversary(); id < world_.num_agents(); ++id) {
       actions_[id] = greedy_.Choose(world_, id, streams_->adversaries);
     }
-    world_.Step(actions_, streams_->contest, outcomes_);
+    world_.Step(actions_, *streams_, outcomes_);
     ++t_;
   }
 

@@ -18,8 +18,7 @@ void Simulate(const Config& config, const SimulateOptions& options) {
   std::vector<StepOutcome> outcomes(world.num_agents());
   TraceWriter trace;
   for (int episode = 0; episode < options.episodes; ++episode) {
-    world.Reset(world.num_allies(), /*leader_at_centre=*/episode == 0, streams.spawn,
-                streams.resources);
+    world.Reset(world.num_allies(), /*leader_at_centre=*/episode == 0, streams);
     trace.BeginEpisode(world, episode);
     for (int t = 1; t <= config.world.env.steps; ++t) {
       // Every choice is made from the same pre-step state.
@@ -32,7 +31,7 @@ void Simulate(const Config& config, const SimulateOptions& options) {
           actions[id] = RandomAction(team_stream);
         }
       }
-      world.Step(actions, streams.contest, outcomes);
+      world.Step(actions, streams, outcomes);
       trace.AddStep(world, t, actions, outcomes);
     }
   }

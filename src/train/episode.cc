@@ -43,7 +43,7 @@ EpisodeResult EpisodePlayer::Play(WorldStreams& streams, double epsilon, bool tr
     }
     t.Stop(Phase::kAdversaries);
     t.Start();
-    world_.Step(actions_, streams.contest, outcomes_);
+    world_.Step(actions_, streams, outcomes_);
     t.Stop(Phase::kEnv);
     t.Start();
     for (size_t i = 0; i < n; ++i) world_.Observe(team[i], next_obs_.data() + i * os);

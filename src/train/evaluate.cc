@@ -67,7 +67,7 @@ Evaluation Evaluate(const Config& config, std::uint64_t seed, TeamLearner& learn
   const int allies = learner.ActiveAllies(config.run.lifetimes);
   for (int e = 0; e < episodes; ++e) {
     if (before_episode) before_episode();
-    world.Reset(allies, /*leader_at_centre=*/false, streams.spawn, streams.resources);
+    world.Reset(allies, /*leader_at_centre=*/false, streams);
     const EpisodeResult r = player.Play(streams, /*epsilon=*/0.0, /*training=*/false, nullptr,
                                         e < trace_episodes ? &out.trace : nullptr, e);
     for (AgentId id = 0; id < world.num_agents(); ++id) out.totals[id].Merge(r.agents[id]);

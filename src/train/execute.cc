@@ -104,8 +104,7 @@ Trained Train(const Config& config, World& world, TeamLearner& learner, EpisodeP
     const int active_allies = learner.ActiveAllies(lifetime);
     for (int e = 0; e < config.run.episodes_per_lifetime; ++e, ++episode) {
       const double epsilon = EpsilonAt(config.epsilon, episode);
-      world.Reset(active_allies, /*leader_at_centre=*/episode == 0, streams.spawn,
-                  streams.resources);
+      world.Reset(active_allies, /*leader_at_centre=*/episode == 0, streams);
       CheckStop();
       const EpisodeResult r =
           player.Play(streams, epsilon, /*training=*/true, &timer, nullptr, episode);

@@ -42,7 +42,7 @@ StepProbe ProbeSteps(const Config& config, int steps) {
   const double setup_s = ThreadCpuSeconds() - setup_start;
   int allies = learner->ActiveAllies(0);
   auto play = [&](bool training, double epsilon) {
-    world.Reset(allies, /*leader_at_centre=*/false, streams.spawn, streams.resources);
+    world.Reset(allies, /*leader_at_centre=*/false, streams);
     const double start = ThreadCpuSeconds();
     player.Play(streams, epsilon, training, nullptr, nullptr, 0);
     return (ThreadCpuSeconds() - start) / steps;

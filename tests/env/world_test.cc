@@ -857,3 +857,160 @@ TEST_CASE("reward.shaping every_step: we Re + wa Ra every step, Rc on collection
   CHECK(spec[0].r_e == Approx(2.0 * 0.5 * 0.5));
   CheckNothing(spec[1]);
 }
+
+// --- the robots' limits: env.sensor_noise, env.actuator_failure, env.limits_apply_to ---
+
+namespace {
+
+// An episode of greedy agents (team and adversaries) from seed 5's streams: every
+// position after every step, and the observations of agent 0.
+struct Played {
+  std::vector<Pos> positions;
+  std::vector<float> observations;
+};
+Played PlayGreedy(const WorldConfig& c, int steps, WorldStreams& streams) {
+  World w(c);
+  GreedyPolicy greedy(c.env.radius);
+  w.Reset(c.env.allies, true, streams);
+  std::vector<Action> a(w.num_agents());
+  std::vector<StepOutcome> out(w.num_agents());
+  std::vector<float> obs(w.observation_size());
+  Played p;
+  for (int t = 0; t < steps; ++t) {
+    w.Observe(0, obs.data());
+    p.observations.insert(p.observations.end(), obs.begin(), obs.end());
+    for (AgentId id = 0; id < w.num_agents(); ++id) a[id] = greedy.Choose(w, id, streams.adversaries);
+    w.Step(a, streams, out);
+    for (AgentId id = 0; id < w.num_agents(); ++id) p.positions.push_back(w.position(id));
+  }
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("limits at 0 change nothing, and draw nothing from their streams", "[world][limits]") {
+  WorldConfig plain = Cfg(16, 2, 3, 3);
+  WorldConfig zero = plain;
+  zero.env.sensor_noise = 0;
+  zero.env.actuator_failure = 0;
+  zero.env.limits_apply_to = "team";
+  WorldStreams a(5, "test"), b(5, "test");
+  const Played pa = PlayGreedy(plain, 40, a), pb = PlayGreedy(zero, 40, b);
+  CHECK(pa.positions == pb.positions);
+  CHECK(pa.observations == pb.observations);
+  CHECK(a.sensor.Next() == WorldStreams(5, "test").sensor.Next());
+  CHECK(a.actuator.Next() == WorldStreams(5, "test").actuator.Next());
+}
+
+TEST_CASE("actuator_failure 1 keeps every affected agent in place", "[world][limits]") {
+  for (const std::string applies : {"all", "team"}) {
+    WorldConfig c = Cfg(16, 2, 3, 3);
+    c.env.actuator_failure = 1.0;
+    c.env.limits_apply_to = applies;
+    World w(c);
+    WorldStreams s(1, "test");
+    w.Reset(2, false, s);
+    std::vector<Pos> before;
+    for (AgentId id = 0; id < w.num_agents(); ++id) before.push_back(w.position(id));
+    std::vector<Action> a(w.num_agents(), Action::kRight);
+    // Away from the right border: a move that happens changes x.
+    for (AgentId id = 0; id < w.num_agents(); ++id) w.SetPosition(id, {2, before[id].y});
+    std::vector<StepOutcome> out(w.num_agents());
+    w.Step(a, s, out);
+    for (AgentId id = 0; id < w.num_agents(); ++id) {
+      INFO(applies << " agent " << id);
+      const bool adversary = w.role(id) == Role::kAdversary;
+      CHECK(w.position(id).x == (applies == "team" && adversary ? 3 : 2));
+    }
+  }
+}
+
+TEST_CASE("actuator_failure p: about p of the moves fail", "[world][limits]") {
+  WorldConfig c = Cfg(40, 4, 5, 3);
+  c.env.actuator_failure = 0.3;
+  World w(c);
+  WorldStreams s(2, "test");
+  w.Reset(4, false, s);
+  std::vector<StepOutcome> out(w.num_agents());
+  int moves = 0, failed = 0;
+  for (int t = 0; t < 400; ++t) {
+    std::vector<Action> a(w.num_agents());
+    for (AgentId id = 0; id < w.num_agents(); ++id) {
+      const Pos p = w.position(id);
+      a[id] = p.x < 20 ? Action::kRight : Action::kLeft;  // always a legal move
+    }
+    std::vector<Pos> before;
+    for (AgentId id = 0; id < w.num_agents(); ++id) before.push_back(w.position(id));
+    w.Step(a, s, out);
+    for (AgentId id = 0; id < w.num_agents(); ++id, ++moves) failed += w.position(id) == before[id];
+  }
+  // 4000 moves: the share is within 4 standard errors of 0.3.
+  const double share = static_cast<double>(failed) / moves, se = std::sqrt(0.3 * 0.7 / moves);
+  CHECK(std::fabs(share - 0.3) < 4 * se);
+}
+
+TEST_CASE("sensor_noise misreads cells, one view per step for everyone", "[world][limits]") {
+  WorldConfig c = Cfg(20, 1, 1, 3);
+  World truth(c);
+  c.env.sensor_noise = 1.0;
+  World noisy(c);
+  WorldStreams a(3, "test"), b(3, "test");
+  truth.Reset(1, true, a);
+  noisy.Reset(1, true, b);
+  std::vector<float> o_true(truth.observation_size()), o_noisy(noisy.observation_size());
+  truth.Observe(0, o_true.data());
+  noisy.Observe(0, o_noisy.data());
+  const int plane = c.env.window() * c.env.window();
+  // Noise 1: every cell of the resource plane inside the grid is inverted; the agent planes
+  // are not touched.
+  const Pos me = noisy.position(0);
+  for (int wy = 0; wy < c.env.window(); ++wy) {
+    for (int wx = 0; wx < c.env.window(); ++wx) {
+      const Pos p{me.x + wx - c.env.radius, me.y + wy - c.env.radius};
+      const int i = wy * c.env.window() + wx;
+      CHECK(o_noisy[i] == (noisy.InBounds(p) ? 1.0f - o_true[i] : 0.0f));
+    }
+  }
+  CHECK(std::equal(o_true.begin() + plane, o_true.end(), o_noisy.begin() + plane));
+
+  // Noise 0.5: about half the cells misread; twice in one step the same view; the next
+  // step another.
+  c.env.sensor_noise = 0.5;
+  World half(c);
+  WorldStreams s(4, "test");
+  half.Reset(1, true, s);
+  std::vector<float> first(half.observation_size()), again(half.observation_size());
+  half.Observe(1, first.data());
+  half.Observe(1, again.data());
+  CHECK(first == again);
+  int misread = 0, cells = 0;
+  for (int y = 0; y < half.size(); ++y) {
+    for (int x = 0; x < half.size(); ++x, ++cells) {
+      misread += half.PerceivedResource(0, {x, y}) != half.resource({x, y});
+    }
+  }
+  CHECK(std::abs(misread - cells / 2) < 4 * std::sqrt(cells * 0.25));
+  std::vector<Action> stay(half.num_agents(), Action::kUp);
+  std::vector<StepOutcome> out(half.num_agents());
+  half.Step(stay, s, out);
+  int changed = 0;
+  for (int y = 0; y < half.size(); ++y) {
+    for (int x = 0; x < half.size(); ++x) changed += half.PerceivedResource(0, {x, y}) != half.resource({x, y});
+  }
+  CHECK(changed != misread);  // a fresh draw (equal counts: a 1 in ~20 chance; seeds fixed)
+}
+
+TEST_CASE("limits_apply_to team: the adversaries see the truth", "[world][limits]") {
+  WorldConfig c = Cfg(20, 1, 2, 3);
+  c.env.sensor_noise = 1.0;
+  c.env.limits_apply_to = "team";
+  World w(c);
+  WorldStreams s(6, "test");
+  w.Reset(1, true, s);
+  for (int y = 0; y < w.size(); ++y) {
+    for (int x = 0; x < w.size(); ++x) {
+      CHECK(w.PerceivedResource(w.first_adversary(), {x, y}) == w.resource({x, y}));
+      CHECK(w.PerceivedResource(0, {x, y}) != w.resource({x, y}));
+    }
+  }
+}

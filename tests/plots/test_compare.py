@@ -60,6 +60,29 @@ class CompareTest(TempDirTest):
         self.assertEqual(p.returncode, 2, p.stderr)
         self.assertIn("no cell in common", p.stderr)
 
+    def test_against_pairs_cells_of_other_names(self):
+        ref, new = os.path.join(self.tmp, "ref"), os.path.join(self.tmp, "new")
+        self.make(ref, 4, [20, 22, 21, 23])
+        for s, w in enumerate([30, 31, 29, 32]):
+            t, a = episodes(w, n=50, win_value=30, loss_value=12)
+            write_run(new, "quick", "iql-py", "iql-py", s, team_eval=t, adv_eval=a,
+                      extra_config={"env": {"allies": 4}})
+        out = os.path.join(self.tmp, "out", "against")
+        with quiet():
+            self.assertRaises(Exception, compare.write, ref, new, out)  # no cell in common
+            compare.write(ref, new, out, against={"iql-py": "marl"})
+        md = open(out + ".md").read()
+        self.assertIn("cell: marl -> iql-py", md)
+        rows = {r["measure"]: r for r in csv.DictReader(open(out + ".csv"))}
+        # 30.5 of 50 against 21.5 of 50: +18 points.
+        self.assertAlmostEqual(float(rows["win_rate"]["difference"]), 18.0, places=6)
+        with quiet():
+            with self.assertRaises(Exception) as e:
+                compare.write(ref, new, out, against={"iql-py": "centralised"})
+        self.assertIn("centralised", str(e.exception))
+        self.assertEqual(compare.parse_against(["a=b,lr=0.1"]), {"a": "b,lr=0.1"})
+        self.assertRaises(ValueError, compare.parse_against, ["a"])
+
 
 if __name__ == "__main__":
     unittest.main()

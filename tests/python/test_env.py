@@ -244,3 +244,33 @@ def test_render_and_spaces():
     assert box.contains(box.sample()) and not box.contains(np.full(box.shape, 2, np.float32))
     with pytest.raises(ValueError):
         forage_env.parallel_env(QUICK, render_mode="human")
+
+
+def test_the_robots_limits_are_overrides_and_zero_changes_nothing():
+    """env.sensor_noise and env.actuator_failure reach the C++ world through overrides: at 0
+    the episode is the default's, above 0 another."""
+    def episode(**overrides):
+        env = forage_env.parallel_env(QUICK, **WORLD, **overrides)
+        obs, _ = env.reset(seed=4)
+        seen = [obs["leader"].copy()]
+        while env.agents:
+            obs, *_ = env.step({a: 0 for a in env.agents})
+            if env.agents:
+                seen.append(obs["leader"].copy())
+        return np.stack(seen), env.positions()
+    base = episode()
+    zero = episode(**{"env.sensor_noise": 0.0, "env.actuator_failure": 0.0})
+    assert np.array_equal(base[0], zero[0]) and base[1] == zero[1]
+    noisy = episode(**{"env.sensor_noise": 0.2})
+    assert not np.array_equal(base[0][:, 0], noisy[0][:, 0])
+    # Every team move fails; the adversaries move.
+    env = forage_env.parallel_env(QUICK, **WORLD, **{"env.actuator_failure": 1.0,
+                                              "env.limits_apply_to": "team"})
+    env.reset(seed=4)
+    team = len(env.possible_agents)
+    start = env.positions()
+    while env.agents:
+        env.step({a: 3 for a in env.agents})
+    assert env.positions()[:team] == start[:team] and env.positions()[team:] != start[team:]
+    with pytest.raises(ValueError, match="sensor_noise"):
+        forage_env.parallel_env(QUICK, **WORLD, **{"env.sensor_noise": 1.5})

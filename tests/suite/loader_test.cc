@@ -335,7 +335,8 @@ mode = "relative"
 TEST_CASE("ResolvedToml includes every recorded key, and only known keys", "[loader]") {
   // Keys added after the record appear only when set away from their default.
   const std::string late =
-      "[env]\nmove_order = \"shuffled\"\n[reward]\nshaping = \"every_step\"\n"
+      "[env]\nmove_order = \"shuffled\"\nsensor_noise = 0.1\nactuator_failure = 0.2\n"
+      "limits_apply_to = \"team\"\n[reward]\nshaping = \"every_step\"\n"
       "[dqn]\noptimizer = \"sgd\"\n[mutation]\nprobability = 0.5\nlineage = \"persistent\"\n"
       "[run]\nsave_models = true\n[channel]\nprecision = \"int8\"\nloss = 0.1\n"
       "top_fraction = 0.5\n";
@@ -363,7 +364,7 @@ TEST_CASE("ResolvedToml includes every recorded key, and only known keys", "[loa
     CHECK(ResolvedToml(Parse(ResolvedToml(config))) == ResolvedToml(config));
     // run.plan never is: the manifest records the plan (plan, plan_sha256).
     if (!text.empty()) CHECK(recorded == AllParams().size() - 1);
-    if (text.empty()) CHECK(recorded == AllParams().size() - 10);
+    if (text.empty()) CHECK(recorded == AllParams().size() - 13);
   }
   // Registry sanity: the tables a suite file has.
   CHECK(AllTables() == std::vector<std::string_view>{"env", "reward", "run", "network", "dqn",
