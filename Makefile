@@ -122,6 +122,17 @@ example-iql: build
 	done
 	PYTHONPATH=plots $(PYTHON) -m forage_report python-iql results/examples/python_iql_seed0.csv \
 	  plots/out/python_iql.png --eval results/examples/iql/iql-py/seed-0/eval.csv
+	$(MAKE) --no-print-directory example-iql-pareto
+
+# The example's external runs beside the quick record in the Pareto figure, from a root of
+# links to both (plots/out/example-iql/).
+.PHONY: example-iql-pareto
+example-iql-pareto:
+	rm -rf $(BUILD)/example-iql-root && mkdir -p $(BUILD)/example-iql-root
+	ln -s $(CURDIR)/tests/golden/quick $(BUILD)/example-iql-root/quick
+	ln -s $(CURDIR)/results/examples/iql $(BUILD)/example-iql-root/iql
+	PYTHONPATH=plots $(PYTHON) -m forage_report pareto --root $(BUILD)/example-iql-root \
+	  --out plots/out/example-iql $(QUICK_FLAGS) --suites quick > /dev/null
 
 # Make the last `make bench` the committed baseline (say in the commit on what machine).
 bench-baseline:

@@ -60,7 +60,7 @@ def differing_keys(ref_run, new_run):
     run only the tables it records (EXTERNAL_TABLES)."""
     free = {"run.seeds"} | set(R.schema.SCHEMA.output_only_config_keys)
     a, b = _flat(ref_run.config), _flat(new_run.config)
-    if new_run.manifest.get("external") is not None or ref_run.manifest.get("external") is not None:
+    if new_run.external or ref_run.external:
         a, b = ({k: v for k, v in d.items() if k.split(".", 1)[0] in EXTERNAL_TABLES}
                 for d in (a, b))
     out = []

@@ -24,6 +24,14 @@ point wins as many or more at no more cost, one of the two strictly). The legend
 each approach's seeds (n); an interval from fewer than stats.MIN_SEEDS seeds is not drawn ("no
 CI" in the label).
 
+External entries (teams trained outside forage, played by forage_env.evaluate on the same
+evaluation worlds: forage_results.same_world) are drawn beside them at every learning rate
+(they have none), each with a marker of its own, half-filled, labelled "<name> (external)",
+with the same intervals (wins over seeds; their training CPU seconds and bytes as their
+makers reported them in cost.csv, over all their seeds). They are on no frontier and move
+none: the frontier is forage's runs'. An external run of another world is left out with a
+note naming it.
+
 Writes OUT/pareto.png and .pdf (the main learning rate; every other learning rate in the
 root gets pareto_lr<lr>.png/.pdf), OUT/pareto.csv (one row per point and learning rate) and
 OUT/pareto.md (the table of wins per CPU hour and per MB communicated, which
@@ -50,6 +58,10 @@ MB = 1e6  # bytes in a megabyte (decimal) for wins per MB
 CSV_FIELDS = ("approach", "split", "lr", "seeds", "cpu_seeds", "wins_mean", "wins_lo", "wins_hi",
               "train_cpu_s_mean", "train_cpu_s_lo", "train_cpu_s_hi", "bytes",
               "wins_per_cpu_hour", "wins_per_mb", "frontier_cpu", "frontier_bytes")
+# pareto.csv's columns after CSV_FIELDS when external entries are in it: 1 for an external
+# entry (its lr empty: it has none; its costs as reported; no frontier) and the learning
+# rate of the points it is shown beside.
+EXTERNAL_FIELDS = ("external", "beside_lr")
 
 
 # ------------------------------------------------------------------------------ points
@@ -86,10 +98,64 @@ def frontier(costs, wins):
     return on
 
 
+def _point(approach, used, w, cpu, b, lr, external=False):
+    """One point's dict from its runs' wins, CPU seconds and bytes."""
+    wc, cc = S.mean_ci(np.array(w)), S.mean_ci(np.array(cpu))
+    nbytes = float(np.mean(b))
+    key = used[0].key
+    return {
+        "approach": approach, "split": key.split() or "", "lr": None if external else lr,
+        "beside_lr": lr, "external": int(external), "seeds": len(used), "cpu_seeds": len(cpu),
+        "label": key.label().replace(" x ", "x"), "runs": used,
+        "wins_ci": wc, "cpu_ci": cc,
+        "wins_mean": wc.est, "wins_lo": wc.lo, "wins_hi": wc.hi,
+        "train_cpu_s_mean": cc.est, "train_cpu_s_lo": cc.lo, "train_cpu_s_hi": cc.hi,
+        "bytes": nbytes,
+        # Ratios of the means over seeds (the cost of the average win).
+        "wins_per_cpu_hour": wc.est / (cc.est / 3600.0) if cc.est > 0 else math.nan,
+        "wins_per_mb": wc.est / (nbytes / MB) if nbytes > 0 else math.nan,
+        "eval_episodes": max(r.eval_episodes for r in used),
+    }
+
+
+def _costed(runs, notes, what="the Pareto points"):
+    """(runs, wins, (CPU s, bytes)) of the runs with both an evaluation and cost.csv; the
+    others are left out with a note in notes."""
+    used, w, c = [], [], []
+    for r in runs:
+        ew, rc = R.eval_wins(r), run_cost(r)
+        if ew is None or rc is None:
+            if notes is not None:
+                notes.append("%s: no %s, left out of %s" % (
+                    r.path, "evaluation" if ew is None else "cost.csv train_cpu_s", what))
+            continue
+        used.append(r)
+        w.append(ew[0])
+        c.append(rc)
+    return used, w, c
+
+
+def external_points(res, lr, notes=None):
+    """One dict per external entry (points()' keys; `external` 1, `lr` None, `beside_lr`
+    lr), shown beside the points at lr: wins over its seeds and its training CPU seconds
+    and bytes as reported in its cost.csv, over all its seeds (not made together with
+    forage's runs, nor on its machine); on no frontier (frontier_* None)."""
+    out = []
+    for key, runs in res.external_entries():
+        used, w, c = _costed(runs, notes, "the Pareto points (external)")
+        if not used:
+            continue
+        p = _point(key.approach, used, w, [x[0] for x in c], [x[1] for x in c], lr, True)
+        p["frontier_cpu"] = p["frontier_bytes"] = None
+        out.append(p)
+    return out
+
+
 def points(res, lr, split, notes=None):
     """One dict per point at a learning rate (CSV_FIELDS, plus `label`, `runs` and the CIs
     `wins_ci`, `cpu_ci`). A seed counts when it has both its evaluation and cost.csv; a
-    seed without cost.csv is left out with a note in `notes`."""
+    seed without cost.csv is left out with a note in `notes`. The external entries are
+    external_points()'s, not these."""
     out = []
     groups = point_groups(res, lr, split)
     # CPU seconds compared between points come from runs made together: one CPU model and
@@ -111,22 +177,7 @@ def points(res, lr, split, notes=None):
             b.append(c[1])
         if not used:
             continue
-        wc, cc = S.mean_ci(np.array(w)), S.mean_ci(np.array(cpu))
-        nbytes = float(np.mean(b))
-        key = used[0].key
-        out.append({
-            "approach": approach, "split": key.split() or "", "lr": lr, "seeds": len(used),
-            "cpu_seeds": len(cpu),
-            "label": key.label().replace(" x ", "x"), "runs": used,
-            "wins_ci": wc, "cpu_ci": cc,
-            "wins_mean": wc.est, "wins_lo": wc.lo, "wins_hi": wc.hi,
-            "train_cpu_s_mean": cc.est, "train_cpu_s_lo": cc.lo, "train_cpu_s_hi": cc.hi,
-            "bytes": nbytes,
-            # Ratios of the means over seeds (the cost of the average win).
-            "wins_per_cpu_hour": wc.est / (cc.est / 3600.0) if cc.est > 0 else math.nan,
-            "wins_per_mb": wc.est / (nbytes / MB) if nbytes > 0 else math.nan,
-            "eval_episodes": max(r.eval_episodes for r in used),
-        })
+        out.append(_point(approach, used, w, cpu, b, lr))
     on_cpu = frontier([p["train_cpu_s_mean"] for p in out], [p["wins_mean"] for p in out])
     on_bytes = frontier([p["bytes"] for p in out], [p["wins_mean"] for p in out])
     for i, p in enumerate(out):
@@ -136,23 +187,33 @@ def points(res, lr, split, notes=None):
 
 
 def rows(res, lrs, split, notes=None):
-    """points() at each learning rate of lrs present in the root, in that order."""
+    """points() at each learning rate of lrs present in the root, in that order, each
+    followed by the external entries (external_points(), the same at every learning rate;
+    their notes once)."""
     out = []
-    for lr in lrs:
-        if res.has_lr(lr):
-            lr_in_root = next(x for x in res.lrs() if np.isclose(x, lr))
-            out += points(res, lr_in_root, split, notes)
+    for i, lr in enumerate(x for x in lrs if res.has_lr(x)):
+        lr_in_root = next(x for x in res.lrs() if np.isclose(x, lr))
+        pts = points(res, lr_in_root, split, notes)
+        if pts:
+            out += pts + external_points(res, lr_in_root, notes if i == 0 else None)
     return out
+
+
+def _beside(p, lr):
+    """Whether point p is shown at learning rate lr (an external entry at every one)."""
+    return np.isclose(p["beside_lr"], lr)
 
 
 # ------------------------------------------------------------------------------ tables
 
 def write_csv(path, pts):
+    """pareto.csv: CSV_FIELDS, and EXTERNAL_FIELDS when an external entry is among pts."""
+    fields = CSV_FIELDS + (EXTERNAL_FIELDS if any(p.get("external") for p in pts) else ())
     buf = io.StringIO()
     w = csv.writer(buf)
-    w.writerow(CSV_FIELDS)
+    w.writerow(fields)
     for p in pts:
-        w.writerow([R.csv_cell(p.get(k)) for k in CSV_FIELDS])
+        w.writerow([R.csv_cell(p.get(k)) for k in fields])
     render.write_text(path, buf.getvalue())
 
 
@@ -173,6 +234,13 @@ def table_lines(pts):
         front = [n for n, k in (("CPU", "frontier_cpu"), ("bytes", "frontier_bytes")) if p[k]]
         seeds = str(p["seeds"]) if p["seeds"] == p["cpu_seeds"] else "%d (CPU: %d)" % (
             p["seeds"], p["cpu_seeds"])
+        if p.get("external"):
+            L.append("| %s | - | none (beside %g) | %s | %s | %s (reported) | %s (reported) | "
+                     "%s | %s | - (external) |" % (
+                         render.md_escape(p["label"]), p["beside_lr"], seeds, p["wins_ci"].fmt(1),
+                         p["cpu_ci"].fmt(1), _num(p["bytes"], 0),
+                         _num(p["wins_per_cpu_hour"], 0), _sig(p["wins_per_mb"])))
+            continue
         L.append("| %s | %s | %g | %s | %s | %s | %s | %s | %s | %s |" % (
             R.APPROACH_SHORT.get(p["approach"], p["approach"]), p["split"] or "-", p["lr"],
             seeds, p["wins_ci"].fmt(1), p["cpu_ci"].fmt(1), _num(p["bytes"], 0),
@@ -196,16 +264,35 @@ EXPLAIN = ("Wins = the team's evaluation wins (episodes where it collects more t
            % S.MIN_SEEDS)
 
 
+EXPLAIN_EXTERNAL = ("External entries (`<name> (external)`: teams trained outside forage and "
+                    "played by forage_env.evaluate on the same evaluation worlds, exploratory, "
+                    "part of no claim) are listed after the points of every learning rate "
+                    "(they have none): their wins with the same intervals; their training CPU s "
+                    "and bytes as their makers reported them in cost.csv (`reported`: measured "
+                    "elsewhere, on another machine maybe, over all their seeds, not made "
+                    "together with forage's runs); they are on no frontier and move none.")
+
+
+def left_out_lines(res):
+    """The external runs load_root left out (another world), one line each, or []."""
+    if not res.external_left_out:
+        return []
+    return ["External runs left out (another world than the runs shown):", ""] + [
+        "- %s: %s" % (path, render.md_escape(why)) for path, why in res.external_left_out] + [""]
+
+
 def report_section(res, lrs, split, heading="## Success per unit of compute (beyond the paper)"):
     """The lines of the report's section on wins per CPU hour and per MB (claims.md's last
     section and pareto.md): the approaches at the comparison split and every sharing split,
-    at each learning rate of lrs present in the root."""
+    at each learning rate of lrs present in the root, each with the external entries."""
     pts = rows(res, lrs, split)
     L = [heading, "", "Beyond the paper: not a claim of the paper. Comparison split for the "
          "approaches: %d x %d." % tuple(split), ""]
     if not pts:
-        return L + ["No runs with both an evaluation and cost.csv: no data.", ""]
-    return L + [EXPLAIN, ""] + table_lines(pts) + [""]
+        return L + ["No runs with both an evaluation and cost.csv: no data.", ""] + \
+            left_out_lines(res)
+    ext = [EXPLAIN_EXTERNAL, ""] if any(p["external"] for p in pts) else []
+    return L + [EXPLAIN, ""] + ext + table_lines(pts) + [""] + left_out_lines(res)
 
 
 # ------------------------------------------------------------------------------ figure
@@ -214,15 +301,23 @@ def _place_labels(ax, fig, xy, labels, boxes):
     """Label each point at the nearest of a ring of offsets whose text stays inside the axes
     and overlaps no label placed before it, no marker and, if it can, none of `boxes` (the
     error bars, data rectangles (x0, y0, x1, y1)); a label away from its point gets a thin
-    leader line. The first offset when nothing is free."""
+    leader line. When no offset of the ring is free (crowded points), a farther ring, where
+    the text alone must be free (its leader may cross); the first offset when nothing is
+    free."""
+    from matplotlib.text import Text
     r = fig.canvas.get_renderer()
-    offsets = []
-    for dist in (7, 16, 28, 42, 58):
-        for ang in (30, -30, 150, -150, 90, -90, 0, 180, 60, -60, 120, -120):
-            dx, dy = dist * math.cos(math.radians(ang)), dist * math.sin(math.radians(ang))
-            ha = "left" if dx > 1 else "right" if dx < -1 else "center"
-            va = "bottom" if dy > 1 else "top" if dy < -1 else "center"
-            offsets.append((dx, dy, ha, va, dist > 7))
+
+    def ring(dists):
+        out = []
+        for dist in dists:
+            for ang in (30, -30, 150, -150, 90, -90, 0, 180, 60, -60, 120, -120):
+                dx, dy = dist * math.cos(math.radians(ang)), dist * math.sin(math.radians(ang))
+                ha = "left" if dx > 1 else "right" if dx < -1 else "center"
+                va = "bottom" if dy > 1 else "top" if dy < -1 else "center"
+                out.append((dx, dy, ha, va, dist > 7))
+        return out
+
+    offsets, farther = ring((7, 16, 28, 42, 58)), ring((76, 96, 118, 142))
     frame = ax.get_window_extent(r)
 
     def rects(data_boxes, grow):
@@ -251,10 +346,14 @@ def _place_labels(ax, fig, xy, labels, boxes):
 
     for (x, y), lab in zip(xy, labels):
         chosen = None
-        for avoid in (marks + bars, marks):
-            for off in offsets:
+        for offs, avoid in ((offsets, marks + bars), (offsets, marks), (farther, marks + bars),
+                            (farther, marks)):
+            for off in offs:
                 t = put(lab, x, y, off)
-                bb = t.get_window_extent(r).expanded(1.04, 1.1)
+                bb = t.get_window_extent(r)  # places it; with its leader line
+                if offs is farther:  # the text alone
+                    bb = Text.get_window_extent(t, r)
+                bb = bb.expanded(1.04, 1.1)
                 if free(bb, avoid):
                     chosen = bb
                     break
@@ -279,10 +378,34 @@ def _boxes(pts, xs, xlo=None, xhi=None):
     return out
 
 
+def external_marks(pts):
+    """{external approach: (marker, colour)}: one of render.EXTERNAL_MARKERS each, in the
+    order of their names, so that no two external entries of a figure share a marker and
+    none shares one with forage's approaches."""
+    names = sorted({p["approach"] for p in pts if p.get("external")})
+    return {a: (render.EXTERNAL_MARKERS[i % len(render.EXTERNAL_MARKERS)],
+                render.EXTERNAL_COLOURS[i % len(render.EXTERNAL_COLOURS)])
+            for i, a in enumerate(names)}
+
+
+def _mark(p, marks, on):
+    """scatter's keywords of point p: its approach's marker, filled when on the frontier,
+    hollow when dominated; an external entry's own marker, half-filled (on no frontier)."""
+    if p.get("external"):
+        m, c = marks[p["approach"]]
+        return dict(marker=m, s=70 if m == "*" else 44, facecolors=render.tint(c),
+                    edgecolors=c, linewidths=1.2)
+    c = render.APPROACH_COLOUR[p["approach"]]
+    return dict(marker=render.APPROACH_MARKER[p["approach"]], s=36,
+                facecolors=c if on else "white", edgecolors=c, linewidths=1.2)
+
+
 def _draw_points(ax, pts, xs, xerr, key):
     """Markers with CIs (filled: on the frontier) and the sharing splits joined in order of
-    sharing frequency."""
-    sh = sorted((i for i, p in enumerate(pts) if p["approach"] == "sharing"),
+    sharing frequency; the external entries with their own markers (external_marks)."""
+    marks = external_marks(pts)
+    sh = sorted((i for i, p in enumerate(pts) if p["approach"] == "sharing"
+                 and not p.get("external")),
                 key=lambda i: (pts[i]["runs"][0].key.lifetimes or 0))
     if len(sh) > 1:
         ax.plot([xs[i] for i in sh], [pts[i]["wins_mean"] for i in sh], color="0.7",
@@ -293,18 +416,14 @@ def _draw_points(ax, pts, xs, xerr, key):
         render.ci_bars(ax, [xs[i]], [p["wins_ci"]], note=False, **bar)
         if xerr is not None and p["cpu_ci"].defined():
             ax.errorbar(xs[i], p["wins_mean"], xerr=np.array([xerr[i]]).T, fmt="none", **bar)
-        c = render.APPROACH_COLOUR[p["approach"]]
-        ax.scatter([xs[i]], [p["wins_mean"]], marker=render.APPROACH_MARKER[p["approach"]],
-                   s=36, facecolors=c if on else "white", edgecolors=c, linewidths=1.2,
-                   zorder=5)
+        ax.scatter([xs[i]], [p["wins_mean"]], zorder=5, **_mark(p, marks, on))
 
 
-def _staircase(ax, pts, xs, key, x_right):
-    """The frontier: from each frontier point (by cost) across to the next, up to its wins,
-    and on to x_right (most wins at most that cost)."""
-    f = sorted((i for i, p in enumerate(pts) if p[key]), key=lambda i: xs[i])
-    if not f:
-        return
+def _stairs(pts, xs, key, x_right):
+    """(x, y) of the frontier's staircase: from each frontier point (by cost) across to the
+    next, up to its wins, and on to x_right; ([], []) without a frontier."""
+    f = sorted((i for i, p in enumerate(pts) if p[key] and not p.get("external")),
+               key=lambda i: xs[i])
     sx, sy = [], []
     for i in f:
         if sx:
@@ -312,8 +431,25 @@ def _staircase(ax, pts, xs, key, x_right):
             sy.append(sy[-1])
         sx.append(xs[i])
         sy.append(pts[i]["wins_mean"])
-    sx.append(x_right)
-    sy.append(sy[-1])
+    if sx:
+        sx.append(x_right)
+        sy.append(sy[-1])
+    return sx, sy
+
+
+def _stair_boxes(pts, xs, key, x_right):
+    """The staircase's segments as data rectangles (x0, y0, x1, y1) a label should not
+    cover."""
+    sx, sy = _stairs(pts, xs, key, x_right)
+    return [(sx[i], sy[i], sx[i + 1], sy[i + 1]) for i in range(len(sx) - 1)]
+
+
+def _staircase(ax, pts, xs, key, x_right):
+    """The frontier: from each frontier point (by cost) across to the next, up to its wins,
+    and on to x_right (most wins at most that cost)."""
+    sx, sy = _stairs(pts, xs, key, x_right)
+    if not sx:
+        return
     ax.plot(sx, sy, color="black", linestyle="--", linewidth=1.0, zorder=2,
             label="Pareto frontier: most wins at most that cost")
 
@@ -324,6 +460,14 @@ def cpu_break(pts, share=0.4):
     scale (MARL trains several times longer than the rest); None when no gap is that wide."""
     ext = sorted((p["train_cpu_s_lo"], p["train_cpu_s_hi"]) if p["cpu_ci"].defined()
                  else (p["train_cpu_s_mean"],) * 2 for p in pts)
+    start = ext[0][0]
+    # An extent reaching 0 or below (an external entry's reported CPU seconds, none, or
+    # its interval) has no place on the log scale the gaps are measured on: it starts at
+    # the smallest positive extent there, and the first range at its own start.
+    least = min((v for e in ext for v in e if v > 0), default=None)
+    if least is None:
+        return None
+    ext = sorted((max(a, least), max(b, least)) for a, b in ext)
     lo, hi = ext[0][0], max(e[1] for e in ext)
     if not (lo > 0 and hi > lo):
         return None
@@ -334,7 +478,7 @@ def cpu_break(pts, share=0.4):
         reach = max(reach, e_hi)
     if best is None or math.log(best[1] / best[0]) < share * math.log(hi / lo):
         return None
-    return (lo, best[0]), (best[1], hi)
+    return (min(lo, start), best[0]), (best[1], hi)
 
 
 def _lims(lo, hi, frac, least):
@@ -348,8 +492,12 @@ def draw(pts, out, name, title):
     from matplotlib.lines import Line2D
     from matplotlib.ticker import FixedLocator, NullLocator
 
-    fig = plt.figure(figsize=(13.0, 5.8))
-    outer = fig.add_gridspec(1, 2, left=0.06, right=0.985, bottom=0.22, top=0.84, wspace=0.12)
+    ours = [p for p in pts if not p.get("external")]
+    # External entries: a line more in the title and under the CPU axis.
+    fig = plt.figure(figsize=(13.0, 5.8 if len(ours) == len(pts) else 6.3))
+    outer = fig.add_gridspec(1, 2, left=0.06, right=0.985, wspace=0.12,
+                             **(dict(bottom=0.22, top=0.84) if len(ours) == len(pts)
+                                else dict(bottom=0.25, top=0.81)))
     wins = [p["wins_mean"] for p in pts]
     eps = sorted({p["eval_episodes"] for p in pts})
     ymin = min(p["wins_lo"] if p["wins_ci"].defined() else p["wins_mean"] for p in pts)
@@ -399,7 +547,9 @@ def draw(pts, out, name, title):
     p0, p1 = cpu_axes[0].get_position(), cpu_axes[-1].get_position()
     mid = ((p0.x0 + p1.x1) / 2 - p0.x0) / p0.width
     a1.set_xlabel("training CPU seconds per run (cost.csv train_cpu_s; mean, 95%% t CI, %s "
-                  "made together)" % render.seeds([p["cpu_seeds"] for p in pts]) +
+                  "made together)" % render.seeds([p["cpu_seeds"] for p in ours]) +
+                  ("\nexternal entries: as their makers reported, over all their seeds"
+                   if len(ours) < len(pts) else "") +
                   ("\n// : the axis is broken between %.3g and %.3g s" % (
                       ranges[0][1], ranges[1][0]) if brk else ""))
     a1.xaxis.set_label_coords(mid, -0.07)
@@ -438,25 +588,38 @@ def draw(pts, out, name, title):
 
     fig.suptitle("%s\nwins: mean over seeds, 95%% t CI (n in the legend); filled: on the Pareto "
                  "frontier, hollow: dominated (another point wins as many or more at no more "
-                 "cost)" % title)
-    present = [a for a in R.APPROACH_ORDER if any(p["approach"] == a for p in pts)]
-    present += sorted({p["approach"] for p in pts} - set(present))
+                 "cost)%s" % (title, "\nhalf-filled: external entries (trained outside forage; "
+                              "exploratory, part of no claim), on no frontier"
+                              if len(ours) < len(pts) else ""))
+    present = [a for a in R.APPROACH_ORDER if any(p["approach"] == a for p in ours)]
+    present += sorted({p["approach"] for p in ours} - set(present))
     handles = [Line2D([], [], marker=render.APPROACH_MARKER[a], linestyle="none",
                       markerfacecolor="white", markeredgecolor=render.APPROACH_COLOUR[a],
                       label="%s (%s)" % (R.APPROACH_SHORT.get(a, a), render.seeds(
-                          [p["seeds"] for p in pts if p["approach"] == a])))
+                          [p["seeds"] for p in ours if p["approach"] == a])))
                for a in present]
+    for a, (m, c) in external_marks(pts).items():
+        handles.append(Line2D([], [], marker=m, linestyle="none", markersize=9 if m == "*" else 7,
+                              markerfacecolor=render.tint(c), markeredgecolor=c,
+                              label="%s (external; %s; CPU s, bytes reported)" % (
+                                  a, render.seeds([p["seeds"] for p in pts
+                                                   if p["approach"] == a and p["external"]]))))
     h, l = a1.get_legend_handles_labels()
     fig.legend(handles + h, [x.get_label() for x in handles] + l, loc="lower center",
                ncol=math.ceil((len(handles) + len(h)) / 2), bbox_to_anchor=(0.5, 0.0))
     # Labels last, when the layout is fixed; each part of a broken axis its own points.
     labels = [p["label"] + ("" if p["wins_ci"].defined() else " (no CI)") for p in pts]
-    boxes = _boxes(pts, xs, xlo, xhi)
+    boxes, boxes2 = _boxes(pts, xs, xlo, xhi), _boxes(pts, xb)
+    if len(ours) < len(pts):
+        # External entries widen the axes and crowd forage's points: their labels keep off
+        # the frontier's staircase too, where they can (a figure without them is as it was).
+        boxes += _stair_boxes(pts, xs, "frontier_cpu", x_right)
+        boxes2 += _stair_boxes(pts, xb, "frontier_bytes", x_right2)
     for ax, (r0, r1) in zip(cpu_axes, ranges):
         idx = [i for i in range(len(pts)) if r0 <= xs[i] <= r1]
         _place_labels(ax, fig, [(xs[i], wins[i]) for i in idx], [labels[i] for i in idx],
                       boxes)
-    _place_labels(a2, fig, list(zip(xb, wins)), labels, _boxes(pts, xb))
+    _place_labels(a2, fig, list(zip(xb, wins)), labels, boxes2)
     return render.save(fig, os.path.join(out, name))
 
 
@@ -485,7 +648,7 @@ def make(root, out, lr=0.001, split=(10, 40), suites=None):
     os.makedirs(out, exist_ok=True)
     written = []
     for this_lr in order:
-        p = [x for x in pts if np.isclose(x["lr"], this_lr)]
+        p = [x for x in pts if _beside(x, this_lr)]
         if not p:
             continue
         sfx = "" if np.isclose(this_lr, lr) else "_lr%g" % this_lr

@@ -55,6 +55,9 @@ def readings(root):
         suite = r.manifest.get("suite")
         if suite not in SUITES:
             continue
+        if r.external:  # a team trained outside forage: no reading of the paper's
+            R.note("%s: an external run (%s), in no reading" % (r.path, r.approach))
+            continue
         why = R.eval_problem(r)
         if why:
             R.note("dropped %s: %s" % (r.path, why))

@@ -69,6 +69,20 @@ APPROACH_MARKER = ByApproach({a["name"]: a["marker"] for a in _ROWS}, _spare(("v
 APPROACH_HATCH = ByApproach({a["name"]: a["hatch"] for a in _ROWS},
                             _spare(("++", "oo", "--", "||")))
 
+# External entries (teams trained outside forage) where a figure shows them beside forage's
+# approaches: markers none of the approaches has, colours none of them has, taken in order.
+EXTERNAL_MARKERS = ("*", "P", "X", "h", "p", "8")
+EXTERNAL_COLOURS = ("#D55E00", "#444444", "#56B4E9", "#8C510A")
+assert not set(EXTERNAL_MARKERS) & {a["marker"] for a in _ROWS}
+assert not set(EXTERNAL_COLOURS) & {a["colour"] for a in _ROWS}
+
+
+def tint(colour, amount=0.6):
+    """colour (a "#rrggbb") mixed with white, amount of the way: a half fill."""
+    rgb = [int(colour[i:i + 2], 16) for i in (1, 3, 5)]
+    return "#" + "".join("%02x" % round(c + (255 - c) * amount) for c in rgb)
+
+
 # The team and the greedy adversaries in the bar figures.
 TEAM = dict(facecolor="white", edgecolor="black", hatch="////", label="team (leader + allies)")
 ADV = dict(facecolor="0.65", edgecolor="black", hatch="....", label="adversaries (greedy)")

@@ -300,16 +300,23 @@ def aggregates_section(data, seeds):
 
 
 def study(plan, root):
-    """(the confirmatory.Study of the plan's runs under root, those runs)."""
+    """(the confirmatory.Study of the plan's runs under root, those runs). An external run
+    (forage_env.evaluate's) of the plan's suites is no run of the study: a note names it."""
     runs, notes, _ = R.unique_runs(root, suites=set(CONFIRMATORY_SUITES), need_eval=True)
     tuning_runs, tnotes, _ = R.unique_runs(root, suites={TUNING_SUITE}, need_eval=True)
     notes = [n for n in notes + tnotes if "left out" not in n]
+    notes += ["%s: an external run (%s), not a run of the confirmatory study" % (r.path, r.approach)
+              for r in runs + tuning_runs if r.external]
+    runs = [r for r in runs if not r.external]
+    tuning_runs = [r for r in tuning_runs if not r.external]
     return confirmatory.study(plan, runs, tuning_runs, notes), runs + tuning_runs
 
 
 def write(root, out_prefix, plan_path, split=(10, 40), lrs=PILOT_LRS, suites=PILOT_SUITES):
-    """claims.md, claims.csv and cost.csv from a results root; returns the CSV rows."""
-    from . import cost, pareto
+    """claims.md, claims.csv and cost.csv from a results root; returns the CSV rows. External
+    runs of the pilot's world are in a section of their own and in the Pareto section,
+    never in a claim, a family or claims.csv."""
+    from . import cost, external, pareto
     plan = planmod.load(plan_path)
     res = R.load_root(root, quiet=True, suites=set(suites) if suites else None)
     st, conf_runs = study(plan, root)
@@ -321,7 +328,9 @@ def write(root, out_prefix, plan_path, split=(10, 40), lrs=PILOT_LRS, suites=PIL
          "- Pilot runs: %d complete run directories of the pilot's suites, %d unique after "
          "deduplicating copies (same config_sha256), %d used." % (
              getattr(res, "n_found", len(res.runs)), getattr(res, "n_unique", len(res.runs)),
-             len(res.runs))]
+             len(res.runs)) + (" Besides them, %d external run(s) (trained outside forage) "
+                               "are shown beside the pilot's, in no claim (External entries)."
+                               % len(res.external) if res.external else "")]
     L += ["- %s: %s" % kv for kv in machine_facts(res.runs)] + [""]
     L += confirmatory_section(plan, st)
     csv = [r for name, fam in st.results.items() if "exploratory" not in name
@@ -334,6 +343,7 @@ def write(root, out_prefix, plan_path, split=(10, 40), lrs=PILOT_LRS, suites=PIL
     if res.has_lr(lrs[0]):
         data, cell_seeds = celldata.gather(plan, res.runs, lrs[0], step="cpu")
         L += [""] + aggregates_section(data, cell_seeds)
+    L += external.section(res, lrs, split)
     L += rules_section(plan)
     costs = cost.rows(res, lrs, split)
     L += cost.section(costs) + [""]

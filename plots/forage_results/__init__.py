@@ -15,7 +15,8 @@ are timing -- comes from plots/schema.json, the output of ``forage schema --json
     csvfile    the run's CSV files, parsed strictly (ResultsError naming file and line)
     traces     trace.csv, resources.csv and the grid size of a trace directory
     runs       Run, Key, Results; find (symlinks followed, each directory once), dedupe,
-               group, load_root; when the runs were made
+               group, load_root; when the runs were made; external runs (forage_env.evaluate)
+               kept apart, beside the runs of their world (same_world)
     measures   per-run numbers: evaluation wins and collection, reward shares, timing
 
 A results file that cannot be read as the runner writes it (not UTF-8, a field that is
@@ -40,7 +41,7 @@ from .measures import (eval_per_agent, eval_wins, explorer_gap, read_roles, rewa
 from .runs import (APPROACH_LABEL, APPROACH_ORDER, APPROACH_SHORT, PAPER_APPROACHES, VARIED_KEYS,
                    Key, Results, Run, common_seeds, complete_runs, dedupe, eval_problem, find_run_dirs,
                    largest_family, load_root, parse_split, parse_suites, run_period,
-                   unique_runs)
+                   same_world, unique_runs, world_difference)
 from .traces import config_size, has_trace, read_resources, read_trace
 
 __all__ = [
@@ -50,6 +51,6 @@ __all__ = [
     "eval_per_agent", "eval_wins", "explorer_gap", "step_cpu_ms", "step_wall_ms", "read_roles", "reward_shares", "shaping_ra_shares", "timing_phases", "timing_row",
     "APPROACH_LABEL", "APPROACH_ORDER", "APPROACH_SHORT", "PAPER_APPROACHES", "VARIED_KEYS", "Key", "Results", "Run",
     "common_seeds", "complete_runs", "dedupe", "eval_problem", "find_run_dirs", "largest_family", "load_root",
-    "parse_split", "parse_suites", "run_period", "unique_runs",
+    "parse_split", "parse_suites", "run_period", "same_world", "unique_runs", "world_difference",
     "config_size", "has_trace", "read_resources", "read_trace",
 ]

@@ -2,9 +2,12 @@
 
 The manifest's integrity key (schema.json's "integrity_key", "files") maps every file the
 run wrote to {"bytes": its size, "sha256": its hash}. A run is trusted when that map lists
-at least the files the analysis needs (eval.csv, for a run with evaluation episodes), every
-listed file is a regular file of the listed size and sha256, and no file the reader would
-open (schema.json's run and trace files) lies in the directory unlisted.
+at least the files the analysis needs (eval.csv, for a run with evaluation episodes; an
+external run -- a manifest with "external", written by forage_env.evaluate -- every file of
+schema.json's "external_run_files", as forage's own check asks), every listed file is a
+regular file of the listed size and sha256, and no file the reader would open (schema.json's
+external run files for an external run, then its run and trace files) lies in the directory
+unlisted.
 
 Nothing is opened for reading before os.stat says it is a regular file: a FIFO, a device,
 a socket or a directory in a file's place is refused unopened (so nothing hangs), and a
@@ -146,11 +149,25 @@ def _eval_episodes(m):
         return 1  # not a count: the run must at least list its eval.csv
 
 
+EXTERNAL = "external"  # the manifest key of a run forage_env.evaluate wrote (provenance)
+
+
+def is_external(m):
+    """Whether a parsed manifest is an external run's: a team trained outside forage and
+    played by forage_env.evaluate on a cell's evaluation worlds (its manifest's "external"
+    is there and not null, as forage's own reader takes it)."""
+    return isinstance(m, dict) and m.get(EXTERNAL) is not None
+
+
 def needed(m):
     """The files a complete run must list for the analysis to use it: eval.csv when it has
-    evaluation episodes."""
+    evaluation episodes; an external run every file of schema.json's "external_run_files"
+    (as forage's own check asks)."""
     from .csvfile import EVAL
-    return [EVAL] if _eval_episodes(m) > 0 else []
+    out = [EVAL] if _eval_episodes(m) > 0 else []
+    if is_external(m):
+        out += [f for f in schema.SCHEMA.external_run_files if f not in out]
+    return out
 
 
 def run_problem(run_dir, m):
@@ -172,7 +189,11 @@ def run_problem(run_dir, m):
         if name not in files:
             return "manifest does not list %s" % name
     s = schema.SCHEMA
-    for name in list(s.run_files) + list(s.trace_files):
+    # Every file the reader may open, whichever files the run must list (an external run's
+    # train.csv there unlisted would be refused when read: it is refused here).
+    opened = list(s.external_run_files if is_external(m) else s.run_files)
+    opened += [f for f in list(s.run_files) + list(s.trace_files) if f not in opened]
+    for name in opened:
         if name not in files and os.path.lexists(os.path.join(run_dir, name)):
             return "%s is not in the manifest's files" % name
     # Sizes first, every file (cheap), then the hashes.

@@ -1,8 +1,8 @@
 """A run directory's manifest: reading it, the complete-run check, the keys read by name.
 
 The manifest's name and its keys by kind come from schema.json. The reader needs a few
-keys by name (the run's seconds, when it ran, the run it copies); check() ties each to
-its kind in the schema.
+keys by name (the run's seconds, when it ran, the run it copies, whether it is an
+external run); check() ties each to its kind in the schema.
 """
 
 import datetime
@@ -19,13 +19,15 @@ COMPLETE = "complete"  # manifest "status" of a finished run (the runner writes 
 WALL_S, CPU_S = "wall_s", "cpu_s"
 STARTED_UTC, FINISHED_UTC = "started_utc", "finished_utc"
 SAME_AS = "same_as"
+EXTERNAL = integrity.EXTERNAL  # {"version", "facts", "played", "reported"}: forage_env.evaluate's
 
 
 def check(s):
     """Raise ResultsError unless schema s has every key read here by name, of its kind."""
     s.check_named([(WALL_S, "timing_keys"), (CPU_S, "timing_keys"),
                    (STARTED_UTC, "provenance_keys"), (FINISHED_UTC, "provenance_keys"),
-                   (SAME_AS, "provenance_keys")], "plots/forage_results")
+                   (SAME_AS, "provenance_keys"), (EXTERNAL, "provenance_keys")],
+                  "plots/forage_results")
 
 
 check(schema.SCHEMA)
@@ -48,6 +50,11 @@ def read(run_dir):
         return None, "unreadable manifest (%s)" % str(e).split(": ", 1)[-1]
     except (OSError, ValueError) as e:
         return None, "unreadable manifest (%s)" % e
+
+
+def is_external(m):
+    """Whether a manifest is an external run's (integrity.is_external)."""
+    return integrity.is_external(m)
 
 
 def is_complete(m):
@@ -94,7 +101,7 @@ def place_problem(run_dir, m):
     """Why manifest m disagrees with where it is or with itself, or None: a directory
     named seed-K holds seed K's manifest, in its cell's directory; the seed and episode
     counts are integers, not negative; the config is a table (forage's InspectRun checks
-    the same)."""
+    the same); an external run's "external" is an object."""
     import re
     ints = {k: m.get(k) for k in ("seed", "training_episodes", "eval_episodes", "eval_successes")}
     for k, v in ints.items():
@@ -103,6 +110,8 @@ def place_problem(run_dir, m):
     if ints["eval_successes"] > ints["eval_episodes"]:
         return "eval_successes %d exceeds eval_episodes %d" % (ints["eval_successes"],
                                                               ints["eval_episodes"])
+    if is_external(m) and not isinstance(m[EXTERNAL], dict):
+        return "%s is %r, not an object" % (EXTERNAL, m[EXTERNAL])
     cfg = m.get("config")
     if "config" in m and not isinstance(cfg, dict):
         return "config is not a table"

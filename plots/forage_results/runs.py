@@ -12,6 +12,14 @@ the fewest links; a dangling symlink is a note. Hidden directories are skipped; 
 grouped by what the manifest's config says they are -- approach, lifetime split and
 learning rate -- never by suite or cell names, so the same code reads the paper root and
 the quick root.
+
+An external run (a team trained outside forage, played by forage_env.evaluate on a cell's
+evaluation worlds; its manifest has "external") is read like any run, its files checked
+against schema.json's "external_run_files". Its config holds only the played cell's run,
+env and reward tables, so its Key has no learning rate (lr None) and says it is external.
+load_root never pools it with forage's runs: Results keeps it apart (Results.external),
+beside the runs of its world (same_world: the same env and reward tables and
+run.eval_episodes), and leaves out, with a note naming it, one that played another world.
 """
 
 import json
@@ -42,19 +50,22 @@ def _isclose(a, b):
 
 
 class Key:
-    """What a group of runs is: approach, split (sharing only) and learning rate."""
+    """What a group of runs is: approach, split (sharing only), learning rate (None for an
+    external run, which has none) and whether it is an external team."""
 
-    __slots__ = ("approach", "lifetimes", "epl", "lr")
+    __slots__ = ("approach", "lifetimes", "epl", "lr", "external")
 
-    def __init__(self, approach, lifetimes, epl, lr):
+    def __init__(self, approach, lifetimes, epl, lr, external=False):
         self.approach = approach
+        self.external = bool(external)
         # The split only matters to model sharing; the baselines train the same episodes.
-        self.lifetimes = int(lifetimes) if approach == "sharing" and lifetimes is not None else None
-        self.epl = int(epl) if approach == "sharing" and epl is not None else None
+        sharing = approach == "sharing" and not self.external
+        self.lifetimes = int(lifetimes) if sharing and lifetimes is not None else None
+        self.epl = int(epl) if sharing and epl is not None else None
         self.lr = float(lr) if lr is not None else None
 
     def _t(self):
-        return (self.approach, self.lifetimes, self.epl, self.lr)
+        return (self.approach, self.lifetimes, self.epl, self.lr, self.external)
 
     def __eq__(self, other):
         return isinstance(other, Key) and self._t() == other._t()
@@ -69,21 +80,33 @@ class Key:
         return None if self.lifetimes is None else "%dx%d" % (self.lifetimes, self.epl)
 
     def label(self, lr=False):
-        s = APPROACH_SHORT.get(self.approach, self.approach)
+        """"sharing 10 x 40", "MARL"; an external team's "<name> (external)"; lr: with the
+        learning rate (", lr 0.001"; an external team has none)."""
+        if self.external:
+            s = "%s (external)" % self.approach
+        else:
+            s = APPROACH_SHORT.get(self.approach, self.approach)
         if self.lifetimes is not None:
             s += " %d x %d" % (self.lifetimes, self.epl)
         if lr:
-            s += ", lr %g" % self.lr
+            s += ", lr %g" % self.lr if self.lr is not None else ", no learning rate"
         return s
 
     def sort_key(self):
+        """Learning rate (none first), forage's approaches before external teams, then the
+        approaches' order (others by name) and the split."""
         a = APPROACH_ORDER.index(self.approach) if self.approach in APPROACH_ORDER else 99
-        return (self.lr or 0.0, a, self.lifetimes or 0, self.epl or 0)
+        return (self.lr is not None, self.lr or 0.0, self.external, a, str(self.approach),
+                self.lifetimes or 0, self.epl or 0)
 
 
 class Run:
     """One complete run directory; its CSV files are parsed on first use, from bytes
-    checked against the manifest's files map as they are read (csvfile.read_csv)."""
+    checked against the manifest's files map as they are read (csvfile.read_csv).
+    external: whether forage_env.evaluate wrote it (a team trained elsewhere);
+    external_info: then its manifest's "external" object ({"version", "facts", "played",
+    "reported"}), else None. An external run has no learning rate (lr None), no train.csv
+    and no timing.csv."""
 
     def __init__(self, path, manifest_):
         self.path = path
@@ -91,6 +114,8 @@ class Run:
         self.config = manifest_.get("config") or {}
         run = self.config.get("run", {})
         env = self.config.get("env", {})
+        self.external = manifest.is_external(manifest_)
+        self.external_info = manifest_.get(manifest.EXTERNAL) if self.external else None
         self.approach = run.get("approach", manifest_.get("approach"))
         self.lifetimes = run.get("lifetimes")
         self.epl = run.get("episodes_per_lifetime")
@@ -101,7 +126,7 @@ class Run:
         self.n_team = 1 + int(env.get("allies", 4))
         self.n_adv = int(env.get("adversaries", 5))
         self.eval_episodes = int(manifest_.get("eval_episodes") or run.get("eval_episodes") or 0)
-        self.key = Key(self.approach, self.lifetimes, self.epl, self.lr)
+        self.key = Key(self.approach, self.lifetimes, self.epl, self.lr, self.external)
         self._cache = {}
 
     @property
@@ -177,8 +202,41 @@ class Run:
             cfg.get(table, {}).pop(key, None)
         return json.dumps(cfg, sort_keys=True)
 
+    def world(self):
+        """What decides the evaluation worlds a run plays: its config's env and reward
+        tables and run.eval_episodes (the manifest's eval_episodes where the config has
+        none)."""
+        run = self.config.get("run", {})
+        episodes = run.get("eval_episodes", self.manifest.get("eval_episodes"))
+        return {"env": self.config.get("env", {}), "reward": self.config.get("reward", {}),
+                "run.eval_episodes": episodes}
+
     def __repr__(self):
         return "Run(%s seed %s)" % (self.key.label(lr=True), self.seed)
+
+
+def world_difference(a, b):
+    """How the worlds of runs a and b differ (Run.world), in words ("env.size 20, not 15;
+    reward.w_ally 0.2, not 0.5"), or "" when they played the same world."""
+    wa, wb = a.world(), b.world()
+    out = []
+    for part in ("env", "reward"):
+        ta, tb = wa[part] if isinstance(wa[part], dict) else {}, \
+            wb[part] if isinstance(wb[part], dict) else {}
+        for k in sorted(set(ta) | set(tb)):
+            if ta.get(k) != tb.get(k):
+                out.append("%s.%s %s, not %s" % (part, k, ta.get(k, "unset"), tb.get(k, "unset")))
+    if wa["run.eval_episodes"] != wb["run.eval_episodes"]:
+        out.append("run.eval_episodes %s, not %s" % (wa["run.eval_episodes"],
+                                                     wb["run.eval_episodes"]))
+    return "; ".join(out)
+
+
+def same_world(a, b):
+    """Whether runs a and b played the same evaluation worlds: the same env and reward
+    tables and run.eval_episodes (Run.world). The one test of whether an external run is
+    shown beside forage's runs."""
+    return a.world() == b.world()
 
 
 def eval_problem(run):
@@ -198,27 +256,43 @@ def eval_problem(run):
 
 
 class Results:
-    """The complete, deduplicated runs of one results root, grouped by Key."""
+    """The complete, deduplicated runs of one results root, grouped by Key. External runs
+    among `runs` are kept apart, never in runs, groups or lrs(): external (their runs) and
+    external_groups ({Key: runs by seed}, one per team), shown beside the forage runs of
+    their world by the reports that show them, in none of their claims."""
 
-    def __init__(self, root, runs, ignored_notes=()):
+    def __init__(self, root, runs, ignored_notes=(), left_out=()):
         self.root = root
-        self.runs = runs
+        self.runs = [r for r in runs if not r.external]
+        self.external = [r for r in runs if r.external]
+        # [(path, why)]: the external runs load_root left out (another world).
+        self.external_left_out = list(left_out)
         self.notes = list(ignored_notes)
-        self.groups = {}
+        self.groups = self._group(self.runs)
+        self.external_groups = self._group(self.external)
+
+    def _group(self, runs):
+        groups = {}
         for r in runs:
-            self.groups.setdefault(r.key, []).append(r)
-        for k in list(self.groups):
+            groups.setdefault(r.key, []).append(r)
+        for k in list(groups):
             by_seed = {}
-            for r in sorted(self.groups[k], key=lambda r: (r.seed, r.path)):
+            for r in sorted(groups[k], key=lambda r: (r.seed, r.path)):
                 if r.seed in by_seed:
                     self.notes.append("%s: two runs of seed %s with different configs; kept %s"
                                       % (k.label(lr=True), r.seed, by_seed[r.seed].path))
                     continue
                 by_seed[r.seed] = r
-            self.groups[k] = list(by_seed.values())
+            groups[k] = list(by_seed.values())
+        return groups
 
     def keys(self):
         return sorted(self.groups, key=Key.sort_key)
+
+    def external_entries(self):
+        """[(Key, runs sorted by seed)] of the external teams, by name."""
+        return [(k, self.external_groups[k])
+                for k in sorted(self.external_groups, key=Key.sort_key)]
 
     def lrs(self):
         return sorted({k.lr for k in self.groups if k.lr is not None})
@@ -415,14 +489,28 @@ def load_root(root, quiet=False, suites=None):
     learning rate and seed), so a sensitivity suite in the same root is not pooled in.
     suites: only the runs of these suites (manifest "suite"), so that an identical run of
     another suite (the sensitivity suite's default cell is the paper's 10 x 40 cell) does
-    not stand in for the paper suite's own, with its own timing."""
+    not stand in for the paper suite's own, with its own timing.
+    External runs are never pooled (nor counted in choosing the family): those that played
+    the world of the runs used (same_world) are the Results' external runs; the others are
+    left out with a note naming each (Results.external_left_out)."""
     unique, notes, n_found = unique_runs(root, suites, need_eval=True)
-    chosen = largest_family(unique)
-    others = len(unique) - len(chosen)
+    external = [r for r in unique if r.external]
+    chosen = largest_family([r for r in unique if not r.external])
+    others = len(unique) - len(external) - len(chosen)
     if chosen and others:
         notes.append("%d run(s) with other settings (e.g. another suite's world or reward "
                      "weights) are not pooled with the %d runs used" % (others, len(chosen)))
-    res = Results(root, sorted(chosen, key=lambda r: r.path), notes)
+    beside, left_out = [], []
+    for r in sorted(external, key=lambda r: r.path):
+        if chosen and same_world(r, chosen[0]):
+            beside.append(r)
+            continue
+        why = ("it played another world than the %d forage runs used (%s)" % (
+            len(chosen), world_difference(r, chosen[0])) if chosen
+            else "no forage run of its world to show it beside")
+        left_out.append((r.path, why))
+        notes.append("left out %s, an external run (%s): %s" % (r.path, r.approach, why))
+    res = Results(root, sorted(chosen, key=lambda r: r.path) + beside, notes, left_out)
     res.n_found = n_found
     res.n_unique = len(unique)
     if not quiet:

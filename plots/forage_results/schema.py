@@ -1,7 +1,8 @@
 """The run directory's format, as the C++ side states it.
 
 plots/schema.json is the output of `forage schema --json` (a ctest keeps the two equal):
-the run files, the trace files, the manifest's name, the manifest keys by kind
+the run files, the trace files, the files an external run (forage_env.evaluate) must list,
+the manifest's name, the manifest keys by kind
 (bit-deciding, machine, provenance, timing, integrity), which result columns and cost
 metrics are timing, the config keys that change no result, and the approaches (their
 order, labels and marks, from config/approaches.h). The reader takes every such list from here and repeats none of them;
@@ -20,8 +21,8 @@ from .errors import ResultsError
 SCHEMA_PATH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                            "schema.json")
 
-_LISTS = ("run_files", "trace_files", "bit_deciding_keys", "machine_keys", "provenance_keys",
-          "timing_keys", "output_only_config_keys")
+_LISTS = ("run_files", "trace_files", "external_run_files", "bit_deciding_keys", "machine_keys",
+          "provenance_keys", "timing_keys", "output_only_config_keys")
 _STRINGS = ("manifest", "integrity_key", "timing_column_suffix", "timing_metric_suffix")
 # Each approach row's text fields (config/approaches.h, in the order the C++ lists them).
 _APPROACH_FIELDS = ("name", "label", "short_label", "colour", "marker", "hatch")

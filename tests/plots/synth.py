@@ -157,6 +157,69 @@ def write_run(root, suite, cell, approach, seed, *, lifetimes=10, epl=40, lr=0.0
     return d
 
 
+EXTERNAL_FILES = ("eval.csv", "rewards.csv", "roles.csv", "cost.csv")
+
+
+def write_external_run(root, approach, seed, *, team_eval, adv_eval, suite="suite",
+                       train_cpu_s=10.0, training_steps=1000, bytes_shared=0, version="",
+                       size=100, extra_world=None, extra_manifest=None, skip=()):
+    """One external run directory, root/<approach>/seed-<seed>/, as forage_env.evaluate
+    writes it (src/train/external.cc): eval.csv, rewards.csv (its header: training happened
+    elsewhere), roles.csv (evaluation rows only), cost.csv (the reported training steps,
+    bytes and CPU seconds, every other count 0) and a manifest with "external"; its config
+    holds only the played cell's run, env and reward tables (run.approach the team's
+    name). The world is synth's config() world (size), changed by extra_world ({table:
+    {key: value}}); skip: files not written. The manifest last, with its files map.
+    Returns its path."""
+    d = os.path.join(root, approach, "seed-%d" % seed)
+    os.makedirs(d, exist_ok=True)
+    base = config("sharing", 10, 40, 0.001, seed, eval_episodes=len(team_eval), size=size)
+    cfg = {"env": base["env"], "reward": base["reward"],
+           "run": {"approach": approach, "lifetimes": 10, "episodes_per_lifetime": 40,
+                   "total_episodes": 400, "eval_episodes": len(team_eval), "seeds": [seed]}}
+    for table, keys in (extra_world or {}).items():
+        cfg.setdefault(table, {}).update(keys)
+    sha = hashlib.sha256(("external approach=%s\nversion=%s\n%s" % (
+        approach, version, json.dumps(cfg, sort_keys=True))).encode()).hexdigest()
+    successes = sum(1 for t, a in zip(team_eval, adv_eval) if t > a)
+    files = {}
+    header = ["episode", "team_resources", "adversary_resources", "success"]
+    header += [a + "_resources" for a in TEAM + ADVS]
+    header += [a + s for a in TEAM for s in ("_r_c", "_r_e", "_r_a")]
+    files["eval.csv"] = (header, [[i, t, a, int(t > a), t, 0, 0, 0, 0, a, 0, 0, 0, 0] + [0] * 15
+                                  for i, (t, a) in enumerate(zip(team_eval, adv_eval))])
+    files["rewards.csv"] = (["agent", "role", "resources", "r_c", "r_e", "r_a"], [])
+    n = len(team_eval)
+    files["roles.csv"] = (
+        ["phase", "agent", "role", "episodes", "resources", "r_c", "r_e", "r_a", "share_c",
+         "share_e", "share_a", "mean_d_adversary", "mean_d_teammate", "cells_per_episode"],
+        [["eval", i, "leader" if i == 0 else "ally", n, 10, 10, 5, 5, 0.5, 0.25, 0.25, 4.0,
+          5.0, 25.0] for i in range(5)])
+    cost = {"training_steps": training_steps, "learners": 0, "parameters_trained": 0,
+            "updates": 0, "update_samples": 0, "act_forwards": 0, "sharings": 0,
+            "params_per_copy": 0, "bytes_shared": bytes_shared, "central_obs_bytes": 0,
+            "central_obs_bytes_per_step": 0, "train_cpu_s": train_cpu_s,
+            "total_cpu_s": train_cpu_s + 0.01}
+    files["cost.csv"] = (["metric", "value", "unit"], [[k, v, "x"] for k, v in cost.items()])
+    for name, (head, rows) in files.items():
+        if name not in skip:
+            _csv(os.path.join(d, name), head, rows)
+    m = {"suite": suite, "cell": approach, "approach": approach,
+         "external": {"version": version, "facts": "", "played": "%s seed %d evaluation worlds"
+                      % (suite, seed), "reported": "training episodes, training steps, "
+                      "train CPU seconds, bytes"},
+         "seed": seed, "config_sha256": sha, "status": "complete", "training_episodes": 0,
+         "eval_episodes": n, "eval_successes": successes, "torch_version": "1.13.0",
+         "blas": "libopenblas-test.so", "blas_core": "TestCore", "threads": 1,
+         "openblas_coretype": "TestCore", "cpu_model": "Test CPU", "wall_s": 0.01,
+         "cpu_s": train_cpu_s + 0.01, "config": cfg}
+    m.update(extra_manifest or {})
+    m["files"] = files_map(d)
+    with open(os.path.join(d, "manifest.json"), "w") as f:
+        json.dump(m, f, indent=2)
+    return d
+
+
 def episodes(wins, n=50, win_value=30, loss_value=20, adv=25):
     """Team and adversary totals over n episodes with `wins` team wins."""
     team = [win_value] * wins + [loss_value] * (n - wins)

@@ -61,8 +61,8 @@ class SchemaTest(ReaderTestCase):
         with open(SCHEMA_JSON) as f:
             data = json.load(f)
         s = R.schema.SCHEMA
-        for k in ("run_files", "trace_files", "bit_deciding_keys", "machine_keys",
-                  "provenance_keys", "timing_keys"):
+        for k in ("run_files", "trace_files", "external_run_files", "bit_deciding_keys",
+                  "machine_keys", "provenance_keys", "timing_keys"):
             self.assertEqual(list(getattr(s, k)), data[k], k)
         for k in ("manifest", "integrity_key", "timing_column_suffix", "timing_metric_suffix"):
             self.assertEqual(getattr(s, k), data[k], k)
