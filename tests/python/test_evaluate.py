@@ -7,7 +7,6 @@ import json
 import os
 import shutil
 import subprocess
-import tempfile
 
 import numpy as np
 import pytest
@@ -20,14 +19,9 @@ APPROACHES = ["sharing", "marl", "centralised", "shared-dqn"]
 
 
 @pytest.fixture(scope="module")
-def runs():
-    """tests/data/eval.toml: every approach, tiny runs that save their networks."""
-    tmp = tempfile.mkdtemp(prefix="forage-evaluate-test-")
-    out = os.path.join(tmp, "runs")
-    subprocess.run([FORAGE, "run", os.path.join(ROOT, "tests", "data", "eval.toml"), "-o", out,
-                    "-j", "2"], check=True, capture_output=True)
-    yield tmp
-    shutil.rmtree(tmp, ignore_errors=True)
+def runs(saved_runs):
+    """A directory holding runs/ (conftest.saved_runs), the tests' outputs beside it."""
+    return saved_runs
 
 
 def read(path):

@@ -4,8 +4,6 @@ evaluation episodes, step for step (its trace.csv), for every approach."""
 import csv
 import os
 import shutil
-import subprocess
-import tempfile
 from collections import defaultdict
 
 import numpy as np
@@ -14,20 +12,13 @@ import pytest
 import forage_env
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-FORAGE = os.environ.get("FORAGE", os.path.join(ROOT, "build", "forage"))
 APPROACHES = ["sharing", "marl", "centralised", "shared-dqn"]
 
 
 @pytest.fixture(scope="module")
-def runs():
-    """tests/data/eval.toml: every approach, tiny runs that save their networks and trace
-    two evaluation episodes."""
-    tmp = tempfile.mkdtemp(prefix="forage-team-test-")
-    out = os.path.join(tmp, "runs")
-    subprocess.run([FORAGE, "run", os.path.join(ROOT, "tests", "data", "eval.toml"), "-o", out,
-                    "-j", "2"], check=True, capture_output=True)
-    yield out
-    shutil.rmtree(tmp, ignore_errors=True)
+def runs(saved_runs):
+    """tests/data/eval.toml's runs (conftest.saved_runs)."""
+    return os.path.join(saved_runs, "runs")
 
 
 def trace_rows(run_dir):
