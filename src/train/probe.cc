@@ -52,7 +52,11 @@ StepProbe ProbeSteps(const Config& config, int steps) {
     // The second lifetime's team: model sharing's allies take the field from there on.
     learner->EndLifetime(0);
     allies = learner->ActiveAllies(1);
+    play(/*training=*/true, 1.0);
   }
+  // Untimed, as the warm-up: a network's first calls at a batch shape set up its kernels,
+  // a cost a run pays once and a short probe would count forty times over.
+  play(/*training=*/false, 0.0);
   StepProbe probe;
   probe.setup_s = setup_s;
   probe.train_step_s = play(true, 0.5);

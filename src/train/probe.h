@@ -12,9 +12,10 @@
 
 namespace forage {
 
-// Thread CPU seconds of a step, averaged over STEPS steps after a warm-up episode: in
-// training (acting, storing, the updates due) and in evaluation (acting only), with the
-// team of the run's second lifetime on the field and the replay warm-up cut to one batch.
+// Thread CPU seconds of a step, averaged over STEPS steps after untimed warm-up episodes
+// (training before and after the first sharing, and evaluation): in training (acting,
+// storing, the updates due) and in evaluation (acting only), with the team of the run's
+// second lifetime on the field and the replay warm-up cut to one batch.
 struct StepProbe {
   double train_step_s = 0, eval_step_s = 0;
   double setup_s = 0;  // making the world and the learners, once a run
