@@ -21,7 +21,6 @@ and shared-dqn (8) spread less between seeds than its sharing 10 x 40.
 """
 
 import argparse
-import json
 import math
 import os
 import sys
@@ -50,7 +49,7 @@ KIND_WEIGHTS = {"drop": (1.0, -1.0), "graceful": (1.0, -1.0, -1.0, 1.0)}
 
 
 def pilot_runs(root):
-    """(runs, run directories, config): the pilot's runs of model sharing at 10 x 40,
+    """(runs, run directories): the pilot's runs of model sharing at 10 x 40,
     lr 0.001, whose config (seeds and output-only keys apart: Run.fingerprint) is the one
     the paper suite "sharing" ran; one run per config_sha256 (copies once), by seed."""
     runs, _ = R.complete_runs(root, need_config=True)
@@ -66,7 +65,7 @@ def pilot_runs(root):
     seeds = [r.seed for r in out]
     if len(set(seeds)) != len(seeds):
         raise SystemExit("two different runs of one seed in one config: %s" % seeds)
-    return out, same, json.loads(fp)
+    return out, same
 
 
 def win_scores(run):
@@ -135,7 +134,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     plan = planmod.load(a.plan)
     margins = {k: float(v["value"]) for k, v in plan.raw["margins"].items()}
-    runs, dirs, _ = pilot_runs(a.root)
+    runs, dirs = pilot_runs(a.root)
     means, within, seed_v, upper, e_pilot = pilot_variance(runs)
     print("## The pilot\n")
     print("Model sharing at 10 x 40, lr 0.001, the paper suites' config: %d run directories, "

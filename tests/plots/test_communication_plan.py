@@ -181,7 +181,7 @@ class CommunicationPlanTest(unittest.TestCase):
         if not os.path.isdir(os.path.join(root, "sharing")):
             self.skipTest("no pilot under results/")
         sizing = load_sizing()
-        runs, dirs, _ = sizing.pilot_runs(root)
+        runs, dirs = sizing.pilot_runs(root)
         self.assertEqual([r.seed for r in runs], list(range(10)))
         self.assertEqual({r.eval_episodes for r in runs}, {50})
         _, _, seed_v, upper, _ = sizing.pilot_variance(runs)
