@@ -80,6 +80,17 @@ def cells_suite(plan, chosen, template):
     if not other:
         return None
     text = re.sub(r'^name = ".*"$', 'name = "confirmatory-tuned"', template, flags=re.M)
+    # The template's words are the primary protocol's: these cells say what they are.
+    text = ("# The confirmatory study's tuned cells (plan.toml [tuning]), written by `python3 -m\n"
+            "# forage_report tuning` from the tuning runs: each approach whose tuned rate is\n"
+            "# not the primary one, at that rate (the sweep at the end). Every other key is the\n"
+            "# primary protocol's (approaches.toml).\n" + text[text.index("[suite]"):])
+    text = re.sub(r'^description = ".*"$', 'description = "the confirmatory study\'s tuned '
+                  'cells: each approach whose tuned rate is not the primary one, at that rate, '
+                  'the plan\'s %d seeds, %d evaluation episodes"'
+                  % (len(plan.seeds), plan.eval_episodes), text, flags=re.M)
+    text = re.sub(r'^(learning_rate = \S+ +)#.*$', r"\1# each cell's tuned rate replaces it (the sweep)",
+                  text, flags=re.M)
     text = text[:text.index("[[sweep]]")]
     approaches = sorted(other)
     text += ("# The approaches whose tuned rate is not the primary one (tuned.toml), each at\n"

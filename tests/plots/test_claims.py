@@ -404,6 +404,10 @@ class TuningRuleTest(unittest.TestCase):
         self.assertIn('"run.approach" = ["marl"]', text)
         self.assertIn('"dqn.learning_rate" = [0.003]', text)
         self.assertIn('plan = "plan.toml"', text)
+        # Its words are the tuned cells', not the primary protocol's it is copied from.
+        self.assertNotIn("at lr 0.001", text)
+        self.assertNotIn("SPEC's one rate for every approach", text)
+        self.assertIn("tuned cells", text)
 
 
 class ReportTest(TempDirTest):
