@@ -142,7 +142,7 @@ bench-baseline:
 # record's measured training and evaluation time over the model's floor, written to
 # bench/calibration.json (forage list and forage run read it) with its check against
 # every suite, the study's suites held out, in results/bench/estimates.md.
-CALIBRATION_SUITES = $(filter-out %/plan.toml,$(wildcard suites/*.toml suites/*/*.toml))
+CALIBRATION_SUITES = $(filter-out %/plan.toml %/tuned.toml,$(wildcard suites/*.toml suites/*/*.toml))
 CALIBRATION_HOLDOUT := tuning,confirmatory-timing,confirmatory-sharing,confirmatory-approaches
 .PHONY: calibrate
 calibrate: build

@@ -443,12 +443,15 @@ TEST_CASE("The shipped suites load", "[loader]") {
   CHECK(c.world.env.radius == 3);
   CHECK(c.world.env.spawn_sigma == 3.0);
   CHECK(c.dqn.warmup == 200);
-  // Every TOML file there is a suite, except the analysis plans suites name (run.plan).
+  // Every TOML file there is a suite, except the analysis plans suites name (run.plan) and
+  // the tuning's record of its rates (a [tuned] table, written by forage_report tuning).
   namespace fs = std::filesystem;
   std::vector<fs::path> suites, plans;
   for (const auto& entry :
        fs::recursive_directory_iterator(std::string(FORAGE_SOURCE_DIR) + "/suites")) {
-    if (entry.path().extension() == ".toml") suites.push_back(fs::canonical(entry.path()));
+    if (entry.path().extension() != ".toml") continue;
+    if (forage::testing::ReadText(entry.path()).find("\n[tuned]\n") != std::string::npos) continue;
+    suites.push_back(fs::canonical(entry.path()));
   }
   for (const fs::path& path : suites) {
     try {
