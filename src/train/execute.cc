@@ -18,6 +18,7 @@
 #include "results/trace.h"
 #include "train/episode.h"
 #include "train/evaluate.h"
+#include "train/progress.h"
 #include "train/run_tables.h"
 #include "train/runner.h"
 #include "train/step_timer.h"
@@ -28,12 +29,6 @@ namespace fs = std::filesystem;
 using results::Table;
 
 namespace {
-
-double ThreadCpuSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 std::atomic<int> g_stop_signal{0};
 static_assert(std::atomic<int>::is_always_lock_free, "set from a signal handler");

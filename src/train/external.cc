@@ -1,7 +1,5 @@
 #include "train/external.h"
 
-#include <time.h>
-
 #include <chrono>
 #include <filesystem>
 #include <stdexcept>
@@ -16,6 +14,7 @@
 #include "results/schema.h"
 #include "suite/select.h"
 #include "train/evaluate.h"
+#include "train/progress.h"
 #include "train/run_tables.h"
 #include "train/runner.h"
 #include "train/version.h"
@@ -24,12 +23,6 @@ namespace forage {
 namespace fs = std::filesystem;
 
 namespace {
-
-double ThreadCpuSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 // The caller's policy as a team that acts and never learns: Evaluate plays it as it plays
 // a forage team, every ally active.

@@ -1,20 +1,13 @@
 #include "train/probe.h"
 
-#include <time.h>
-
 #include "agents/scripted.h"
 #include "env/world.h"
 #include "learn/team.h"
 #include "train/episode.h"
+#include "train/progress.h"
 
 namespace forage {
 namespace {
-
-double ThreadCpuSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 // What decides a step's cost; configs that agree on it share one probe.
 std::string StepKey(const Config& c) {

@@ -1,6 +1,7 @@
 #include "train/progress.h"
 
 #include <sys/resource.h>
+#include <time.h>
 
 #include <cstdio>
 
@@ -26,6 +27,12 @@ double ProcessCpuSeconds() {
   getrusage(RUSAGE_SELF, &u);
   auto s = [](const timeval& t) { return t.tv_sec + t.tv_usec * 1e-6; };
   return s(u.ru_utime) + s(u.ru_stime);
+}
+
+double ThreadCpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
 ProgressReport::ProgressReport(Progress mode, int runs_total, std::int64_t episodes_total,
@@ -101,8 +108,8 @@ void ProgressReport::Finish(double expected_cpu_s, const std::string& source) {
     std::fprintf(out_,
                  "%d run(s) made in %s wall time and %.0f CPU s; expected %.0f CPU s (%.2fx; "
                  "%s)\n",
-                 runs_done_, Duration(Elapsed()).c_str(), cpu, expected_cpu_s,
-                 cpu / expected_cpu_s, source.c_str());
+                 runs_done_, Duration(Elapsed()).c_str(), cpu, expected_cpu_s, cpu / expected_cpu_s,
+                 source.c_str());
   }
   std::fflush(out_);
 }

@@ -16,6 +16,8 @@ namespace forage {
 
 // User and system CPU seconds of this process so far.
 double ProcessCpuSeconds();
+// CPU seconds of the calling thread so far: one run's, whatever runs beside it.
+double ThreadCpuSeconds();
 
 class ProgressReport {
  public:

@@ -272,3 +272,14 @@ def failing_root(root, lr=0.001, seeds=5):
         t, a = episodes(30 + NOISE[s], win_value=100, loss_value=1)
         write_run(root, "approaches", "centralised", "centralised", s, lr=lr, team_eval=t,
                   adv_eval=a, rewards=flat, step_mean_s=0.020 * (1 + 0.01 * s))
+
+
+def edit_manifest(d, change):
+    """Applies change(manifest dict) to d/manifest.json in place; returns its path."""
+    path = os.path.join(d, "manifest.json")
+    with open(path) as f:
+        m = json.load(f)
+    change(m)
+    with open(path, "w") as f:
+        json.dump(m, f)
+    return path

@@ -56,13 +56,7 @@ def load(root, **kw):
         return R.load_root(root, **kw)
 
 
-def edit_manifest(d, change):
-    path = os.path.join(d, "manifest.json")
-    with open(path) as f:
-        m = json.load(f)
-    change(m)
-    with open(path, "w") as f:
-        json.dump(m, f)
+edit_manifest = synth.edit_manifest
 
 
 class ReaderTest(synth.TempDirTest):

@@ -47,13 +47,7 @@ class ReaderTestCase(synth.TempDirTest):
                                team_eval=team, adv_eval=adv, rewards=[(10, 10, 10)] * 5)
 
     def edit_manifest(self, d, change):
-        path = os.path.join(d, "manifest.json")
-        with open(path) as f:
-            m = json.load(f)
-        change(m)
-        with open(path, "w") as f:
-            json.dump(m, f)
-        return path
+        return synth.edit_manifest(d, change)
 
 
 class SchemaTest(ReaderTestCase):
