@@ -206,6 +206,7 @@ reproduce-quick: build
 plots: deps
 	$(call report,results,plots/out,results/claims,--suites $(PAPER_SUITE_NAMES),figures claims pareto,lines)
 	$(call compute_report,results)
+	PYTHONPATH=plots $(PYTHON) -m forage_report communication --root results --out results/communication --figures plots/out/communication
 
 
 clean:
@@ -317,3 +318,20 @@ confirmatory: deps
 
 confirmatory-timing: deps
 	bash ci/study.sh $(BUILD) 1 timing
+
+# The communication study (docs/communication-plan.md, exploratory): after the confirmatory
+# study. channel.toml first and alone, so that the perfect cell's runs exist before the
+# other suites copy them; then the report and the figures. Resumable; from a clean tree only
+# (a run counts in the study only when its commit is clean); the estimate is printed first.
+.PHONY: communication communication-report
+COMMUNICATION := suites/communication
+communication: build
+	@if $(BUILD)/forage --version | grep -q -- -dirty; then \
+	  echo "communication: $(BUILD)/forage is built from a dirty tree: commit first" >&2; exit 2; fi
+	$(BUILD)/forage list $(COMMUNICATION)/channel.toml $(COMMUNICATION)/limits.toml $(COMMUNICATION)/sparse.toml --jobs $(JOBS) | tail -n 2
+	$(BUILD)/forage run $(COMMUNICATION)/channel.toml --root results --jobs $(JOBS)
+	$(BUILD)/forage run $(COMMUNICATION)/limits.toml $(COMMUNICATION)/sparse.toml --root results --jobs $(JOBS)
+	$(MAKE) communication-report
+
+communication-report: deps
+	PYTHONPATH=plots $(PYTHON) -m forage_report communication --root results --out results/communication --figures plots/out/communication

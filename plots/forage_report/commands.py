@@ -4,7 +4,7 @@ import forage_results as R
 
 from . import plan as planmod
 from . import power_report, readings, report, tuning
-from . import (budget, calibrate, compare, compute_floor, figures, pareto, python_iql, replay, roles,
+from . import (budget, calibrate, communication, compare, compute_floor, figures, pareto, python_iql, replay, roles,
                sensitivity, timing)
 
 
@@ -93,6 +93,9 @@ COMMANDS.update({
                   calibrate.add_arguments),
     "python-iql": (python_iql.run, "the learning curve of examples/python_iql.py",
                    python_iql.add_arguments),
+    "communication": (communication.run, "the communication study (exploratory): which runs "
+                      "count, each cell's win rates, the verdicts of its plan",
+                      communication.add_arguments),
     "compare": (compare.run, "a variant against a record: the keys that differ, and variant "
                 "minus record per cell with intervals (exploratory)", compare.add_arguments),
 })

@@ -33,6 +33,7 @@ class Suite:
     part: str                 # MAIN, TIMING or TUNING
     keys: dict                # {(table, key): value} the suite sets outside its sweeps
     sweeps: list              # [((table, key), ...), [value tuple, ...]] per [[sweep]]
+    sweep_names: list = field(default_factory=list)   # each [[sweep]]'s name list, or None
 
     def sets(self):
         return set(self.keys) | {k for keys, _ in self.sweeps for k in keys}
@@ -74,36 +75,40 @@ def plan_commit(plan_path):
     return parts[0], when, ""
 
 
-def _suite(path, plan_name, plan):
+def _suite(path, plan_ref, plan):
     with open(path, "rb") as f:
         raw = tomllib.load(f)
-    if not isinstance(raw.get("suite"), dict) or raw.get("run", {}).get("plan") != plan_name:
+    if not isinstance(raw.get("suite"), dict) or raw.get("run", {}).get("plan") != plan_ref:
         return None
     keys = {(t, k): v for t, table in raw.items() if t not in ("suite", "sweep")
             and isinstance(table, dict) for k, v in table.items()}
-    sweeps = []
+    sweeps, sweep_names = [], []
     for sw in raw.get("sweep", []):
         names = tuple(tuple(k.split(".", 1)) for k in sw if k != "name")
         sweeps.append((names, list(zip(*(sw[".".join(n)] for n in names)))))
+        sweep_names.append(list(sw["name"]) if "name" in sw else None)
     for keys_, _ in sweeps:
         for k in keys_:
             keys.pop(k, None)
     for k in _OWN_KEYS:
         keys.pop(k, None)
     base = os.path.basename(path)
-    part = TIMING if base == plan.raw["timing"]["suite"] else \
-        TUNING if base == plan.raw["tuning"]["suite"] else MAIN
-    return Suite(raw["suite"].get("name", ""), path, part, keys, sweeps)
+    part = TIMING if base == plan.raw.get("timing", {}).get("suite") else \
+        TUNING if base == plan.raw.get("tuning", {}).get("suite") else MAIN
+    return Suite(raw["suite"].get("name", ""), path, part, keys, sweeps, sweep_names)
 
 
-def plan_suites(plan):
-    """{suite name: Suite} of the suite files beside the plan whose run.plan names it."""
-    d, name = os.path.split(plan.path)
+def plan_suites(plan, folder=None):
+    """{suite name: Suite} of the suite files in folder (the plan's own by default) whose
+    run.plan names the plan, as a path from that folder."""
+    d = folder or os.path.dirname(plan.path)
+    ref = os.path.relpath(plan.path, d or ".")
     out = {}
     for f in sorted(os.listdir(d or ".")):
         path = os.path.join(d, f)
-        if f.endswith(".toml") and f != name and os.path.isfile(path):
-            s = _suite(path, name, plan)
+        if f.endswith(".toml") and os.path.isfile(path) and \
+                os.path.abspath(path) != os.path.abspath(plan.path):
+            s = _suite(path, ref, plan)
             if s is not None:
                 out[s.name] = s
     return out
@@ -119,15 +124,14 @@ def _same(a, b):
 
 def config_problem(run, suite):
     """Why the run's config disagrees with its suite's keys and sweeps, or ""."""
-    cfg = run.config
     missing = object()
     for (t, k), want in sorted(suite.keys.items()):
-        got = cfg.get(t, {}).get(k, missing)
+        got = run.config_value(t, k, missing)
         if got is missing or not _same(got, want):
             return "config %s.%s is %s, %s says %r" % (
                 t, k, "missing" if got is missing else repr(got), os.path.basename(suite.path), want)
     for keys, combos in suite.sweeps:
-        got = tuple(cfg.get(t, {}).get(k, missing) for t, k in keys)
+        got = tuple(run.config_value(t, k, missing) for t, k in keys)
         if not any(all(_same(g, c) for g, c in zip(got, combo)) for combo in combos):
             return "config (%s) = %r is none of %s's sweep" % (
                 ", ".join("%s.%s" % k for k in keys), got, os.path.basename(suite.path))

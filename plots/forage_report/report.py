@@ -91,6 +91,9 @@ def part_text(pr, claim):
         what = "slope over " + ", ".join(_cell_label(c) for c in p.cells)
     elif len(p.cells) == 2:
         what = "%s - %s" % (_cell_label(p.cells[0]), _cell_label(p.cells[1]))
+    elif len(p.cells) > 2:
+        what = " ".join(("+ " if w > 0 else "- ") + _cell_label(c)
+                        for c, w in zip(p.cells, p.weights)).removeprefix("+ ")
     else:
         what = _cell_label(p.cells[0])
     digits = 3 if p.measure == "step_ms" else 1 if p.measure == "win_rate" else 2

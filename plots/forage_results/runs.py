@@ -31,6 +31,7 @@ from .errors import note
 
 # Every approach, in the figures' order; the paper's three are the ones its claims name.
 # The approaches as the C++ side declares them (config/approaches.h, through schema.json).
+_ABSENT = object()
 APPROACH_ORDER = tuple(a["name"] for a in schema.SCHEMA.approaches)
 PAPER_APPROACHES = tuple(a["name"] for a in schema.SCHEMA.approaches if a["in_paper"])
 APPROACH_LABEL = {a["name"]: a["label"] for a in schema.SCHEMA.approaches}
@@ -201,6 +202,15 @@ class Run:
         for table, key in free_keys:
             cfg.get(table, {}).pop(key, None)
         return json.dumps(cfg, sort_keys=True)
+
+    def config_value(self, table, key, missing=None):
+        """The run's config value of table.key: its manifest's, else the key's default when
+        the manifest records it only when set (schema defaults_when_unrecorded), else
+        missing."""
+        got = self.config.get(table, {}).get(key, _ABSENT)
+        if got is _ABSENT:
+            got = schema.SCHEMA.defaults_when_unrecorded.get("%s.%s" % (table, key), missing)
+        return got
 
     def world(self):
         """What decides the evaluation worlds a run plays: its config's env and reward

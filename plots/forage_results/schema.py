@@ -4,7 +4,8 @@ plots/schema.json is the output of `forage schema --json` (a ctest keeps the two
 the run files, the trace files, the files an external run (forage_env.evaluate) must list,
 the manifest's name, the manifest keys by kind
 (bit-deciding, machine, provenance, timing, integrity), which result columns and cost
-metrics are timing, the config keys that change no result, and the approaches (their
+metrics are timing, the config keys that change no result, the defaults of the config keys
+a manifest records only when set (defaults_when_unrecorded), and the approaches (their
 order, labels and marks, from config/approaches.h). The reader takes every such list from here and repeats none of them;
 a key or file the reader needs by name is checked against it (check_named), so a rename on
 the C++ side fails in one line instead of reading as absent.
@@ -45,6 +46,13 @@ class Schema:
             if not isinstance(v, str) or not v:
                 raise ResultsError("%s: '%s' is not a name" % (path, k))
             setattr(self, k, v)
+        unrecorded = data.get("defaults_when_unrecorded")
+        if not isinstance(unrecorded, dict) or not all(
+                isinstance(k, str) and "." in k and isinstance(v, (str, int, float, bool))
+                for k, v in unrecorded.items()):
+            raise ResultsError("%s: 'defaults_when_unrecorded' is not an object of "
+                               "table.key: default" % path)
+        self.defaults_when_unrecorded = dict(unrecorded)
         approaches = data.get("approaches")
         if not isinstance(approaches, list) or not approaches or not all(
                 isinstance(a, dict) and all(isinstance(a.get(f), str) for f in _APPROACH_FIELDS)

@@ -226,6 +226,15 @@ std::string SchemaJson() {
     if (p.check.Has(kOutputOnly)) output_only.push_back(p.path());
   }
   j["output_only_config_keys"] = output_only;
+  // Config keys a manifest records only when they are not their default (their rows'
+  // kRecordedWhenSet): a config without one of them holds this value.
+  static const Config defaults;
+  nlohmann::ordered_json unrecorded = nlohmann::ordered_json::object();
+  for (const ParamSpec& p : AllParams()) {
+    if (!p.check.Has(kRecordedWhenSet)) continue;
+    std::visit([&](const auto& x) { unrecorded[p.path()] = x; }, p.get(defaults));
+  }
+  j["defaults_when_unrecorded"] = unrecorded;
   // The approaches (config/approaches.h), in their order: the figures' labels and marks.
   nlohmann::ordered_json approaches = nlohmann::ordered_json::array();
   for (const ApproachRow& row : kApproachRows) {

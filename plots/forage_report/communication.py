@@ -1,0 +1,340 @@
+"""The communication study (docs/communication-plan.md), exploratory: which runs count,
+each cell's win rates, and the verdicts of its two families by the plan's rules.
+
+A run counts when its manifest carries the plan's sha256, a clean commit made after the
+plan's (not -dirty, not unknown), one of the plan's seeds, its evaluation episodes and the
+portable numerics; and when its config is one a cell of the plan gives: every key that
+cell's suite sets, with the cell's sweep values, as the run's config holds it (the keys
+the suites leave to forage's defaults take one value over all the study's runs). One
+config counts in every cell that gives it: the three perfect cells share their runs, so a
+copy and its original are one run. A family is decided only when every cell of its claims
+has every seed of the plan."""
+
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import forage_results as R
+
+from . import celldata, claims, confirmatory, render, stats
+from . import plan as planmod
+
+PLAN = "suites/communication/plan/plan.toml"
+SUITES = ("communication-channel", "communication-sparse", "communication-limits")
+FAMILIES = ("channel", "limits")
+PLANNED, IN_PROGRESS, COMPLETE = confirmatory.PLANNED, confirmatory.IN_PROGRESS, \
+    confirmatory.COMPLETE
+
+
+@dataclass
+class Study:
+    state: str                # PLANNED, IN_PROGRESS, COMPLETE, or why it cannot be decided
+    families: dict = field(default_factory=dict)  # family -> "decided" or what it lacks
+    results: dict = field(default_factory=dict)   # decided family -> [claims.ClaimResult]
+    seeds: dict = field(default_factory=dict)     # cell -> [seeds that count]
+    runs: dict = field(default_factory=dict)      # cell -> [runs that count, by seed]
+    dropped: list = field(default_factory=list)   # [(run, why)]
+    commits: list = field(default_factory=list)
+    cpus: list = field(default_factory=list)
+    notes: list = field(default_factory=list)
+    stopped: bool = False     # read as stopped short, by whole suites (--stopped)
+
+
+def cell_values(suite, cell):
+    """{(table, key): value} the suite gives its cell named `cell` (each [[sweep]]'s part by
+    its name list), or None when no cell of the suite has that name."""
+    parts = cell.split(",") if suite.sweeps else ["default"]
+    if len(parts) != max(1, len(suite.sweeps)) or None in suite.sweep_names:
+        return None
+    out = dict(suite.keys)
+    for (keys, combos), names, part in zip(suite.sweeps, suite.sweep_names, parts):
+        if part not in names:
+            return None
+        out.update(zip(keys, combos[names.index(part)]))
+    return out
+
+
+def plan_cells(plan, suites):
+    """{plan cell: (its suite's name, {(table, key): value})}. PlanError when a cell's suite
+    or name is not one of the suites beside the plan."""
+    by_name = {s.name: s for s in suites.values()}
+    out = {}
+    for name, cell in plan.cells.items():
+        suite = by_name.get(cell.suite)
+        values = cell_values(suite, name.split("/", 1)[-1]) if suite else None
+        if values is None:
+            raise planmod.PlanError("%s: cell %r is no cell of a suite beside the plan (%s)" % (
+                plan.path, name, ", ".join(sorted(by_name)) or "none"))
+        out[name] = (cell.suite, values)
+    return out
+
+
+def disagreement(run, values):
+    """The first key where the run's config differs from a cell's values, in words, or ""."""
+    missing = object()
+    for (t, k), want in sorted(values.items()):
+        got = run.config_value(t, k, missing)
+        if got is missing or not confirmatory._same(got, want):
+            return "%s.%s is %s, the cell's %r" % (
+                t, k, "missing" if got is missing else repr(got), want)
+    return ""
+
+
+def run_problem(plan, run, committed):
+    """Why a run cannot count, from its manifest alone (not its config), or ""."""
+    m = run.manifest
+    commit = str(m.get("git_commit") or "unknown")
+    if m.get("plan_sha256") != plan.sha256:
+        return "plan_sha256 %s is not this plan's" % (m.get("plan_sha256") or "missing")
+    if commit == "unknown" or commit.endswith("-dirty"):
+        return "commit %s is not a clean commit" % commit
+    if run.started is None or run.started < committed:
+        return "started %s, not after the plan's commit (%s)" % (
+            m.get("started_utc") or "(not recorded)", committed.strftime("%Y-%m-%dT%H:%M:%SZ"))
+    if run.seed not in plan.seeds:
+        return "seed %s is not one of the plan's" % run.seed
+    if run.eval_episodes != plan.eval_episodes:
+        return "%d evaluation episodes, the plan says %d" % (run.eval_episodes, plan.eval_episodes)
+    if m.get("numerics") != "portable":
+        return "numerics %s, the plan needs portable" % m.get("numerics")
+    return ""
+
+
+def cells_of(run, cells):
+    """(the plan cells whose config the run has, "") or ([], why none): its own cell (its
+    manifest's suite and cell) must be one of them."""
+    m = run.manifest
+    own = next((c for c, (suite, _) in cells.items()
+                if suite == m.get("suite") and c.split("/", 1)[-1] == m.get("cell")), None)
+    if own is None:
+        return [], "suite %r cell %r is no cell of the plan" % (m.get("suite"), m.get("cell"))
+    why = disagreement(run, cells[own][1])
+    if why:
+        return [], "config %s (cell %s)" % (why, own)
+    return [c for c, (_, v) in cells.items() if not disagreement(run, v)], ""
+
+
+def sort_runs(plan, runs, cells, committed):
+    """({plan cell: {seed: run}}, [(run, why)]) of the runs that count and the others."""
+    counted, dropped = {c: {} for c in cells}, []
+    for r in runs:
+        why = run_problem(plan, r, committed)
+        mine, why = ([], why) if why else cells_of(r, cells)
+        if why:
+            dropped.append((r, why))
+        for c in mine:
+            if r.seed in counted[c]:
+                dropped.append((r, "a second run of cell %s seed %s (%s counts)" % (
+                    c, r.seed, counted[c][r.seed].path)))
+            else:
+                counted[c][r.seed] = r
+    return counted, dropped
+
+
+def measures(runs, episodes=None):
+    """{measure: array over the runs}: the win rate, lead and collection (celldata's), and
+    bytes_shared (cost.csv)."""
+    per = [celldata.run_measures(r, episodes) for r in runs]
+    out = {m: np.array([p[m] for p in per if m in p]) for m in ("win_rate", "lead", "collection")}
+    out["bytes_shared"] = np.array([float((r.cost or {}).get("bytes_shared", math.nan))
+                                    for r in runs])
+    return out
+
+
+def family_cells(plan, family):
+    return sorted({c for cl in plan.family(family) for c in cl.cells()})
+
+
+def _family_state(plan, fam, seeds, unrun):
+    """"decided", or what the family lacks. unrun: the cells of suites that never ran,
+    which count as no data (the study stopped short by whole suites)."""
+    cells = [c for c in family_cells(plan, fam) if c not in unrun]
+    short = [c for c in cells if sorted(seeds.get(c, [])) != sorted(plan.seeds)]
+    if short:
+        return "in progress: %d of its %d cells have every seed" % (
+            len(family_cells(plan, fam)) - len(short) - len(unrun & set(family_cells(plan, fam))),
+            len(family_cells(plan, fam)))
+    return "decided" if cells else "not run"
+
+
+def study(plan, runs, notes=(), stopped=False):
+    """The Study of the plan from runs (of its suites, deduplicated by config_sha256).
+    stopped: the study stopped short, by whole suites (docs/communication-plan.md): the
+    cells of a suite no run names are without data, and Holm runs over what was tested."""
+    s = Study(PLANNED, notes=list(notes), stopped=stopped)
+    if not runs:
+        return s
+    commit, committed, why = confirmatory.plan_commit(plan.path)
+    if why:
+        s.state, s.dropped = "not checked: " + why, [(r, why) for r in runs]
+        return s
+    suites = confirmatory.plan_suites(plan, os.path.dirname(os.path.dirname(plan.path)))
+    cells = plan_cells(plan, suites)
+    counted, s.dropped = sort_runs(plan, runs, cells, committed)
+    s.runs = {c: [by[k] for k in sorted(by)] for c, by in counted.items() if by}
+    s.seeds = {c: [r.seed for r in rs] for c, rs in s.runs.items()}
+    used = list({r.path: r for rs in s.runs.values() for r in rs}.values())
+    s.commits = sorted({str(r.manifest.get("git_commit")) for r in used})
+    s.cpus = sorted({str(r.manifest.get("cpu_model")) for r in used})
+    if not used:
+        return s
+    ran = {r.manifest.get("suite") for r in used}
+    unrun = {c for c, (suite, _) in cells.items() if stopped and suite not in ran}
+    s.families = {fam: _family_state(plan, fam, s.seeds, unrun) for fam in FAMILIES}
+    mixed = confirmatory.mixed_defaults(used, suites)
+    if mixed:
+        s.state = "not decided: the runs' configs differ in keys their suites leave to " \
+                  "forage's defaults (%s)" % "; ".join(mixed)
+        return s
+    s.state = COMPLETE if all(v == "decided" for v in s.families.values()) else IN_PROGRESS
+    data = {c: measures(rs) for c, rs in s.runs.items() if c not in unrun}
+    for fam, state in s.families.items():
+        if state == "decided":
+            s.results[fam] = claims.evaluate_family(plan.family(fam), data, 1 - plan.level)
+    return s
+
+
+# ---- the report ----------------------------------------------------------------------
+
+def load(root, plan, stopped=False):
+    """The Study of the plan's runs under root; an external run is no run of the study."""
+    runs, notes, _ = R.unique_runs(root, suites=set(SUITES), need_eval=True)
+    notes = [n for n in notes if "left out" not in n]
+    notes += ["%s: an external run (%s), not a run of the study" % (r.path, r.approach)
+              for r in runs if r.external]
+    return study(plan, [r for r in runs if not r.external], notes, stopped)
+
+
+def _mb(x):
+    x = x[~np.isnan(x)] if len(x) else x
+    return "%.2f MB" % (np.mean(x) / 1e6) if len(x) else "-"
+
+
+def cell_rows(plan, st):
+    """One row per plan cell: seeds, win rate (of the plan's episodes, and of the paper's
+    first 50), collection and bytes shared: descriptive."""
+    first = int(plan.raw["evaluation"]["paper_episodes"])
+    rows = []
+    for name in plan.cells:
+        runs = st.runs.get(name, [])
+        m, short = measures(runs), measures(runs, first)
+        win = stats.mean_ci(m["win_rate"], bounds=(0, 100))
+        rows.append({"cell": name, "n": len(runs), "win": win,
+                     "sd": float(np.std(m["win_rate"], ddof=1)) if len(runs) > 1 else math.nan,
+                     "paper": stats.mean_ci(short["win_rate"], bounds=(0, 100)),
+                     "collection": stats.mean_ci(m["collection"]), "bytes": m["bytes_shared"],
+                     "values": m["win_rate"]})
+    return rows
+
+
+def _claims_section(plan, st):
+    from . import report
+    out = []
+    data = {c: measures(rs) for c, rs in st.runs.items()}
+    for fam in FAMILIES:
+        state = st.families.get(fam, "planned, not run")
+        out += ["### Family %s (%d claims, Holm over %d hypotheses)" % (
+            fam, len(plan.family(fam)), 2 * len(plan.family(fam))), ""]
+        if fam in st.results:
+            out += [report.verdict_table(st.results[fam]), ""]
+            continue
+        out += ["**%s**: no verdict until every cell of its claims has the plan's %d seeds; "
+                "estimates only (no test)." % (state.capitalize(), len(plan.seeds)), ""]
+        rows = [[c.id, c.paper, report.measured(claims.evaluate(c, data))] for c in plan.family(fam)]
+        out.append(render.md_table(["id", "contrast", "estimate [95% CI] so far"], rows))
+    return out
+
+
+def _cells_section(plan, rows):
+    out = ["## Cells (descriptive)", "",
+           "Win rate: the team's share of the %d evaluation episodes won, mean over seeds with "
+           "its 95%% t interval; SD over seeds; the paper's protocol (its first %d episodes); "
+           "bytes shared: cost.csv's bytes_shared, mean per run." % (
+               plan.eval_episodes, int(plan.raw["evaluation"]["paper_episodes"])), ""]
+    table = [[r["cell"], "%d of %d" % (r["n"], len(plan.seeds)), r["win"].fmt(1),
+              "-" if math.isnan(r["sd"]) else "%.1f" % r["sd"], r["paper"].fmt(1),
+              r["collection"].fmt(2), _mb(r["bytes"])] for r in rows]
+    out.append(render.md_table(["cell", "seeds", "win rate % [95% CI]", "SD", "first 50 episodes %",
+                                "collection per agent", "bytes shared"], table))
+    return out
+
+
+def report_lines(plan, st, root):
+    from . import report
+    commit, _, why = confirmatory.plan_commit(plan.path)
+    out = ["# The communication study (exploratory)", "",
+           "Produced by `python3 -m forage_report communication` from the results root `%s`. "
+           "Plan `%s`, sha256 `%s`, %s (docs/communication-plan.md). **Exploratory**: outside "
+           "the confirmatory families, and no claim of the paper; its verdicts are tests "
+           "planned before their data, Holm within each family." % (
+               root, plan.path, plan.sha256,
+               "committed in %s before its runs" % commit[:12] if commit else why), ""]
+    state = {PLANNED: "**Planned, not run**: no run in this root counts in the study "
+                      "(`make communication` runs it).",
+             IN_PROGRESS: "**In progress**: a family is decided when every cell of its claims "
+                          "has every seed the plan names.",
+             COMPLETE: "**Complete**: both families decided by the plan's rules."}
+    out += [state.get(st.state, "**%s**." % st.state), ""]
+    if st.stopped:
+        out += ["Read as **stopped short** (`--stopped`): a suite no run names is without "
+                "data, and Holm runs over the hypotheses tested (docs/communication-plan.md).", ""]
+    if st.runs:
+        n = len({r.path for rs in st.runs.values() for r in rs})
+        out += ["- Runs that count: %d distinct (the perfect cells share theirs), from commit(s) "
+                "%s, on %s; portable numerics." % (n, ", ".join(c[:12] for c in st.commits),
+                                                   ", ".join(st.cpus)), ""]
+    out += ["## Verdicts", ""] + _claims_section(plan, st) + [""]
+    out += _cells_section(plan, cell_rows(plan, st)) + [""]
+    if st.dropped:
+        out += ["## Runs of the study's suites that do not count (%d)" % len(
+            {r.path for r, _ in st.dropped}), ""] + report._dropped_lines(st.dropped) + [""]
+    if st.notes:
+        out += ["## Notes from loading", ""] + ["- " + render.md_escape(n) for n in st.notes] + [""]
+    return out
+
+
+def csv_rows(plan, st):
+    from . import report
+    rows = [r for fam in FAMILIES if fam in st.results for r in report.csv_rows(st.results[fam], "0.001")]
+    for r in rows:
+        r["depends_on"] = "results"
+    return rows
+
+
+def write(root, out_prefix, plan_path=PLAN, figures_out=None, stopped=False):
+    """OUT.md and OUT.csv (the decided claims), and the figures under figures_out when
+    given; returns (the Study, the figure paths written)."""
+    from . import communication_figures, report
+    plan = planmod.load(plan_path)
+    st = load(root, plan, stopped)
+    written = communication_figures.draw(plan, st, cell_rows(plan, st), figures_out) \
+        if figures_out else []
+    render.write_text(out_prefix + ".md", "\n".join(report_lines(plan, st, root)) + "\n")
+    render.write_csv(out_prefix + ".csv", report.CSV_FIELDS, csv_rows(plan, st))
+    return st, written
+
+
+def add_arguments(p):
+    p.add_argument("--root", default="results", help="the study's results root")
+    p.add_argument("--plan", default=PLAN)
+    p.add_argument("--out", default="results/communication",
+                   help="output prefix: OUT.md and OUT.csv")
+    p.add_argument("--figures", default="plots/out/communication",
+                   help="the figures' folder ('' for none)")
+    p.add_argument("--stopped", action="store_true",
+                   help="the study stopped short by whole suites: decide a family whose "
+                        "suites that ran are complete, a suite never run without data")
+
+
+def run(a):
+    R.check_root(a.root)
+    st, written = write(a.root, a.out, a.plan, a.figures or None, a.stopped)
+    print("communication study: %s" % st.state)
+    for fam in FAMILIES:
+        print("  %-8s %s" % (fam, st.families.get(fam, "planned, not run")))
+        for r in st.results.get(fam, []):
+            print("    %-10s %s" % (r.claim.id, r.verdict))
+    print("wrote %s.md, %s.csv%s" % (a.out, a.out, "".join("\n  " + w for w in written)))
+    return 0

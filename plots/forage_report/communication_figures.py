@@ -1,0 +1,159 @@
+"""The communication study's figures (plots/out/communication/), drawn from
+communication.cell_rows (no file is read here):
+
+    channel   model sharing's win rate per seed over the channel: precision x loss, and
+              the sparse shares (top_fraction), each cell's mean with its 95% t interval
+    bytes     the same cells' mean win rate against the bytes a run shares (log scale)
+    limits    each approach's win rate per seed with perfect robots, sensor noise and
+              actuator failure
+
+A cell without runs is left out; a figure without any cell is not drawn."""
+
+import math
+
+import numpy as np
+
+from . import render
+
+EXPLORATORY = "exploratory (docs/communication-plan.md)"
+LOSS_COLOURS = {"loss-0": "#0072B2", "loss-0.25": "#E69F00", "loss-0.5": "#CC79A7"}
+PRECISION_MARKERS = {"fp32": "o", "fp16": "s", "int8": "^"}
+
+
+def _jitter(n, width):
+    return np.linspace(-width, width, n) if n > 1 else np.zeros(n)
+
+
+def _strip(ax, xs, rows, colours):
+    """Per row at its x: the seeds (open markers), the mean (a bar) and its interval."""
+    for x, r, c in zip(xs, rows, colours):
+        v = np.sort(r["values"])
+        ax.scatter(x + _jitter(len(v), 0.16), v, s=12, facecolors="white", edgecolors=c,
+                   linewidths=0.9, zorder=4)
+        ci = r["win"]
+        if not math.isnan(ci.est):
+            ax.plot([x - 0.28, x + 0.28], [ci.est] * 2, color="black", linewidth=1.5, zorder=5)
+        render.ci_bars(ax, [x + 0.3], [ci], capsize=3)
+
+
+def _axes_common(ax, labels):
+    ax.axhline(50, color="black", linestyle="--", linewidth=0.8, zorder=1)
+    ax.set_xticks(range(len(labels)))
+    ax.set_xticklabels(labels)
+    ax.set_xlim(-0.6, len(labels) - 0.4)
+    ax.set_ylim(-3, 103)
+    ax.grid(axis="y", **render.GRID)
+    ax.set_axisbelow(True)
+
+
+def _label(r, name):
+    return "%s\n(n=%d)" % (name, r["n"])
+
+
+def draw_channel(rows, prefix):
+    plt = render.pyplot()
+    ch = [r for r in rows if r["cell"].startswith("channel/") and r["n"]]
+    sp = [r for r in rows if r["cell"].startswith("sparse/") and r["n"]]
+    panels = [p for p in (ch, sp) if p]
+    fig, axes = plt.subplots(1, len(panels), figsize=(1.0 * sum(len(p) for p in panels) + 2.4, 4.6),
+                             sharey=True, squeeze=False,
+                             gridspec_kw={"width_ratios": [len(p) for p in panels]})
+    for ax, p in zip(axes[0], panels):
+        if p is ch:
+            parts = [r["cell"].split("/", 1)[1].split(",") for r in p]
+            colours = [LOSS_COLOURS.get(loss, "0.3") for _, loss in parts]
+            labels = [_label(r, "%s\n%s" % tuple(pt)) for r, pt in zip(p, parts)]
+            ax.set_title("precision x loss (10 x 40)")
+        else:
+            colours = ["0.25"] * len(p)
+            labels = [_label(r, r["cell"].split("/", 1)[1]) for r in p]
+            ax.set_title("sparse shares: top fraction (fp32, no loss)")
+        _strip(ax, range(len(p)), p, colours)
+        _axes_common(ax, labels)
+        ax.tick_params(axis="x", labelsize=7)
+    axes[0][0].set_ylabel("evaluation episodes won by the team (%)")
+    fig.suptitle("Model sharing over a limited channel, %s\none marker per seed; bar: mean over "
+                 "seeds with its 95%% t CI (right of the seeds); dashed: half the episodes"
+                 % EXPLORATORY)
+    fig.tight_layout()
+    return render.save(fig, prefix)
+
+
+def draw_bytes(rows, prefix):
+    plt = render.pyplot()
+    fig, ax = plt.subplots(figsize=(7.6, 4.6))
+    seen = set()
+    for r in rows:
+        if not r["cell"].startswith(("channel/", "sparse/")) or r["cell"] == "sparse/top-1":
+            continue  # sparse/top-1 is channel/fp32,loss-0: the same runs
+        short = r["cell"].split("/", 1)[1]
+        b = r["bytes"][~np.isnan(r["bytes"])] if len(r["bytes"]) else r["bytes"]
+        if not r["n"] or not len(b) or not np.mean(b) > 0 or math.isnan(r["win"].est):
+            continue
+        x = float(np.mean(b))
+        if r["cell"].startswith("channel/"):
+            prec, loss = short.split(",")
+            kw = dict(marker=PRECISION_MARKERS.get(prec, "o"), color=LOSS_COLOURS.get(loss, "0.3"))
+            label = "%s, %s" % (prec, loss)
+            # A lost share was sent: the losses of one precision send the same bytes, so
+            # they are drawn a little apart.
+            x *= 10 ** (0.02 * (list(LOSS_COLOURS).index(loss) - 1)) if loss in LOSS_COLOURS else 1
+        else:
+            kw = dict(marker="D", color="0.25")
+            label = "sparse (fp32, no loss)"
+            ax.annotate(short, (x, r["win"].est), xytext=(0, 9), textcoords="offset points",
+                        ha="center", fontsize=6.5, color="0.25")
+        ax.errorbar([x], [r["win"].est], yerr=np.array(r["win"].err()).reshape(2, 1), fmt="none",
+                    **render.ERR)
+        ax.scatter([x], [r["win"].est], s=34, facecolors="white", edgecolors=kw["color"],
+                   marker=kw["marker"], linewidths=1.2, zorder=6,
+                   label=None if label in seen else label)
+        seen.add(label)
+    if not seen:
+        plt.close(fig)
+        return []
+    ns = sorted({r["n"] for r in rows if r["n"] and r["cell"].startswith(("channel/", "sparse/"))})
+    ax.set_xscale("log")
+    ax.set_ylim(-3, 103)
+    ax.axhline(50, color="black", linestyle="--", linewidth=0.8, zorder=1)
+    ax.set_xlabel("bytes shared per run (cost.csv bytes_shared, mean over seeds; log scale)")
+    ax.set_ylabel("evaluation episodes won (%, mean with 95% t CI)")
+    ax.set_title("Win rate against the bytes a run sends, %s a cell\n%s; the losses of one "
+                 "precision send the same bytes\n(a lost share was sent) and are drawn "
+                 "slightly apart" % (render.seeds(ns), EXPLORATORY))
+    ax.grid(**render.GRID)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
+    fig.tight_layout()
+    return render.save(fig, prefix)
+
+
+def draw_limits(rows, prefix):
+    plt = render.pyplot()
+    mine = [r for r in rows if r["cell"].startswith("limits/") and r["n"]]
+    approaches = list(dict.fromkeys(r["cell"].split("/", 1)[1].split(",")[0] for r in mine))
+    fig, axes = plt.subplots(1, len(approaches), figsize=(2.3 * len(approaches) + 1.2, 4.4),
+                             sharey=True, squeeze=False)
+    for ax, a in zip(axes[0], approaches):
+        p = [r for r in mine if r["cell"].split("/", 1)[1].split(",")[0] == a]
+        approach = "sharing" if a.startswith("sharing") else a
+        _strip(ax, range(len(p)), p, [render.APPROACH_COLOUR[approach]] * len(p))
+        _axes_common(ax, [_label(r, r["cell"].split(",", 1)[1]) for r in p])
+        ax.set_title(a)
+        ax.tick_params(axis="x", labelsize=7)
+    axes[0][0].set_ylabel("evaluation episodes won by the team (%)")
+    fig.suptitle("Limited robots (limits apply to the team and the adversaries), %s\none marker "
+                 "per seed; bar: mean with its 95%% t CI; dashed: half the episodes" % EXPLORATORY)
+    fig.tight_layout()
+    return render.save(fig, prefix)
+
+
+def draw(plan, st, rows, out):
+    """Every figure with data under out; returns the paths written."""
+    import os
+    written = []
+    if any(r["n"] and r["cell"].split("/")[0] in ("channel", "sparse") for r in rows):
+        written += draw_channel(rows, os.path.join(out, "channel"))
+        written += draw_bytes(rows, os.path.join(out, "bytes"))
+    if any(r["n"] and r["cell"].startswith("limits/") for r in rows):
+        written += draw_limits(rows, os.path.join(out, "limits"))
+    return written

@@ -1,0 +1,214 @@
+"""forage_report.communication: the communication study's runs read into the plan's cells
+(suites/communication/plan/plan.toml), which runs count, the families decided only when
+complete, the report and the figures; on synthetic runs under a committed copy of the plan.
+
+    /usr/bin/python3 -m unittest tests/plots/test_communication.py   (from the repository root)
+"""
+
+import os
+import shutil
+import subprocess
+import sys
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(REPO, "plots"))
+sys.path.insert(0, HERE)
+
+import forage_results as R  # noqa: E402
+from forage_report import claims, communication  # noqa: E402
+from forage_report import plan as planmod  # noqa: E402
+from synth import TempDirTest, episodes, quiet, write_run  # noqa: E402
+
+STUDY = os.path.join(REPO, "suites", "communication")
+STARTED = "2026-06-01T00:00:00Z"  # after the copied plan's commit (GIT_COMMITTER_DATE)
+PERFECT = ("channel/fp32,loss-0", "sparse/top-1", "limits/sharing-10x40,none")
+# Wins of 500 per cell at the first seed (each later seed adds (i % 5) * 5): a cost of
+# 30 points at int8 and loss 0.5, none at fp16; sharing drops 5 under each limit, MARL 35.
+WINS = {"channel/fp32,loss-0": 370, "channel/fp16,loss-0": 370, "channel/int8,loss-0.5": 220,
+        "limits/marl,none": 380, "limits/marl,sensor-0.1": 205, "limits/marl,actuator-0.2": 205,
+        "limits/sharing-10x40,sensor-0.1": 345, "limits/sharing-10x40,actuator-0.2": 345}
+
+
+def committed_plan(tmp):
+    """suites/communication copied to tmp/communication and committed there: the plan."""
+    d = os.path.join(tmp, "communication")
+    shutil.copytree(STUDY, d)
+    env = dict(os.environ, GIT_COMMITTER_DATE="2026-01-01T00:00:00Z",
+               GIT_AUTHOR_DATE="2026-01-01T00:00:00Z", GIT_AUTHOR_NAME="t",
+               GIT_AUTHOR_EMAIL="t@t", GIT_COMMITTER_NAME="t", GIT_COMMITTER_EMAIL="t@t")
+    for cmd in (["init", "-q"], ["add", "."], ["commit", "-q", "-m", "plan"]):
+        subprocess.run(["git", *cmd], cwd=d, env=env, check=True, capture_output=True)
+    return planmod.load(os.path.join(d, "plan", "plan.toml"))
+
+
+class CommunicationStudyTest(TempDirTest):
+    def setUp(self):
+        super().setUp()
+        self.plan = committed_plan(self.tmp)
+        suites = communication.confirmatory.plan_suites(
+            self.plan, os.path.dirname(os.path.dirname(self.plan.path)))
+        self.cells = communication.plan_cells(self.plan, suites)
+        self.root = os.path.join(self.tmp, "results")
+
+    def run_of(self, cell, seed, wins=300, manifest=None, config=None, name=None, **kw):
+        """A run of the plan cell `cell` as forage writes it (its suite's keys and the cell's
+        sweep values in the config), or of another config (config: {table: {key: value}})."""
+        suite, values = self.cells[cell]
+        cfg = {}
+        unrecorded = R.schema.SCHEMA.defaults_when_unrecorded
+        for (t, k), v in values.items():
+            # forage's manifest leaves out a key recorded only when set that is its default
+            if unrecorded.get("%s.%s" % (t, k), object()) != v:
+                cfg.setdefault(t, {})[k] = v
+        for t, keys in (config or {}).items():
+            cfg.setdefault(t, {}).update(keys)
+        m = {"plan_sha256": self.plan.sha256, "numerics": "portable", "git_commit": "c" * 40,
+             "started_utc": STARTED, "cpu_model": "AMD EPYC"}
+        m.update(manifest or {})
+        team, adv = episodes(wins, n=self.plan.eval_episodes)
+        return write_run(self.root, suite, name or cell.split("/", 1)[1], values[("run", "approach")],
+                         seed, team_eval=team, adv_eval=adv, rewards=[(10, 10, 10)] * 5,
+                         extra_manifest=m, extra_config=cfg, train_episodes=2, **kw)
+
+    def study(self):
+        return communication.load(self.root, self.plan)
+
+    def why(self, cell="channel/fp16,loss-0", seed=200, **kw):
+        shutil.rmtree(self.root, ignore_errors=True)
+        self.run_of(cell, seed, **kw)
+        return "; ".join(w for _, w in self.study().dropped)
+
+    def test_every_plan_cell_is_a_cell_of_its_suite(self):
+        self.assertEqual(set(self.cells), set(self.plan.cells))
+        _, v = self.cells["channel/int8,loss-0.5"]
+        self.assertEqual((v[("channel", "precision")], v[("channel", "loss")]), ("int8", 0.5))
+        _, v = self.cells["limits/marl,actuator-0.2"]
+        self.assertEqual((v[("run", "approach")], v[("env", "actuator_failure")],
+                          v[("env", "sensor_noise")]), ("marl", 0.2, 0.0))
+        # The three perfect cells are one config.
+        self.assertEqual(len({tuple(sorted(self.cells[c][1].items())) for c in PERFECT}), 1)
+
+    def test_a_run_counts_only_as_the_plan_says(self):
+        self.assertEqual(self.why(), "")
+        self.assertIn("not this plan's", self.why(manifest={"plan_sha256": "0" * 64}))
+        for commit in ("c" * 40 + "-dirty", "unknown"):
+            self.assertIn("not a clean commit", self.why(manifest={"git_commit": commit}))
+        self.assertIn("not after the plan's commit",
+                      self.why(manifest={"started_utc": "2025-12-31T00:00:00Z"}))
+        self.assertIn("not one of the plan's", self.why(seed=100))
+        self.assertIn("portable", self.why(manifest={"numerics": "native"}))
+        self.assertIn("channel.precision is 'fp32'",
+                      self.why(config={"channel": {"precision": "fp32"}}))
+        self.assertIn("dqn.learning_rate", self.why(config={"dqn": {"learning_rate": 0.0003}}))
+        self.assertIn("cell 'fp64,loss-0' is no cell of the plan",
+                      self.why(name="fp64,loss-0"))
+
+    def test_one_config_counts_in_every_perfect_cell_and_a_copy_is_the_same_run(self):
+        d = self.run_of("channel/fp32,loss-0", 200)
+        st = self.study()
+        self.assertEqual({c: st.seeds.get(c) for c in PERFECT}, {c: [200] for c in PERFECT})
+        self.assertEqual(st.state, communication.IN_PROGRESS)
+        # forage's copy of it in sparse/top-1 (same config_sha256, same_as): still one run.
+        import json
+        with open(os.path.join(d, "manifest.json")) as f:
+            m = json.load(f)
+        self.run_of("sparse/top-1", 200, manifest={"same_as": "x", "config_sha256": m["config_sha256"]})
+        st = self.study()
+        self.assertEqual((st.dropped, [len(st.runs[c]) for c in PERFECT]), ([], [1, 1, 1]))
+
+    def complete_root(self, skip=()):
+        for i, seed in enumerate(self.plan.seeds):
+            for cell in self.plan.cells:
+                if cell in PERFECT[1:] or (cell, seed) in skip:
+                    continue  # the perfect cells share channel/fp32,loss-0's runs
+                v = self.cells[cell][1]
+                full = {"fp32": 6.6e7, "fp16": 3.3e7, "int8": 1.7e7}[v[("channel", "precision")]]
+                top = v[("channel", "top_fraction")]
+                self.run_of(cell, seed, WINS.get(cell, 360) + (i % 5) * 5,
+                            cost={"bytes_shared": full if top == 1 else 2 * full * top})
+
+    def test_complete_gives_the_plans_verdicts_report_and_figures(self):
+        self.complete_root()
+        out = os.path.join(self.tmp, "out", "communication")
+        figs = os.path.join(self.tmp, "figures")
+        with quiet():
+            st, written = communication.write(self.root, out, self.plan.path, figs)
+        self.assertEqual((st.state, st.dropped), (communication.COMPLETE, []))
+        self.assertEqual(len({r.path for rs in st.runs.values() for r in rs}),
+                         (len(self.plan.cells) - 2) * len(self.plan.seeds))
+        v = {r.claim.id: r.verdict for fam in st.results.values() for r in fam}
+        self.assertEqual(len(v), len(self.plan.claims))
+        self.assertEqual(v["ch-int8-l0.5"], claims.HOLDS)   # 30 points lost
+        self.assertEqual(v["ch-fp16-l0"], claims.FAILS)     # nothing lost
+        self.assertEqual(v["lim-marl-sensor"], claims.HOLDS)
+        self.assertEqual(v["grace-marl-sensor"], claims.HOLDS)          # 35 against 5 points
+        self.assertEqual(v["grace-sdqn-sensor"], claims.FAILS)    # 5 against 5
+        self.assertEqual(v["lim-sharing-sensor"], claims.BOTH)          # 5 points, < 10
+        with open(out + ".md") as f:
+            text = f.read()
+        self.assertIn("**Complete**", text)
+        self.assertIn("| ch-int8-l0.5 |", text)
+        # A graceful contrast names its four cells with their signs.
+        self.assertIn("win_rate limits/marl,none - limits/marl,sensor-0.1 - "
+                      "limits/sharing-10x40,none + limits/sharing-10x40,sensor-0.1: 30.0", text)
+        self.assertIn("%d of %d" % (len(self.plan.seeds), len(self.plan.seeds)), text)
+        with open(out + ".csv") as f:
+            self.assertEqual(sum(1 for _ in f), 1 + len(self.plan.claims))
+        self.assertEqual(sorted(os.path.basename(w) for w in written),
+                         ["bytes.pdf", "bytes.png", "channel.pdf", "channel.png", "limits.pdf",
+                          "limits.png"])
+
+    def test_a_family_short_of_one_seed_gives_estimates_only(self):
+        self.complete_root(skip={("limits/marl,none", self.plan.seeds[-1])})
+        st = self.study()
+        self.assertEqual(st.state, communication.IN_PROGRESS)
+        self.assertEqual(sorted(st.results), ["channel"])
+        self.assertIn("in progress", st.families["limits"])
+        lines = communication.report_lines(self.plan, st, self.root)
+        text = "\n".join(lines)
+        self.assertIn("estimates only (no test)", text)
+        self.assertNotIn("| lim-marl-sensor | win_rate", text.split("Family limits")[0])
+
+    def test_a_study_stopped_short_by_a_whole_suite_decides_what_ran(self):
+        self.complete_root(skip={(c, s) for c in self.plan.cells if c.startswith("sparse/")
+                                 for s in self.plan.seeds})
+        self.assertEqual(self.study().families["channel"],
+                         "in progress: 10 of its 13 cells have every seed")
+        st = communication.load(self.root, self.plan, stopped=True)
+        self.assertEqual(st.state, communication.COMPLETE)
+        v = {r.claim.id: r.verdict for r in st.results["channel"]}
+        self.assertEqual((v["sp-0.1"], v["ch-int8-l0.5"]), (claims.NO_DATA, claims.HOLDS))
+        # A suite begun and not finished is no whole suite: still in progress.
+        self.run_of("sparse/top-0.1", 200, 300)
+        st = communication.load(self.root, self.plan, stopped=True)
+        self.assertEqual(st.results.get("channel"), None)
+        self.assertIn("in progress", st.families["channel"])
+
+    def test_a_default_that_differs_leaves_it_undecided(self):
+        self.complete_root(skip={("channel/fp16,loss-0", 200)})
+        self.run_of("channel/fp16,loss-0", 200, 370, config={"dqn": {"double_q": True}})
+        st = self.study()
+        self.assertIn("dqn.double_q takes (absent), True", st.state)
+        self.assertEqual(st.results, {})
+
+    def test_an_empty_root_is_planned_and_draws_nothing(self):
+        os.makedirs(self.root)
+        out = os.path.join(self.tmp, "c")
+        st, written = communication.write(self.root, out, self.plan.path, os.path.join(self.tmp, "f"))
+        self.assertEqual((st.state, written), (communication.PLANNED, []))
+        with open(out + ".md") as f:
+            self.assertIn("**Planned, not run**", f.read())
+
+    def test_the_shipped_plan_reads_its_suites(self):
+        plan = planmod.load(communication.PLAN if os.path.isabs(communication.PLAN)
+                            else os.path.join(REPO, communication.PLAN))
+        suites = communication.confirmatory.plan_suites(plan, STUDY)
+        self.assertEqual(set(suites), set(communication.SUITES))
+        self.assertEqual(set(communication.plan_cells(plan, suites)), set(plan.cells))
+        self.assertEqual(sorted({c.family for c in plan.claims}), sorted(communication.FAMILIES))
+
+
+if __name__ == "__main__":
+    unittest.main()
