@@ -201,6 +201,20 @@ class CommunicationStudyTest(TempDirTest):
         with open(out + ".md") as f:
             self.assertIn("**Planned, not run**", f.read())
 
+    def test_a_key_recorded_only_when_set_is_its_default_when_absent(self):
+        conf = communication.confirmatory
+        suite = conf.Suite("s", "s.toml", conf.MAIN, {("env", "move_order"): "simultaneous",
+                                                       ("channel", "loss"): 0.0}, [])
+        run = R.Run(self.tmp, {"config": {"env": {"size": 100}}})
+        self.assertEqual((run.config_value("env", "move_order"), run.config_value("env", "size"),
+                          run.config_value("env", "nothing", "-")), ("simultaneous", 100, "-"))
+        self.assertEqual(conf.config_problem(run, suite), "")
+        run = R.Run(self.tmp, {"config": {"env": {"move_order": "sequential"}}})
+        self.assertIn("env.move_order is 'sequential'", conf.config_problem(run, suite))
+        # A key recorded always is missing when absent.
+        suite.keys[("env", "size")] = 100
+        self.assertIn("env.size is missing", conf.config_problem(R.Run(self.tmp, {"config": {}}), suite))
+
     def test_the_shipped_plan_reads_its_suites(self):
         plan = planmod.load(communication.PLAN if os.path.isabs(communication.PLAN)
                             else os.path.join(REPO, communication.PLAN))
