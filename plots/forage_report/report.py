@@ -220,6 +220,23 @@ def confirmatory_section(plan, st):
     return out
 
 
+def against_pilot(plan, st, by_lr):
+    """One line per primary claim: its confirmatory verdict beside the pilot's at the
+    plan's learning rate, and whether they differ (the study complete), else []."""
+    if st.state != confirmatory.COMPLETE or "primary" not in st.results:
+        return []
+    lr = plan.learning_rate
+    pilot = {r.claim.id: r.verdict for k, rs in by_lr.items() if math.isclose(k, lr) for r in rs}
+    out = ["### Against the pilot", "",
+           "Each primary claim's confirmatory verdict beside the pilot's (exploratory, lr %g, "
+           "its own seeds and 50 evaluation episodes a run):" % lr, ""]
+    for r in st.results["primary"]:
+        was = pilot.get(r.claim.id, "no pilot verdict")
+        out.append("- %s: confirmatory **%s**; pilot %s: %s." % (
+            r.claim.id, r.verdict, was, "the same" if was == r.verdict else "**differs**"))
+    return out + [""]
+
+
 def rules_section(plan):
     out = ["## The claims and their rules", "",
            "Each claim is two hypotheses, H_holds (the paper's claim) and H_fails (its "
@@ -335,10 +352,10 @@ def write(root, out_prefix, plan_path, split=(10, 40), lrs=PILOT_LRS, suites=PIL
                                "are shown beside the pilot's, in no claim (External entries)."
                                % len(res.external) if res.external else "")]
     L += ["- %s: %s" % kv for kv in machine_facts(res.runs)] + [""]
-    L += confirmatory_section(plan, st)
+    pilot, by_lr, pilot_csv = pilot_section(plan, res, lrs, split)
+    L += confirmatory_section(plan, st) + against_pilot(plan, st, by_lr)
     csv = [r for name, fam in st.results.items() if "exploratory" not in name
            for r in csv_rows(fam, "confirmatory")]
-    pilot, by_lr, pilot_csv = pilot_section(plan, res, lrs, split)
     L += pilot + [""]
     csv += pilot_csv
     for lr in lrs:

@@ -292,6 +292,27 @@ class ConfirmatoryTest(TempDirTest):
         self.assertEqual(iqm["MARL"]["n_x"], str(len(self.plan.seeds)))  # not seed 3's run
         self.assertEqual(len(self.study().counted), 9 * len(self.plan.seeds))
 
+    def test_the_report_says_per_claim_where_the_pilot_differs(self):
+        from synth import paper_like_root
+        self.complete_root()
+        paper_like_root(self.root)
+        out = os.path.join(self.tmp, "out", "claims")
+        with quiet():
+            report.write(self.root, out, self.plan.path)
+        with open(out + ".md") as f:
+            md = f.read()
+        pilot = {r.claim.id: r.verdict for r in report.pilot_results(
+            self.plan, R.load_root(self.root, quiet=True, suites=set(report.PILOT_SUITES)),
+            0.001)[0]}
+        conf = {r.claim.id: r.verdict for r in self.study().results["primary"]}
+        self.assertEqual(conf["d3"], claims.FAILS)
+        self.assertNotEqual(pilot["d3"], claims.FAILS)  # paper_like_root: every claim holds
+        section = md.split("### Against the pilot")[1].split("##")[0]
+        for cid, v in conf.items():
+            line = next(x for x in section.splitlines() if x.startswith("- %s:" % cid))
+            self.assertIn("confirmatory **%s**; pilot %s" % (v, pilot[cid]), line)
+            self.assertEqual("**differs**" in line, v != pilot[cid], line)
+
     def test_a_run_without_a_measure_its_claims_need_keeps_the_study_in_progress(self):
         self.complete_root()
         d = os.path.join(self.root, "confirmatory-timing", "timing-marl", "seed-100")
