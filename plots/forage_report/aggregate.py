@@ -112,7 +112,8 @@ def draw_strip(rows, title, prefix):
     plt = render.pyplot()
     panels = [p for p in ("splits", "approaches") if any(r["panel"] == p for r in rows)]
     widths = [max(2, sum(r["panel"] == p for r in rows)) for p in panels]
-    fig, axes = plt.subplots(1, len(panels), figsize=(1.05 * sum(widths) + 2.6, 4.4),
+    # At least as wide as its two-line title.
+    fig, axes = plt.subplots(1, len(panels), figsize=(max(1.05 * sum(widths) + 2.6, 8.4), 4.4),
                              sharey=True, squeeze=False,
                              gridspec_kw={"width_ratios": widths})
     axes = axes[0]
