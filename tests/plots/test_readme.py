@@ -1,0 +1,61 @@
+"""The README's claims table says what results/claims.csv says: each claim's verdict in
+the confirmatory column (or "planned, not run" / "in progress" while the study has no
+verdicts) and in each pilot column, so the front page cannot go stale.
+
+    /usr/bin/python3 -m unittest tests/plots/test_readme.py   (from the repository root)
+"""
+
+import csv
+import os
+import re
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(os.path.dirname(HERE))
+NOT_YET = ("planned, not run", "in progress")
+
+
+def readme_table(path):
+    """({column header: index}, {claim id: [cells]}) of the README's claims table."""
+    with open(path, encoding="utf-8") as f:
+        lines = [ln.strip() for ln in f]
+    start = next(i for i, ln in enumerate(lines) if ln.startswith("| id | claim of the paper |"))
+    header = [c.strip() for c in lines[start].strip("|").split("|")]
+    rows = {}
+    for ln in lines[start + 2:]:
+        if not ln.startswith("|"):
+            break
+        cells = [c.strip() for c in ln.strip("|").split("|")]
+        rows[cells[0]] = cells
+    return {h: i for i, h in enumerate(header)}, rows
+
+
+def verdicts(path):
+    """{(lr label, id): verdict} of claims.csv's primary family."""
+    with open(path, encoding="utf-8") as f:
+        return {(r["lr"], r["id"]): r["verdict"] for r in csv.DictReader(f)
+                if r["family"] == "primary"}
+
+
+class ReadmeTest(unittest.TestCase):
+    def test_the_claims_table_says_what_claims_csv_says(self):
+        cols, rows = readme_table(os.path.join(REPO, "README.md"))
+        v = verdicts(os.path.join(REPO, "results", "claims.csv"))
+        ids = sorted({i for _, i in v})
+        self.assertEqual(sorted(rows), ids)
+        conf = next(h for h in cols if h.startswith("confirmatory"))
+        pilots = {h: re.search(r"lr ([0-9.]+)", h).group(1) for h in cols if h.startswith("pilot")}
+        self.assertEqual(sorted(pilots.values()), sorted({lr for lr, _ in v} - {"confirmatory"}))
+        for cid in ids:
+            row = rows[cid]
+            want = v.get(("confirmatory", cid))
+            if want is None:
+                self.assertIn(row[cols[conf]], NOT_YET, cid)
+            else:
+                self.assertEqual(row[cols[conf]], want, cid)
+            for h, lr in pilots.items():
+                self.assertEqual(row[cols[h]], v[(lr, cid)], "%s, %s" % (cid, h))
+
+
+if __name__ == "__main__":
+    unittest.main()
