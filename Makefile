@@ -326,9 +326,9 @@ confirmatory-timing: deps
 .PHONY: communication communication-report
 COMMUNICATION := suites/communication
 communication: build
-	@if $(BUILD)/forage --version | grep -q -- -dirty; then \
-	  echo "communication: $(BUILD)/forage is built from a dirty tree: commit first" >&2; exit 2; fi
-	$(BUILD)/forage list $(COMMUNICATION)/channel.toml $(COMMUNICATION)/limits.toml $(COMMUNICATION)/sparse.toml --jobs $(JOBS) | tail -n 2
+	@if $(BUILD)/forage --version | head -n 1 | grep -Eq -- '-dirty|unknown'; then \
+	  echo "communication: $(BUILD)/forage is not built from a clean commit: commit first" >&2; exit 2; fi
+	$(BUILD)/forage list $(COMMUNICATION)/channel.toml $(COMMUNICATION)/limits.toml $(COMMUNICATION)/sparse.toml --jobs $(JOBS)
 	$(BUILD)/forage run $(COMMUNICATION)/channel.toml --root results --jobs $(JOBS)
 	$(BUILD)/forage run $(COMMUNICATION)/limits.toml $(COMMUNICATION)/sparse.toml --root results --jobs $(JOBS)
 	$(MAKE) communication-report

@@ -18,11 +18,12 @@ import numpy as np
 
 import forage_results as R
 
-from . import celldata, claims, confirmatory, render, stats
+from . import celldata, claims, communication_figures, confirmatory, render, report, stats
 from . import plan as planmod
 
 PLAN = "suites/communication/plan/plan.toml"
-SUITES = ("communication-channel", "communication-sparse", "communication-limits")
+# The suites in the order they run; a study stopped short stops by whole suites, from the end.
+SUITES = ("communication-channel", "communication-limits", "communication-sparse")
 FAMILIES = ("channel", "limits")
 PLANNED, IN_PROGRESS, COMPLETE = confirmatory.PLANNED, confirmatory.IN_PROGRESS, \
     confirmatory.COMPLETE
@@ -40,13 +41,16 @@ class Study:
     cpus: list = field(default_factory=list)
     notes: list = field(default_factory=list)
     stopped: bool = False     # read as stopped short, by whole suites (--stopped)
+    not_run: list = field(default_factory=list)   # then the suites never run
 
 
 def cell_values(suite, cell):
     """{(table, key): value} the suite gives its cell named `cell` (each [[sweep]]'s part by
     its name list), or None when no cell of the suite has that name."""
-    parts = cell.split(",") if suite.sweeps else ["default"]
-    if len(parts) != max(1, len(suite.sweeps)) or None in suite.sweep_names:
+    if not suite.sweeps:
+        return dict(suite.keys) if cell == "default" else None
+    parts = cell.split(",")
+    if len(parts) != len(suite.sweeps) or None in suite.sweep_names:
         return None
     out = dict(suite.keys)
     for (keys, combos), names, part in zip(suite.sweeps, suite.sweep_names, parts):
@@ -150,13 +154,31 @@ def family_cells(plan, family):
 def _family_state(plan, fam, seeds, unrun):
     """"decided", or what the family lacks. unrun: the cells of suites that never ran,
     which count as no data (the study stopped short by whole suites)."""
-    cells = [c for c in family_cells(plan, fam) if c not in unrun]
+    every = family_cells(plan, fam)
+    cells = [c for c in every if c not in unrun]
     short = [c for c in cells if sorted(seeds.get(c, [])) != sorted(plan.seeds)]
     if short:
         return "in progress: %d of its %d cells have every seed" % (
-            len(family_cells(plan, fam)) - len(short) - len(unrun & set(family_cells(plan, fam))),
-            len(family_cells(plan, fam)))
+            len(cells) - len(short), len(every))
     return "decided" if cells else "not run"
+
+
+def stop_problem(plan, cells, seeds, used):
+    """(the cells of the suites never run, why the study cannot be read as stopped short
+    or ""). It stops by whole suites, from the end of SUITES: every suite that ran is
+    complete, and the suites never run follow every suite that ran."""
+    own = {r.manifest.get("suite") for r in used}
+    part = [s for s in SUITES if s in own and any(
+        sorted(seeds.get(c, [])) != sorted(plan.seeds) for c, (suite, _) in cells.items()
+        if suite == s)]
+    if part:
+        return set(), "%s ran in part: a study stops by whole suites, never by seeds" % ", ".join(part)
+    ran = [s in own for s in SUITES]
+    if any(ran[i + 1] and not ran[i] for i in range(len(ran) - 1)):
+        return set(), "the suites stop in the order %s; %s ran and %s did not" % (
+            ", ".join(SUITES), ", ".join(s for s, r in zip(SUITES, ran) if r),
+            ", ".join(s for s, r in zip(SUITES, ran) if not r))
+    return {c for c, (suite, _) in cells.items() if suite not in own}, ""
 
 
 def study(plan, runs, notes=(), stopped=False):
@@ -180,14 +202,15 @@ def study(plan, runs, notes=(), stopped=False):
     s.cpus = sorted({str(r.manifest.get("cpu_model")) for r in used})
     if not used:
         return s
-    ran = {r.manifest.get("suite") for r in used}
-    unrun = {c for c, (suite, _) in cells.items() if stopped and suite not in ran}
-    s.families = {fam: _family_state(plan, fam, s.seeds, unrun) for fam in FAMILIES}
+    unrun, why = stop_problem(plan, cells, s.seeds, used) if stopped else (set(), "")
     mixed = confirmatory.mixed_defaults(used, suites)
-    if mixed:
-        s.state = "not decided: the runs' configs differ in keys their suites leave to " \
-                  "forage's defaults (%s)" % "; ".join(mixed)
+    if why or mixed:
+        s.state = "not decided: " + (why or "the runs' configs differ in keys their suites "
+                                     "leave to forage's defaults (%s)" % "; ".join(mixed))
+        s.families = {fam: s.state for fam in FAMILIES}
         return s
+    s.families = {fam: _family_state(plan, fam, s.seeds, unrun) for fam in FAMILIES}
+    s.not_run = sorted({cells[c][0] for c in unrun})
     s.state = COMPLETE if all(v == "decided" for v in s.families.values()) else IN_PROGRESS
     data = {c: measures(rs) for c, rs in s.runs.items() if c not in unrun}
     for fam, state in s.families.items():
@@ -230,20 +253,21 @@ def cell_rows(plan, st):
 
 
 def _claims_section(plan, st):
-    from . import report
     out = []
     data = {c: measures(rs) for c, rs in st.runs.items()}
     for fam in FAMILIES:
         state = st.families.get(fam, "planned, not run")
-        out += ["### Family %s (%d claims, Holm over %d hypotheses)" % (
-            fam, len(plan.family(fam)), 2 * len(plan.family(fam))), ""]
+        tested = [r for r in st.results.get(fam, []) if not r.missing]
+        out += ["### Family %s (%d claims; %s)" % (
+            fam, len(plan.family(fam)), "Holm over the %d hypotheses tested" % (2 * len(tested))
+            if fam in st.results else "Holm over %d hypotheses" % (2 * len(plan.family(fam)))), ""]
         if fam in st.results:
             out += [report.verdict_table(st.results[fam]), ""]
             continue
         out += ["**%s**: no verdict until every cell of its claims has the plan's %d seeds; "
-                "estimates only (no test)." % (state.capitalize(), len(plan.seeds)), ""]
+                "estimates only (no test)." % (state[0].upper() + state[1:], len(plan.seeds)), ""]
         rows = [[c.id, c.paper, report.measured(claims.evaluate(c, data))] for c in plan.family(fam)]
-        out.append(render.md_table(["id", "contrast", "estimate [95% CI] so far"], rows))
+        out.append(render.md_table(["id", "claim", "estimate [95% CI] so far"], rows))
     return out
 
 
@@ -262,7 +286,6 @@ def _cells_section(plan, rows):
 
 
 def report_lines(plan, st, root):
-    from . import report
     commit, _, why = confirmatory.plan_commit(plan.path)
     out = ["# The communication study (exploratory)", "",
            "Produced by `python3 -m forage_report communication` from the results root `%s`. "
@@ -279,7 +302,8 @@ def report_lines(plan, st, root):
     out += [state.get(st.state, "**%s**." % st.state), ""]
     if st.stopped:
         out += ["Read as **stopped short** (`--stopped`): a suite no run names is without "
-                "data, and Holm runs over the hypotheses tested (docs/communication-plan.md).", ""]
+                "data, and Holm runs over the hypotheses tested (docs/communication-plan.md). "
+                "Suites never run: %s." % (", ".join(st.not_run) or "none"), ""]
     if st.runs:
         n = len({r.path for rs in st.runs.values() for r in rs})
         out += ["- Runs that count: %d distinct (the perfect cells share theirs), from commit(s) "
@@ -296,8 +320,8 @@ def report_lines(plan, st, root):
 
 
 def csv_rows(plan, st):
-    from . import report
-    rows = [r for fam in FAMILIES if fam in st.results for r in report.csv_rows(st.results[fam], "0.001")]
+    rows = [r for fam in FAMILIES if fam in st.results
+            for r in report.csv_rows(st.results[fam], "%g" % plan.learning_rate)]
     for r in rows:
         r["depends_on"] = "results"
     return rows
@@ -306,7 +330,6 @@ def csv_rows(plan, st):
 def write(root, out_prefix, plan_path=PLAN, figures_out=None, stopped=False):
     """OUT.md and OUT.csv (the decided claims), and the figures under figures_out when
     given; returns (the Study, the figure paths written)."""
-    from . import communication_figures, report
     plan = planmod.load(plan_path)
     st = load(root, plan, stopped)
     written = communication_figures.draw(plan, st, cell_rows(plan, st), figures_out) \

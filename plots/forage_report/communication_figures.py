@@ -10,6 +10,7 @@ communication.cell_rows (no file is read here):
 A cell without runs is left out; a figure without any cell is not drawn."""
 
 import math
+import os
 
 import numpy as np
 
@@ -55,7 +56,7 @@ def draw_channel(rows, prefix):
     ch = [r for r in rows if r["cell"].startswith("channel/") and r["n"]]
     sp = [r for r in rows if r["cell"].startswith("sparse/") and r["n"]]
     panels = [p for p in (ch, sp) if p]
-    fig, axes = plt.subplots(1, len(panels), figsize=(1.0 * sum(len(p) for p in panels) + 2.4, 4.6),
+    fig, axes = plt.subplots(1, len(panels), figsize=(max(1.0 * sum(len(p) for p in panels) + 2.4, 8.4), 4.6),
                              sharey=True, squeeze=False,
                              gridspec_kw={"width_ratios": [len(p) for p in panels]})
     for ax, p in zip(axes[0], panels):
@@ -131,7 +132,7 @@ def draw_limits(rows, prefix):
     plt = render.pyplot()
     mine = [r for r in rows if r["cell"].startswith("limits/") and r["n"]]
     approaches = list(dict.fromkeys(r["cell"].split("/", 1)[1].split(",")[0] for r in mine))
-    fig, axes = plt.subplots(1, len(approaches), figsize=(2.3 * len(approaches) + 1.2, 4.4),
+    fig, axes = plt.subplots(1, len(approaches), figsize=(max(2.3 * len(approaches) + 1.2, 8.4), 4.4),
                              sharey=True, squeeze=False)
     for ax, a in zip(axes[0], approaches):
         p = [r for r in mine if r["cell"].split("/", 1)[1].split(",")[0] == a]
@@ -147,13 +148,25 @@ def draw_limits(rows, prefix):
     return render.save(fig, prefix)
 
 
+# The cells that are channel/fp32,loss-0's runs under other names: a suite whose only
+# cell with runs is one of them has not run.
+SHARED = ("sparse/top-1", "limits/sharing-10x40,none")
+
+
+def ran(rows, prefix):
+    """The rows of the suite's cells (cell names starting with prefix), or [] when none but
+    a shared perfect cell has runs."""
+    mine = [r for r in rows if r["cell"].startswith(prefix)]
+    return mine if any(r["n"] and r["cell"] not in SHARED for r in mine) else []
+
+
 def draw(plan, st, rows, out):
     """Every figure with data under out; returns the paths written."""
-    import os
     written = []
-    if any(r["n"] and r["cell"].split("/")[0] in ("channel", "sparse") for r in rows):
-        written += draw_channel(rows, os.path.join(out, "channel"))
-        written += draw_bytes(rows, os.path.join(out, "bytes"))
-    if any(r["n"] and r["cell"].startswith("limits/") for r in rows):
-        written += draw_limits(rows, os.path.join(out, "limits"))
+    channel = ran(rows, "channel/") + ran(rows, "sparse/")
+    if channel:
+        written += draw_channel(channel, os.path.join(out, "channel"))
+        written += draw_bytes(channel, os.path.join(out, "bytes"))
+    if ran(rows, "limits/"):
+        written += draw_limits(ran(rows, "limits/"), os.path.join(out, "limits"))
     return written

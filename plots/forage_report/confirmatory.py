@@ -186,6 +186,9 @@ def mixed_defaults(runs, suites):
     for r in runs:
         keys = {(t, k): repr(v) for t, table in r.config.items() if isinstance(table, dict)
                 for k, v in table.items()}
+        # A key recorded only when set is its default where the manifest leaves it out.
+        for path, v in R.schema.SCHEMA.defaults_when_unrecorded.items():
+            keys.setdefault(tuple(path.split(".", 1)), repr(v))
         flat.append((suites[r.manifest["suite"]].sets() | free, keys))
     seen = {}
     for key in sorted({k for _, keys in flat for k in keys} - free):

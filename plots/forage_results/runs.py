@@ -31,7 +31,6 @@ from .errors import note
 
 # Every approach, in the figures' order; the paper's three are the ones its claims name.
 # The approaches as the C++ side declares them (config/approaches.h, through schema.json).
-_ABSENT = object()
 APPROACH_ORDER = tuple(a["name"] for a in schema.SCHEMA.approaches)
 PAPER_APPROACHES = tuple(a["name"] for a in schema.SCHEMA.approaches if a["in_paper"])
 APPROACH_LABEL = {a["name"]: a["label"] for a in schema.SCHEMA.approaches}
@@ -43,6 +42,9 @@ APPROACH_SHORT = {a["name"]: a["short_label"] for a in schema.SCHEMA.approaches}
 VARIED_KEYS = (("run", "approach"), ("run", "lifetimes"), ("run", "episodes_per_lifetime"),
                ("run", "seeds"), ("dqn", "learning_rate")) + tuple(
     tuple(k.split(".", 1)) for k in schema.SCHEMA.output_only_config_keys)
+
+
+_ABSENT = object()  # a config key a run's manifest does not hold
 
 
 def _isclose(a, b):

@@ -333,7 +333,8 @@ class ConfirmatoryTest(TempDirTest):
         shutil.rmtree(d)
         self.run_of("confirmatory-sharing", "sharing-2x200", "sharing", 100, 360, lifetimes=2,
                     epl=200, config={"env": {"move_order": "sequential"}})
-        self.assertIn("env.move_order takes 'sequential', (absent)", self.study().state)
+        # Left out, a key recorded only when set is its default.
+        self.assertIn("env.move_order takes 'sequential', 'simultaneous'", self.study().state)
 
     def tune(self, winner_lr=None, tuned_toml=True):
         """The 36 tuning runs: the win rate rises with lr for MARL when winner_lr says so."""

@@ -52,7 +52,8 @@ class CommunicationStudyTest(TempDirTest):
         self.cells = communication.plan_cells(self.plan, suites)
         self.root = os.path.join(self.tmp, "results")
 
-    def run_of(self, cell, seed, wins=300, manifest=None, config=None, name=None, **kw):
+    def run_of(self, cell, seed, wins=300, manifest=None, config=None, name=None, n_eval=None,
+               **kw):
         """A run of the plan cell `cell` as forage writes it (its suite's keys and the cell's
         sweep values in the config), or of another config (config: {table: {key: value}})."""
         suite, values = self.cells[cell]
@@ -67,7 +68,7 @@ class CommunicationStudyTest(TempDirTest):
         m = {"plan_sha256": self.plan.sha256, "numerics": "portable", "git_commit": "c" * 40,
              "started_utc": STARTED, "cpu_model": "AMD EPYC"}
         m.update(manifest or {})
-        team, adv = episodes(wins, n=self.plan.eval_episodes)
+        team, adv = episodes(min(wins, n_eval or wins), n=n_eval or self.plan.eval_episodes)
         return write_run(self.root, suite, name or cell.split("/", 1)[1], values[("run", "approach")],
                          seed, team_eval=team, adv_eval=adv, rewards=[(10, 10, 10)] * 5,
                          extra_manifest=m, extra_config=cfg, train_episodes=2, **kw)
@@ -99,6 +100,8 @@ class CommunicationStudyTest(TempDirTest):
                       self.why(manifest={"started_utc": "2025-12-31T00:00:00Z"}))
         self.assertIn("not one of the plan's", self.why(seed=100))
         self.assertIn("portable", self.why(manifest={"numerics": "native"}))
+        self.assertIn("evaluation episodes, the plan says 500",
+                      self.why(n_eval=50, config={"run": {"eval_episodes": 50}}))
         self.assertIn("channel.precision is 'fp32'",
                       self.why(config={"channel": {"precision": "fp32"}}))
         self.assertIn("dqn.learning_rate", self.why(config={"dqn": {"learning_rate": 0.0003}}))
@@ -167,9 +170,12 @@ class CommunicationStudyTest(TempDirTest):
         self.assertEqual(sorted(st.results), ["channel"])
         self.assertIn("in progress", st.families["limits"])
         lines = communication.report_lines(self.plan, st, self.root)
-        text = "\n".join(lines)
-        self.assertIn("estimates only (no test)", text)
-        self.assertNotIn("| lim-marl-sensor | win_rate", text.split("Family limits")[0])
+        limits = "\n".join(lines).split("### Family limits")[1].split("## Cells")[0]
+        self.assertIn("estimates only (no test)", limits)
+        self.assertIn("| lim-marl-sensor | Beyond the paper", limits)
+        self.assertNotIn("p holds", limits)
+        for verdict in (claims.HOLDS, claims.FAILS, claims.UNDECIDED):
+            self.assertNotIn("**%s**" % verdict, limits)
 
     def test_a_study_stopped_short_by_a_whole_suite_decides_what_ran(self):
         self.complete_root(skip={(c, s) for c in self.plan.cells if c.startswith("sparse/")
@@ -180,11 +186,32 @@ class CommunicationStudyTest(TempDirTest):
         self.assertEqual(st.state, communication.COMPLETE)
         v = {r.claim.id: r.verdict for r in st.results["channel"]}
         self.assertEqual((v["sp-0.1"], v["ch-int8-l0.5"]), (claims.NO_DATA, claims.HOLDS))
-        # A suite begun and not finished is no whole suite: still in progress.
+        self.assertEqual(st.not_run, ["communication-sparse"])
+        text = "\n".join(communication.report_lines(self.plan, st, self.root))
+        self.assertIn("### Family channel (11 claims; Holm over the 16 hypotheses tested)", text)
+        self.assertIn("Suites never run: communication-sparse.", text)
+        # Without the sparse suite no sparse panel is drawn; limits ran, so its figure is.
+        rows = communication.cell_rows(self.plan, st)
+        figs = communication.communication_figures
+        self.assertEqual({r["cell"] for r in figs.ran(rows, "sparse/")}, set())
+        self.assertTrue(figs.ran(rows, "limits/"))
+        # A suite begun and not finished: the study stopped by seeds, which it never does.
         self.run_of("sparse/top-0.1", 200, 300)
         st = communication.load(self.root, self.plan, stopped=True)
-        self.assertEqual(st.results.get("channel"), None)
-        self.assertIn("in progress", st.families["channel"])
+        self.assertEqual(st.results, {})
+        self.assertIn("communication-sparse ran in part", st.state)
+        self.assertIn("communication-sparse ran in part", st.families["channel"])
+
+    def test_stopped_short_needs_the_suites_never_run_at_the_end(self):
+        # limits never ran, sparse did: not the plan's order (channel, limits, sparse).
+        self.complete_root(skip={(c, s) for c in self.plan.cells if c.startswith("limits/")
+                                 for s in self.plan.seeds})
+        st = communication.load(self.root, self.plan, stopped=True)
+        self.assertIn("the suites stop in the order", st.state)
+        self.assertEqual(st.results, {})
+        # Only the channel suite ran: no limits figure, though its perfect cell has runs.
+        rows = communication.cell_rows(self.plan, communication.load(self.root, self.plan))
+        self.assertEqual(communication.communication_figures.ran(rows, "limits/"), [])
 
     def test_a_default_that_differs_leaves_it_undecided(self):
         self.complete_root(skip={("channel/fp16,loss-0", 200)})
@@ -192,6 +219,8 @@ class CommunicationStudyTest(TempDirTest):
         st = self.study()
         self.assertIn("dqn.double_q takes (absent), True", st.state)
         self.assertEqual(st.results, {})
+        self.assertEqual(set(st.families.values()), {st.state})
+        self.assertNotIn("Decided", "\n".join(communication.report_lines(self.plan, st, self.root)))
 
     def test_an_empty_root_is_planned_and_draws_nothing(self):
         os.makedirs(self.root)
