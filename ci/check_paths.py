@@ -50,10 +50,12 @@ PLACEHOLDER = re.compile(r"[<>*?{}$%]|\.\.\.|(^|/)[A-Z][A-Z0-9_]*(/|$)")
 # (cell names hold commas: `sharing-4x6,lr=0.01`), never the comma that ends a clause.
 PATH_CHARS = r"[A-Za-z0-9_.\-/@+=~<>*?{}$%]"
 PATH_BODY = rf"(?:{PATH_CHARS}|,(?={PATH_CHARS}))*"
-# Files `python3 -m forage_report tuning` writes, named before they exist; each with its maker.
+# Files the analysis writes, named before they exist; each with its maker.
 PRODUCTS = {
     "suites/confirmatory/tuned.toml": "plots/forage_report/tuning.py",
     "suites/confirmatory/tuned-cells.toml": "plots/forage_report/tuning.py",
+    # The communication study's figures, drawn once it has runs.
+    "plots/out/communication": "plots/forage_report/communication_figures.py",
 }
 MD_LINK = re.compile(r"\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
 UP_PATH = re.compile(rf"(?<![A-Za-z0-9_.\-/@+=~$(])((?:\.\./)+{PATH_BODY})")
