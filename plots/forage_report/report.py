@@ -201,9 +201,12 @@ def confirmatory_section(plan, st):
         every = {c: st.seeds.get(c, []) for c in list(plan.cells) + sorted(set(st.seeds) - set(plan.cells))}
         out += [head + " " + why + ".", "", seeds_table({"confirmatory seeds (of the plan's)": every})]
     else:
+        made_on = sorted({str(r.manifest.get("cpu_model")) for r in st.counted})
         out += [head + " Runs from the plan's commit `%s`, %d evaluation episodes, portable "
-                "numerics; timing rounds on %s; verdicts by the plan's rules, Holm over each "
-                "family." % (st.commits[0], plan.eval_episodes, ", ".join(st.cpus) or "-"), ""]
+                "numerics, made on %s (the bits do not depend on the CPU); timing rounds on %s; "
+                "verdicts by the plan's rules, Holm over each family." % (
+                    st.commits[0], plan.eval_episodes, ", ".join(made_on) or "-",
+                    ", ".join(st.cpus) or "-"), ""]
         for fam, res in st.results.items():
             out += ["### Family %s" % fam, "", verdict_table(res)]
     out += ["- Tuning: %s." % (st.tuning or "done; tuned.toml follows from the tuning runs "

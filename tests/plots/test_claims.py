@@ -305,6 +305,7 @@ class ConfirmatoryTest(TempDirTest):
             self.plan, R.load_root(self.root, quiet=True, suites=set(report.PILOT_SUITES)),
             0.001)[0]}
         conf = {r.claim.id: r.verdict for r in self.study().results["primary"]}
+        self.assertIn("made on AMD EPYC (the bits do not depend on the CPU)", md)
         self.assertEqual(conf["d3"], claims.FAILS)
         self.assertNotEqual(pilot["d3"], claims.FAILS)  # paper_like_root: every claim holds
         section = md.split("### Against the pilot")[1].split("##")[0]
