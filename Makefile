@@ -47,7 +47,7 @@ endef
 # The quick suite's report: its comparison split is 4 x 15 (suites/quick.toml).
 QUICK_FLAGS := --compare-split 4,15
 
-.PHONY: deps build test ci golden bench bench-baseline clean params-doc schema-doc reproduce reproduce-quick plots
+.PHONY: deps build test ci golden bench bench-communication bench-baseline clean params-doc schema-doc reproduce reproduce-quick plots
 
 deps:
 	@bash ci/deps.sh $(DEPS)
@@ -135,6 +135,20 @@ example-iql-pareto:
 	  --out plots/out/example-iql $(QUICK_FLAGS) --suites quick > /dev/null
 
 # Make the last `make bench` the committed baseline (say in the commit on what machine).
+# What the communication study's limits and channel cost, as ratios within one run
+# (results/bench/communication.md; docs/communication-plan.md, "Cost").
+COMMUNICATION_RATIOS = BM_EnvStepLimits/sensor_noise_0_1=BM_EnvStep BM_EnvStepLimits/actuator_failure_0_2=BM_EnvStep \
+	BM_ShareChannel/fp16=BM_Share BM_ShareChannel/int8=BM_Share BM_ShareChannel/top_0_01=BM_Share
+bench-communication: build
+	@mkdir -p results/bench
+	$(BUILD)/forage_bench --benchmark_filter='BM_EnvStep|BM_Share' --benchmark_repetitions=5 \
+	  --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true \
+	  --benchmark_out=results/bench/communication.json.tmp --benchmark_out_format=json > /dev/null
+	mv results/bench/communication.json.tmp results/bench/communication.json
+	$(PYTHON) ci/bench_ratios.py results/bench/communication.json $(COMMUNICATION_RATIOS) > results/bench/communication.md.tmp
+	mv results/bench/communication.md.tmp results/bench/communication.md
+	@cat results/bench/communication.md
+
 bench-baseline:
 	cp results/bench/bench.json bench/baseline.json
 

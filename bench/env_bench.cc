@@ -11,6 +11,7 @@ namespace forage {
 namespace {
 
 struct PaperWorld {
+  explicit PaperWorld(WorldConfig c = {}) : config(c) { Reset(); }
   WorldConfig config;
   World world{config};
   WorldStreams streams{0, "bench"};
@@ -21,7 +22,6 @@ struct PaperWorld {
   std::vector<float> obs = std::vector<float>(5 * world.observation_size());
   int step = 0;
 
-  PaperWorld() { Reset(); }
   void Reset() {
     world.Reset(world.num_allies(), false, streams.spawn, streams.resources);
     step = 0;
@@ -30,8 +30,7 @@ struct PaperWorld {
 
 // One full time step: greedy choices for the 5 adversaries, random team moves, the joint
 // step, and the 5 team observations written. A reset every 200 steps is included.
-void BM_EnvStep(benchmark::State& state) {
-  PaperWorld w;
+void StepLoop(benchmark::State& state, PaperWorld& w) {
   for (auto _ : state) {
     for (AgentId id = 0; id < w.world.num_agents(); ++id) {
       w.actions[id] = w.world.role(id) == Role::kAdversary
@@ -48,7 +47,24 @@ void BM_EnvStep(benchmark::State& state) {
   }
   state.counters["steps_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
+
+void BM_EnvStep(benchmark::State& state) {
+  PaperWorld w;
+  StepLoop(state, w);
+}
 BENCHMARK(BM_EnvStep);
+
+// The same step with the robots' limits on every agent (env.limits_apply_to "all"): the
+// communication study's levels, against BM_EnvStep in the same run.
+void BM_EnvStepLimits(benchmark::State& state, double sensor_noise, double actuator_failure) {
+  WorldConfig c;
+  c.env.sensor_noise = sensor_noise;
+  c.env.actuator_failure = actuator_failure;
+  PaperWorld w(c);
+  StepLoop(state, w);
+}
+BENCHMARK_CAPTURE(BM_EnvStepLimits, sensor_noise_0_1, 0.1, 0.0);
+BENCHMARK_CAPTURE(BM_EnvStepLimits, actuator_failure_0_2, 0.0, 0.2);
 
 void BM_Observe(benchmark::State& state) {
   PaperWorld w;

@@ -127,6 +127,20 @@ void BM_Share(benchmark::State& state) {
 }
 BENCHMARK(BM_Share)->Unit(benchmark::kMillisecond);
 
+// The same sharing over a limited channel ([channel]): every ally's share encoded (and
+// for a sparse one, the largest changes found), the communication study's levels.
+void BM_ShareChannel(benchmark::State& state, const char* precision, double top_fraction) {
+  Config c;
+  c.channel.precision = precision;
+  c.channel.top_fraction = top_fraction;
+  learn::SharingTeam team(learn::TeamSettingsFor(c, 0), c.mutation, c.channel);
+  int lifetime = 0;
+  for (auto _ : state) team.EndLifetime(lifetime++);
+}
+BENCHMARK_CAPTURE(BM_ShareChannel, fp16, "fp16", 1.0)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ShareChannel, int8, "int8", 1.0)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ShareChannel, top_0_01, "fp32", 0.01)->Unit(benchmark::kMillisecond);
+
 // One whole training time step of an approach, after the warm-up, at the paper's sizes.
 void BM_TrainingStep(benchmark::State& state, const char* approach) {
   Config c;
