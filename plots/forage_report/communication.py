@@ -121,14 +121,19 @@ def cells_of(run, cells):
 
 
 def sort_runs(plan, runs, cells, committed):
-    """({plan cell: {seed: run}}, [(run, why)]) of the runs that count and the others."""
-    counted, dropped = {c: {} for c in cells}, []
+    """({plan cell: {seed: run}}, [(run, why)]) of the runs that count and the others. A
+    copy (the same config_sha256) is one run with its original, taken after the checks so
+    that a copy that counts stands in for an original that does not."""
+    counted, dropped, passing = {c: {} for c in cells}, [], []
     for r in runs:
         why = run_problem(plan, r, committed)
         mine, why = ([], why) if why else cells_of(r, cells)
         if why:
             dropped.append((r, why))
-        for c in mine:
+        else:
+            passing.append(r)
+    for r in R.dedupe(passing):
+        for c in cells_of(r, cells)[0]:
             if r.seed in counted[c]:
                 dropped.append((r, "a second run of cell %s seed %s (%s counts)" % (
                     c, r.seed, counted[c][r.seed].path)))
@@ -223,7 +228,7 @@ def study(plan, runs, notes=(), stopped=False):
 
 def load(root, plan, stopped=False):
     """The Study of the plan's runs under root; an external run is no run of the study."""
-    runs, notes, _ = R.unique_runs(root, suites=set(SUITES), need_eval=True)
+    runs, notes, _ = R.unique_runs(root, suites=set(SUITES), need_eval=True, keep_copies=True)
     notes = [n for n in notes if "left out" not in n]
     notes += ["%s: an external run (%s), not a run of the study" % (r.path, r.approach)
               for r in runs if r.external]

@@ -452,13 +452,14 @@ def dedupe(runs):
     return list(by_sha.values())
 
 
-def unique_runs(root, suites=None, need_eval=False):
+def unique_runs(root, suites=None, need_eval=False, keep_copies=False):
     """(runs, notes, n_found): every complete run under root whose files check out (of
     `suites` only, when given, by manifest "suite": the others' files are not checked),
     deduplicated by config_sha256 preferring the original (no same_as), then the first
     path; n_found counts the complete runs before deduplication.
     need_eval: drop (with a note saying why) the runs whose evaluation cannot be used
-    (eval_problem), before deduplication, so an intact copy stands in for a damaged one."""
+    (eval_problem), before deduplication, so an intact copy stands in for a damaged one.
+    keep_copies: no deduplication (a caller that drops runs first dedupes after)."""
     notes = []
     runs = []
     other_suites = 0
@@ -480,7 +481,7 @@ def unique_runs(root, suites=None, need_eval=False):
     if other_suites:
         notes.append("%d run(s) of suites other than %s left out" % (
             other_suites, ", ".join(sorted(suites))))
-    return dedupe(runs), notes, len(runs)
+    return (runs if keep_copies else dedupe(runs)), notes, len(runs)
 
 
 def largest_family(runs, free_keys=VARIED_KEYS):

@@ -121,6 +121,16 @@ class CommunicationStudyTest(TempDirTest):
         st = self.study()
         self.assertEqual((st.dropped, [len(st.runs[c]) for c in PERFECT]), ([], [1, 1, 1]))
 
+    def test_a_run_that_counts_stands_in_for_an_identical_one_that_does_not(self):
+        d = self.run_of("channel/fp32,loss-0", 200, manifest={"git_commit": "c" * 40 + "-dirty"})
+        import json
+        with open(os.path.join(d, "manifest.json")) as f:
+            sha = json.load(f)["config_sha256"]
+        self.run_of("sparse/top-1", 200, manifest={"config_sha256": sha})
+        st = self.study()
+        self.assertEqual({c: st.seeds.get(c) for c in PERFECT}, {c: [200] for c in PERFECT})
+        self.assertEqual([w for _, w in st.dropped], ["commit %s-dirty is not a clean commit" % ("c" * 40)])
+
     def complete_root(self, skip=()):
         for i, seed in enumerate(self.plan.seeds):
             for cell in self.plan.cells:
