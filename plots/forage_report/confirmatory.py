@@ -162,7 +162,9 @@ def run_problem(plan, run, suite, commit, committed):
 
 
 def sort_runs(plan, runs, suites, commit, committed):
-    """({part: [runs that count]}, [(run, why)] of the others)."""
+    """({part: [runs that count]}, [(run, why)] of the others). Copies (one config_sha256)
+    are one run, taken after the checks: one that counts stands in for an identical one
+    that does not, so runs is best read with unique_runs(keep_copies=True)."""
     keep, dropped = {MAIN: [], TIMING: [], TUNING: []}, []
     for r in runs:
         suite = suites.get(r.manifest.get("suite"))
@@ -173,7 +175,7 @@ def sort_runs(plan, runs, suites, commit, committed):
             dropped.append((r, why))
         else:
             keep[suite.part].append(r)
-    return keep, dropped
+    return {part: R.dedupe(rs) for part, rs in keep.items()}, dropped
 
 
 def mixed_defaults(runs, suites):

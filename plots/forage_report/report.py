@@ -325,8 +325,10 @@ def aggregates_section(data, seeds):
 def study(plan, root):
     """(the confirmatory.Study of the plan's runs under root, those runs). An external run
     (forage_env.evaluate's) of the plan's suites is no run of the study: a note names it."""
-    runs, notes, _ = R.unique_runs(root, suites=set(CONFIRMATORY_SUITES), need_eval=True)
-    tuning_runs, tnotes, _ = R.unique_runs(root, suites={TUNING_SUITE}, need_eval=True)
+    runs, notes, _ = R.unique_runs(root, suites=set(CONFIRMATORY_SUITES), need_eval=True,
+                                   keep_copies=True)
+    tuning_runs, tnotes, _ = R.unique_runs(root, suites={TUNING_SUITE}, need_eval=True,
+                                           keep_copies=True)
     notes = [n for n in notes + tnotes if "left out" not in n]
     notes += ["%s: an external run (%s), not a run of the confirmatory study" % (r.path, r.approach)
               for r in runs + tuning_runs if r.external]

@@ -104,7 +104,7 @@ def counted_runs(plan, root):
     """(the tuning runs under root that count in the study, [(run, why)] of the others,
     the reader's notes), by forage_report.confirmatory's checks."""
     from . import confirmatory
-    runs, notes, _ = R.unique_runs(root, suites={"tuning"}, need_eval=True)
+    runs, notes, _ = R.unique_runs(root, suites={"tuning"}, need_eval=True, keep_copies=True)
     commit, committed, why = confirmatory.plan_commit(plan.path)
     if why:
         return [], [(r, why) for r in runs], notes

@@ -222,6 +222,17 @@ class ConfirmatoryTest(TempDirTest):
         self.assertIn("one thread", self.why("confirmatory-timing", manifest={"threads": 2}))
         self.assertIn("none of the plan's suites", self.why("confirmatory-tuned"))
 
+    def test_a_run_that_counts_stands_in_for_an_identical_one_that_does_not(self):
+        d = self.run_of("confirmatory-approaches", "a-marl", "marl", 100,
+                        manifest={"git_commit": self.commit + "-dirty"})
+        with open(os.path.join(d, "manifest.json")) as f:
+            sha = json.load(f)["config_sha256"]
+        self.run_of("confirmatory-approaches", "marl", "marl", 100, manifest={"config_sha256": sha})
+        st = self.study()
+        self.assertEqual(st.seeds, {"marl": [100]})
+        self.assertEqual([why for _, why in st.dropped],
+                         ["commit %s-dirty is not the plan's commit %s" % (self.commit, self.commit)])
+
     def test_a_manifest_without_training_episodes_is_no_cell_at_all(self):
         d = self.run_of("confirmatory-timing", "t", "marl", 100,
                         manifest={"training_episodes": None})
