@@ -147,8 +147,13 @@ def measures(runs, episodes=None):
     bytes_shared (cost.csv)."""
     per = [celldata.run_measures(r, episodes) for r in runs]
     out = {m: np.array([p[m] for p in per if m in p]) for m in ("win_rate", "lead", "collection")}
-    out["bytes_shared"] = np.array([float((r.cost or {}).get("bytes_shared", math.nan))
-                                    for r in runs])
+    cost = [r.cost or {} for r in runs]
+    out["bytes_shared"] = np.array([float(c.get("bytes_shared", math.nan)) for c in cost])
+    # What a training episode sends, as the Pareto figure counts it: model copies and the
+    # centralised DQN's observations.
+    out["bytes_per_episode"] = np.array([
+        (float(c.get("bytes_shared", math.nan)) + float(c.get("central_obs_bytes", 0))) /
+        float(r.manifest.get("training_episodes") or math.nan) for c, r in zip(cost, runs)])
     return out
 
 
@@ -253,6 +258,7 @@ def cell_rows(plan, st):
                      "sd": float(np.std(m["win_rate"], ddof=1)) if len(runs) > 1 else math.nan,
                      "paper": stats.mean_ci(short["win_rate"], bounds=(0, 100)),
                      "collection": stats.mean_ci(m["collection"]), "bytes": m["bytes_shared"],
+                     "bytes_per_episode": m["bytes_per_episode"],
                      "values": m["win_rate"]})
     return rows
 

@@ -3,7 +3,9 @@ communication.cell_rows (no file is read here):
 
     channel   model sharing's win rate per seed over the channel: precision x loss, and
               the sparse shares (top_fraction), each cell's mean with its 95% t interval
-    bytes     the same cells' mean win rate against the bytes a run shares (log scale)
+    bytes     the same cells' mean win rate against the bytes a training episode sends
+              (log scale), beside the approaches with perfect robots (limits/*,none), with
+              the Pareto frontier of all of them
     limits    each approach's win rate per seed with perfect robots, sensor noise and
               actuator failure
 
@@ -17,8 +19,11 @@ import numpy as np
 from . import render
 
 EXPLORATORY = "exploratory (docs/communication-plan.md)"
-LOSS_COLOURS = {"loss-0": "#0072B2", "loss-0.25": "#E69F00", "loss-0.5": "#CC79A7"}
-PRECISION_MARKERS = {"fp32": "o", "fp16": "s", "int8": "^"}
+# Colours and markers no approach has (render's rows), so the approaches drawn beside the
+# channel's cells are told apart from them.
+LOSS_COLOURS = {"loss-0": "#000000", "loss-0.25": "#56B4E9", "loss-0.5": "#D55E00"}
+PRECISION_MARKERS = {"fp32": "h", "fp16": "p", "int8": "v"}
+SPARSE_MARKER, SPARSE_COLOUR = "X", "0.35"
 
 
 def _jitter(n, width):
@@ -80,48 +85,104 @@ def draw_channel(rows, prefix):
     return render.save(fig, prefix)
 
 
-def draw_bytes(rows, prefix):
-    plt = render.pyplot()
-    fig, ax = plt.subplots(figsize=(7.6, 4.6))
-    seen = set()
+def bytes_points(rows):
+    """The bytes figure's points: the channel and sparse cells and the approaches with
+    perfect robots (limits/<approach>,none), each {label, kind, bytes (per training episode,
+    mean), win (CI), n}; sparse/top-1 and limits/sharing-10x40,none are channel/fp32,loss-0."""
+    pts = []
     for r in rows:
-        if not r["cell"].startswith(("channel/", "sparse/")) or r["cell"] == "sparse/top-1":
-            continue  # sparse/top-1 is channel/fp32,loss-0: the same runs
-        short = r["cell"].split("/", 1)[1]
-        b = r["bytes"][~np.isnan(r["bytes"])] if len(r["bytes"]) else r["bytes"]
-        if not r["n"] or not len(b) or not np.mean(b) > 0 or math.isnan(r["win"].est):
+        cell, n = r["cell"], r["n"]
+        b = r["bytes_per_episode"][~np.isnan(r["bytes_per_episode"])] if n else []
+        if not n or not len(b) or math.isnan(r["win"].est) or cell in SHARED:
             continue
-        x = float(np.mean(b))
-        if r["cell"].startswith("channel/"):
-            prec, loss = short.split(",")
-            kw = dict(marker=PRECISION_MARKERS.get(prec, "o"), color=LOSS_COLOURS.get(loss, "0.3"))
-            label = "%s, %s" % (prec, loss)
-            # A lost share was sent: the losses of one precision send the same bytes, so
-            # they are drawn a little apart.
-            x *= 10 ** (0.02 * (list(LOSS_COLOURS).index(loss) - 1)) if loss in LOSS_COLOURS else 1
+        short = cell.split("/", 1)[1]
+        if cell.startswith("channel/"):
+            kind, label = "channel", short.replace(",", ", ")
+        elif cell.startswith("sparse/"):
+            kind, label = "sparse", short
+        elif cell.startswith("limits/") and short.endswith(",none"):
+            kind, label = "approach", short.split(",")[0]
         else:
-            kw = dict(marker="D", color="0.25")
-            label = "sparse (fp32, no loss)"
-            ax.annotate(short, (x, r["win"].est), xytext=(0, 9), textcoords="offset points",
-                        ha="center", fontsize=6.5, color="0.25")
-        ax.errorbar([x], [r["win"].est], yerr=np.array(r["win"].err()).reshape(2, 1), fmt="none",
+            continue
+        pts.append({"cell": cell, "kind": kind, "label": label, "bytes": float(np.mean(b)),
+                    "win": r["win"], "n": n})
+    return pts
+
+
+def frontier(pts):
+    """The cells of the Pareto frontier: no other point wins as much or more for no more
+    bytes, one of the two strictly."""
+    return {p["cell"] for p in pts if not any(
+        q["bytes"] <= p["bytes"] and q["win"].est >= p["win"].est and
+        (q["bytes"] < p["bytes"] or q["win"].est > p["win"].est) for q in pts)}
+
+
+def _marker(p):
+    if p["kind"] == "channel":
+        prec, loss = p["label"].split(", ")
+        return PRECISION_MARKERS.get(prec, "o"), LOSS_COLOURS.get(loss, "0.3")
+    if p["kind"] == "sparse":
+        return SPARSE_MARKER, SPARSE_COLOUR
+    a = "sharing" if p["label"].startswith("sharing") else p["label"]
+    return render.APPROACH_MARKER[a], render.APPROACH_COLOUR[a]
+
+
+def draw_bytes(rows, prefix):
+    """Wins against the bytes a training episode sends (log), the approaches that send
+    nothing at a "0" left of a break, and the Pareto frontier of all the points."""
+    plt = render.pyplot()
+    pts = bytes_points(rows)
+    if not pts:
+        return []
+    nz = [p["bytes"] for p in pts if p["bytes"] > 0]
+    lo = math.floor(math.log10(min(nz))) if nz else 3
+    hi = math.ceil(math.log10(max(nz))) if nz else lo + 1
+    x0 = 10.0 ** (lo - 1)  # where "0 bytes" is drawn
+    on = frontier(pts)
+    fig, ax = plt.subplots(figsize=(9.0, 4.8))
+    seen = set()
+    for p in pts:
+        x = p["bytes"] if p["bytes"] > 0 else x0
+        if p["kind"] == "channel":
+            # The losses of one precision send the same bytes (a lost share was sent).
+            loss = p["label"].split(", ")[1]
+            x *= 10 ** (0.02 * (list(LOSS_COLOURS).index(loss) - 1)) if loss in LOSS_COLOURS else 1
+        marker, colour = _marker(p)
+        label = {"channel": p["label"], "sparse": "sparse (fp32, no loss)",
+                 "approach": "%s, perfect robots" % p["label"]}[p["kind"]]
+        ax.errorbar([x], [p["win"].est], yerr=np.array(p["win"].err()).reshape(2, 1), fmt="none",
                     **render.ERR)
-        ax.scatter([x], [r["win"].est], s=34, facecolors="white", edgecolors=kw["color"],
-                   marker=kw["marker"], linewidths=1.2, zorder=6,
+        ax.scatter([x], [p["win"].est], s=36, marker=marker, linewidths=1.2, zorder=6,
+                   facecolors=colour if p["cell"] in on else "white", edgecolors=colour,
                    label=None if label in seen else label)
         seen.add(label)
-    if not seen:
-        plt.close(fig)
-        return []
-    ns = sorted({r["n"] for r in rows if r["n"] and r["cell"].startswith(("channel/", "sparse/"))})
+        if p["kind"] == "sparse":
+            ax.annotate(p["label"], (x, p["win"].est), xytext=(0, 9), textcoords="offset points",
+                        ha="center", fontsize=6.5, color="0.25")
+    front = sorted((p for p in pts if p["cell"] in on), key=lambda p: p["bytes"])
+    xs = [p["bytes"] if p["bytes"] > 0 else x0 for p in front] + [10.0 ** (hi + 0.3)]
+    ys = [p["win"].est for p in front]
+    ax.step(xs, ys + ys[-1:], where="post", color="0.4", linestyle="--", linewidth=0.9,
+            zorder=2, label="Pareto frontier")
     ax.set_xscale("log")
+    ax.set_xlim(10.0 ** (lo - 1.5), 10.0 ** (hi + 0.3))
+    ticks = [x0] + [10.0 ** d for d in range(lo, hi + 1)]
+    ax.set_xticks(ticks)
+    ax.set_xticklabels(["0"] + ["$10^{%d}$" % d for d in range(lo, hi + 1)])
+    ax.minorticks_off()
+    xbreak = 10.0 ** (lo - 0.5)
+    ax.axvline(xbreak, color="0.6", linestyle=":", linewidth=0.8, zorder=0)
+    ax.annotate("//", (xbreak, 0), xycoords=("data", "axes fraction"), ha="center", va="center",
+                fontsize=10, annotation_clip=False, bbox=dict(facecolor="white", edgecolor="none",
+                                                              pad=0.5))
     ax.set_ylim(-3, 103)
-    ax.axhline(50, color="black", linestyle="--", linewidth=0.8, zorder=1)
-    ax.set_xlabel("bytes shared per run (cost.csv bytes_shared, mean over seeds; log scale)")
+    ax.axhline(50, color="black", linestyle=":", linewidth=0.7, zorder=1)
+    ax.set_xlabel("bytes sent per training episode (cost.csv bytes_shared + central_obs_bytes"
+                  " / training episodes; mean; log)\nleft of // : 0 bytes, nothing sent")
     ax.set_ylabel("evaluation episodes won (%, mean with 95% t CI)")
-    ax.set_title("Win rate against the bytes a run sends, %s a cell\n%s; the losses of one "
-                 "precision send the same bytes\n(a lost share was sent) and are drawn "
-                 "slightly apart" % (render.seeds(ns), EXPLORATORY))
+    ax.set_title("Wins against the bytes sent, %s a cell, %s\nfilled: on the Pareto frontier; "
+                 "the losses of one precision send the same bytes and are drawn slightly apart"
+                 % (render.seeds([p["n"] for p in pts]), EXPLORATORY))
     ax.grid(**render.GRID)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
     fig.tight_layout()
@@ -166,7 +227,7 @@ def draw(plan, st, rows, out):
     channel = ran(rows, "channel/") + ran(rows, "sparse/")
     if channel:
         written += draw_channel(channel, os.path.join(out, "channel"))
-        written += draw_bytes(channel, os.path.join(out, "bytes"))
+        written += draw_bytes(channel + ran(rows, "limits/"), os.path.join(out, "bytes"))
     if ran(rows, "limits/"):
         written += draw_limits(ran(rows, "limits/"), os.path.join(out, "limits"))
     return written

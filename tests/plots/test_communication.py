@@ -139,8 +139,10 @@ class CommunicationStudyTest(TempDirTest):
                 v = self.cells[cell][1]
                 full = {"fp32": 6.6e7, "fp16": 3.3e7, "int8": 1.7e7}[v[("channel", "precision")]]
                 top = v[("channel", "top_fraction")]
+                sent = full if top == 1 else 2 * full * top
                 self.run_of(cell, seed, WINS.get(cell, 360) + (i % 5) * 5,
-                            cost={"bytes_shared": full if top == 1 else 2 * full * top})
+                            cost={"bytes_shared": 0 if "sharing" not in cell and
+                                  cell.startswith("limits/") else sent})
 
     def test_complete_gives_the_plans_verdicts_report_and_figures(self):
         self.complete_root()
@@ -169,6 +171,15 @@ class CommunicationStudyTest(TempDirTest):
         self.assertIn("%d of %d" % (len(self.plan.seeds), len(self.plan.seeds)), text)
         with open(out + ".csv") as f:
             self.assertEqual(sum(1 for _ in f), 1 + len(self.plan.claims))
+        figs = communication.communication_figures
+        pts = {p["cell"]: p for p in figs.bytes_points(communication.cell_rows(self.plan, st))}
+        # The perfect cell once, the approaches with perfect robots beside the channel's cells.
+        self.assertNotIn("sparse/top-1", pts)
+        self.assertEqual((pts["channel/fp32,loss-0"]["bytes"], pts["limits/marl,none"]["bytes"]),
+                         (6.6e7 / 400, 0.0))
+        self.assertNotIn("limits/marl,sensor-0.1", pts)
+        # MARL sends nothing and wins the most: it alone is on the frontier.
+        self.assertEqual(figs.frontier(list(pts.values())), {"limits/marl,none"})
         self.assertEqual(sorted(os.path.basename(w) for w in written),
                          ["bytes.pdf", "bytes.png", "channel.pdf", "channel.png", "limits.pdf",
                           "limits.png"])
