@@ -296,6 +296,31 @@ def _cells_section(plan, rows):
     return out
 
 
+def shrink_summary(plan, st, rows):
+    """How far the channel shrinks, in the plan's words: the channel and sparse cells whose
+    drop is shown to be under the margin (their claim "does not hold", or "holds, by less
+    than the margin"), the fewest bytes per training episode among them; [] until the
+    channel family is decided."""
+    if "channel" not in st.results:
+        return []
+    sent = {r["cell"]: float(np.nanmean(r["bytes_per_episode"])) for r in rows
+            if r["n"] and len(r["bytes_per_episode"])}
+    within = [(sent.get(r.claim.parts[0].cells[1], math.nan), r.claim.parts[0].cells[1], r.verdict)
+              for r in st.results["channel"] if r.verdict in (claims.FAILS, claims.BOTH)]
+    margin = st.results["channel"][0].claim.margin
+    if not within:
+        return ["- How far the channel shrinks: no degraded channel is shown to cost less than "
+                "%g points of wins." % margin, ""]
+    b, cell, verdict = min(within)
+    full = sent.get("channel/fp32,loss-0", math.nan)
+    return ["- How far the channel shrinks: %d of the %d degraded channels are shown to cost "
+            "less than %g points of wins (%s); the one sending least, %s, sends %.0f bytes a "
+            "training episode, %.2g%% of the perfect channel's %.0f (its claim: %s)." % (
+                len(within), len(st.results["channel"]), margin,
+                ", ".join(c for _, c, _ in sorted(within)), cell, b, 100 * b / full, full, verdict),
+            ""]
+
+
 def report_lines(plan, st, root):
     commit, _, why = confirmatory.plan_commit(plan.path)
     out = ["# The communication study (exploratory)", "",
@@ -320,7 +345,8 @@ def report_lines(plan, st, root):
         out += ["- Runs that count: %d distinct (the perfect cells share theirs), from commit(s) "
                 "%s, on %s; portable numerics." % (n, ", ".join(c[:12] for c in st.commits),
                                                    ", ".join(st.cpus)), ""]
-    out += ["## Verdicts", ""] + _claims_section(plan, st) + [""]
+    out += ["## Verdicts", ""] + shrink_summary(plan, st, cell_rows(plan, st)) + \
+        _claims_section(plan, st) + [""]
     out += _cells_section(plan, cell_rows(plan, st)) + [""]
     if st.dropped:
         out += ["## Runs of the study's suites that do not count (%d)" % len(

@@ -165,6 +165,12 @@ class CommunicationStudyTest(TempDirTest):
             text = f.read()
         self.assertIn("**Complete**", text)
         self.assertIn("| ch-int8-l0.5 |", text)
+        # fp16 at no loss costs nothing (does not hold); the losses and int8 cost 2 points
+        # (by less than the margin); int8 at 0.5 costs 30. top 0.001 sends least.
+        self.assertIn("How far the channel shrinks: 10 of the 11 degraded channels are shown "
+                      "to cost less than 10 points of wins", text)
+        self.assertIn("sparse/top-0.001, sends 330 bytes a training episode, 0.2% of the "
+                      "perfect channel's 165000 (its claim: holds, by less than the margin)", text)
         # A graceful contrast names its four cells with their signs.
         self.assertIn("win_rate limits/marl,none - limits/marl,sensor-0.1 - "
                       "limits/sharing-10x40,none + limits/sharing-10x40,sensor-0.1: 30.0", text)
