@@ -103,7 +103,7 @@ bench: build
 	$(PYTHON) ci/bench_modes.py results/bench/modes.md results/bench/modes.tmp/*.json
 	@rm -rf results/bench/modes.tmp
 	PYTHONPATH=$(BUILD)/python $(PYTHON) bench/python_env.py $(BUILD)/forage_bench results/bench/python_env.md
-BENCH_MODES_FILTER = BM_Forward1$$|BM_ForwardTeamBatched|BM_Update|BM_Share|BM_TrainingStep
+BENCH_MODES_FILTER = BM_Forward1$$|BM_ForwardTeamBatched|BM_Update|BM_Share$$|BM_TrainingStep
 
 # The Python example (docs/python.md): independent DQN from Python on the quick world at its
 # suite's settings, on 8 worlds at once, then its evaluation worlds; the learning curve and
@@ -134,7 +134,6 @@ example-iql-pareto:
 	PYTHONPATH=plots $(PYTHON) -m forage_report pareto --root $(BUILD)/example-iql-root \
 	  --out plots/out/example-iql $(QUICK_FLAGS) --suites quick > /dev/null
 
-# Make the last `make bench` the committed baseline (say in the commit on what machine).
 # What the communication study's limits and channel cost, as ratios within one run
 # (results/bench/communication.md; docs/communication-plan.md, "Cost").
 COMMUNICATION_RATIOS = BM_EnvStepLimits/sensor_noise_0_1=BM_EnvStep BM_EnvStepLimits/actuator_failure_0_2=BM_EnvStep \
@@ -149,6 +148,7 @@ bench-communication: build
 	mv results/bench/communication.md.tmp results/bench/communication.md
 	@cat results/bench/communication.md
 
+# Make the last `make bench` the committed baseline (say in the commit on what machine).
 bench-baseline:
 	cp results/bench/bench.json bench/baseline.json
 

@@ -23,7 +23,7 @@ struct PaperWorld {
   int step = 0;
 
   void Reset() {
-    world.Reset(world.num_allies(), false, streams.spawn, streams.resources);
+    world.Reset(world.num_allies(), false, streams);  // an episode's reset, with its sensor key
     step = 0;
   }
 };

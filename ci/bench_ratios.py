@@ -39,17 +39,20 @@ def main(argv):
         data = json.load(f)
     m = medians(data)
     ctx = data.get("context", {})
-    print("| benchmark | median CPU | reference | its median CPU | ratio | noise (CV) |")
-    print("|---|---|---|---|---|---|")
+    rows = []
     for pair in argv[2:]:
         name, ref = pair.split("=", 1)
-        if name not in m or ref not in m:
-            print("bench_ratios: %s has no aggregates of %s" % (argv[1], name if name not in m else ref),
-                  file=sys.stderr)
+        missing = [b for b in (name, ref) if b not in m or m[b][0] is None]
+        if missing:
+            print("bench_ratios: %s has no median of %s (run with --benchmark_repetitions)"
+                  % (argv[1], missing[0]), file=sys.stderr)
             return 2
         (t, cv), (r, rcv) = m[name], m[ref]
-        print("| %s | %s | %s | %s | %.2f | %.1f%% |" % (name, fmt(t), ref, fmt(r), t / r,
-                                                       100 * max(cv, rcv)))
+        rows.append("| %s | %s | %s | %s | %.2f | %.1f%% |" % (name, fmt(t), ref, fmt(r), t / r,
+                                                             100 * max(cv, rcv)))
+    print("| benchmark | median CPU | reference | its median CPU | ratio | noise (CV) |")
+    print("|---|---|---|---|---|---|")
+    print("\n".join(rows))
     print()
     print("One run of %s on %s (%s CPUs), %s; median of interleaved repetitions." % (
         ctx.get("executable", "forage_bench"), ctx.get("host_name", "?"), ctx.get("num_cpus", "?"),

@@ -192,7 +192,7 @@ def stop_problem(plan, cells, seeds, used):
 
 
 def study(plan, runs, notes=(), stopped=False):
-    """The Study of the plan from runs (of its suites, deduplicated by config_sha256).
+    """The Study of the plan from runs (of its suites, copies included: sort_runs dedupes).
     stopped: the study stopped short, by whole suites (docs/communication-plan.md): the
     cells of a suite no run names are without data, and Holm runs over what was tested."""
     s = Study(PLANNED, notes=list(notes), stopped=stopped)
@@ -303,21 +303,25 @@ def shrink_summary(plan, st, rows):
     channel family is decided."""
     if "channel" not in st.results:
         return []
-    sent = {r["cell"]: float(np.nanmean(r["bytes_per_episode"])) for r in rows
-            if r["n"] and len(r["bytes_per_episode"])}
-    within = [(sent.get(r.claim.parts[0].cells[1], math.nan), r.claim.parts[0].cells[1], r.verdict)
-              for r in st.results["channel"] if r.verdict in (claims.FAILS, claims.BOTH)]
+    sent = {r["cell"]: float(np.mean(b)) for r in rows
+            for b in [r["bytes_per_episode"][~np.isnan(r["bytes_per_episode"])]] if len(b)}
+    within = [(r.claim.parts[0].cells[1], r.verdict) for r in st.results["channel"]
+              if r.verdict in (claims.FAILS, claims.BOTH)]
     margin = st.results["channel"][0].claim.margin
+    head = "- How far the channel shrinks: "
     if not within:
-        return ["- How far the channel shrinks: no degraded channel is shown to cost less than "
-                "%g points of wins." % margin, ""]
-    b, cell, verdict = min(within)
-    full = sent.get("channel/fp32,loss-0", math.nan)
-    return ["- How far the channel shrinks: %d of the %d degraded channels are shown to cost "
-            "less than %g points of wins (%s); the one sending least, %s, sends %.0f bytes a "
-            "training episode, %.2g%% of the perfect channel's %.0f (its claim: %s)." % (
-                len(within), len(st.results["channel"]), margin,
-                ", ".join(c for _, c, _ in sorted(within)), cell, b, 100 * b / full, full, verdict),
+        return [head + "no degraded channel is shown to cost less than %g points of wins." %
+                margin, ""]
+    out = head + "%d of the %d degraded channels %s shown to cost less than %g points of wins " \
+        "(%s)" % (len(within), len(st.results["channel"]), "is" if len(within) == 1 else "are",
+                  margin, ", ".join(c for c, _ in within))
+    known = sorted((sent[c], c, v) for c, v in within if c in sent)
+    full = sent.get("channel/fp32,loss-0")
+    if not known or not full:
+        return [out + "; bytes sent not recorded for them all.", ""]
+    b, cell, verdict = known[0]
+    return [out + "; the one sending least, %s, sends %.0f bytes a training episode, %.3g%% of "
+            "the perfect channel's %.0f (its claim: %s)." % (cell, b, 100 * b / full, full, verdict),
             ""]
 
 
@@ -345,9 +349,9 @@ def report_lines(plan, st, root):
         out += ["- Runs that count: %d distinct (the perfect cells share theirs), from commit(s) "
                 "%s, on %s; portable numerics." % (n, ", ".join(c[:12] for c in st.commits),
                                                    ", ".join(st.cpus)), ""]
-    out += ["## Verdicts", ""] + shrink_summary(plan, st, cell_rows(plan, st)) + \
-        _claims_section(plan, st) + [""]
-    out += _cells_section(plan, cell_rows(plan, st)) + [""]
+    rows = cell_rows(plan, st)
+    out += ["## Verdicts", ""] + shrink_summary(plan, st, rows) + _claims_section(plan, st) + [""]
+    out += _cells_section(plan, rows) + [""]
     if st.dropped:
         out += ["## Runs of the study's suites that do not count (%d)" % len(
             {r.path for r, _ in st.dropped}), ""] + report._dropped_lines(st.dropped) + [""]

@@ -16,7 +16,7 @@ import os
 
 import numpy as np
 
-from . import render
+from . import pareto, render
 
 EXPLORATORY = "exploratory (docs/communication-plan.md)"
 # Colours and markers no approach has (render's rows), so the approaches drawn beside the
@@ -110,11 +110,9 @@ def bytes_points(rows):
 
 
 def frontier(pts):
-    """The cells of the Pareto frontier: no other point wins as much or more for no more
-    bytes, one of the two strictly."""
-    return {p["cell"] for p in pts if not any(
-        q["bytes"] <= p["bytes"] and q["win"].est >= p["win"].est and
-        (q["bytes"] < p["bytes"] or q["win"].est > p["win"].est) for q in pts)}
+    """The cells on the Pareto frontier of wins against bytes (pareto.frontier's rule)."""
+    on = pareto.frontier([p["bytes"] for p in pts], [p["win"].est for p in pts])
+    return {pts[i]["cell"] for i in on}
 
 
 def _marker(p):
@@ -134,10 +132,7 @@ def draw_bytes(rows, prefix):
     pts = bytes_points(rows)
     if not pts:
         return []
-    nz = [p["bytes"] for p in pts if p["bytes"] > 0]
-    lo = math.floor(math.log10(min(nz))) if nz else 3
-    hi = math.ceil(math.log10(max(nz))) if nz else lo + 1
-    x0 = 10.0 ** (lo - 1)  # where "0 bytes" is drawn
+    lo, hi, x0 = render.zero_log_span([p["bytes"] for p in pts], default_lo=3)  # x0: "0 bytes"
     on = frontier(pts)
     fig, ax = plt.subplots(figsize=(9.0, 4.8))
     seen = set()
@@ -166,15 +161,7 @@ def draw_bytes(rows, prefix):
             zorder=2, label="Pareto frontier")
     ax.set_xscale("log")
     ax.set_xlim(10.0 ** (lo - 1.5), 10.0 ** (hi + 0.3))
-    ticks = [x0] + [10.0 ** d for d in range(lo, hi + 1)]
-    ax.set_xticks(ticks)
-    ax.set_xticklabels(["0"] + ["$10^{%d}$" % d for d in range(lo, hi + 1)])
-    ax.minorticks_off()
-    xbreak = 10.0 ** (lo - 0.5)
-    ax.axvline(xbreak, color="0.6", linestyle=":", linewidth=0.8, zorder=0)
-    ax.annotate("//", (xbreak, 0), xycoords=("data", "axes fraction"), ha="center", va="center",
-                fontsize=10, annotation_clip=False, bbox=dict(facecolor="white", edgecolor="none",
-                                                              pad=0.5))
+    render.zero_log_axis(ax, lo, hi)
     ax.set_ylim(-3, 103)
     ax.axhline(50, color="black", linestyle=":", linewidth=0.7, zorder=1)
     ax.set_xlabel("bytes sent per training episode (cost.csv bytes_shared + central_obs_bytes"

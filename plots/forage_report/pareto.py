@@ -490,7 +490,7 @@ def draw(pts, out, name, title):
     """pareto.png/.pdf (name) of one learning rate's points; returns the files written."""
     plt = render.pyplot()
     from matplotlib.lines import Line2D
-    from matplotlib.ticker import FixedLocator, NullLocator
+    from matplotlib.ticker import FixedLocator
 
     ours = [p for p in pts if not p.get("external")]
     # External entries: a line more in the title and under the CPU axis.
@@ -557,25 +557,14 @@ def draw(pts, out, name, title):
 
     # Panel 2: bytes, log, with the zero-byte points left of a break in the axis.
     a2 = fig.add_subplot(outer[1], sharey=a1)
-    nz = [p["bytes"] for p in pts if p["bytes"] > 0]
-    lo_dec = math.floor(math.log10(min(nz))) if nz else 6
-    hi_dec = math.ceil(math.log10(max(nz))) if nz else lo_dec + 1
-    x0 = 10.0 ** (lo_dec - 1)  # where "0 bytes" is drawn
+    lo_dec, hi_dec, x0 = render.zero_log_span([p["bytes"] for p in pts])  # x0: "0 bytes"
     xb = [p["bytes"] if p["bytes"] > 0 else x0 for p in pts]
     a2.set_xscale("log")
     _draw_points(a2, pts, xb, None, "frontier_bytes")
     x_right2 = 10.0 ** (hi_dec + 0.35)
     a2.set_xlim(10.0 ** (lo_dec - 1.5), x_right2)
     _staircase(a2, pts, xb, "frontier_bytes", x_right2)
-    ticks = [x0] + [10.0 ** d for d in range(lo_dec, hi_dec + 1)]
-    a2.xaxis.set_major_locator(FixedLocator(ticks))
-    a2.xaxis.set_minor_locator(NullLocator())
-    a2.set_xticklabels(["0"] + ["$10^{%d}$" % d for d in range(lo_dec, hi_dec + 1)])
-    xbreak = 10.0 ** (lo_dec - 0.5)
-    a2.axvline(xbreak, color="0.6", linestyle=":", linewidth=0.8, zorder=0)
-    a2.annotate("//", (xbreak, 0), xycoords=("data", "axes fraction"), ha="center",
-                va="center", fontsize=10, annotation_clip=False,
-                bbox=dict(facecolor="white", edgecolor="none", pad=0.5))  # the break mark
+    render.zero_log_axis(a2, lo_dec, hi_dec)
     a2.set_xlabel("bytes communicated per training (cost.csv bytes_shared + central_obs_bytes;"
                   " log)\nleft of // : 0 bytes, nothing communicated (0 has no place on a log "
                   "axis)")

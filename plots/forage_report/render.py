@@ -3,6 +3,7 @@ renamed), and the figure style."""
 
 import csv
 import io
+import math
 import os
 import zlib
 
@@ -185,6 +186,29 @@ def ci_bars(ax, xs, cis, horizontal=False, note=True, fontsize=6.5, **kw):
             t = mtransforms.blended_transform_factory(ax.transData, ax.transAxes)
             ax.text(x, 0.02, why(ci, short=True), transform=t, rotation=90, ha="center",
                     va="bottom", fontsize=fontsize, color="0.25", zorder=6, bbox=box)
+
+
+def zero_log_span(values, default_lo=6):
+    """(lo, hi, x0) of a log axis over the positive values: its decades lo..hi, and x0, a
+    decade below lo, where a 0 (which has no place on a log axis) is drawn."""
+    nz = [v for v in values if v > 0]
+    lo = math.floor(math.log10(min(nz))) if nz else default_lo
+    hi = math.ceil(math.log10(max(nz))) if nz else lo + 1
+    return lo, hi, 10.0 ** (lo - 1)
+
+
+def zero_log_axis(ax, lo, hi):
+    """The ticks of zero_log_span's axis ("0" at x0, then the decades) and the break (//)
+    between the 0 and the first decade."""
+    from matplotlib.ticker import FixedLocator, NullLocator
+    ax.xaxis.set_major_locator(FixedLocator([10.0 ** (lo - 1)] + [10.0 ** d for d in range(lo, hi + 1)]))
+    ax.xaxis.set_minor_locator(NullLocator())
+    ax.set_xticklabels(["0"] + ["$10^{%d}$" % d for d in range(lo, hi + 1)])
+    xbreak = 10.0 ** (lo - 0.5)
+    ax.axvline(xbreak, color="0.6", linestyle=":", linewidth=0.8, zorder=0)
+    ax.annotate("//", (xbreak, 0), xycoords=("data", "axes fraction"), ha="center",
+                va="center", fontsize=10, annotation_clip=False,
+                bbox=dict(facecolor="white", edgecolor="none", pad=0.5))  # the break mark
 
 
 def _finite(v):

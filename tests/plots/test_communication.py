@@ -271,6 +271,22 @@ class CommunicationStudyTest(TempDirTest):
         suite.keys[("env", "size")] = 100
         self.assertIn("env.size is missing", conf.config_problem(R.Run(self.tmp, {"config": {}}), suite))
 
+    def test_how_far_the_channel_shrinks_with_equal_or_unrecorded_bytes(self):
+        import numpy as np
+        fam = self.plan.family("channel")
+        results = [claims.ClaimResult(c, verdict=claims.FAILS if c.id == "ch-fp32-l0.25"
+                                      else claims.HOLDS) for c in fam]
+        st = communication.Study(communication.COMPLETE, results={"channel": results})
+        rows = [{"cell": "channel/fp32,loss-0", "bytes_per_episode": np.array([165000.0])},
+                {"cell": "channel/fp32,loss-0.25", "bytes_per_episode": np.array([165000.0])}]
+        text = "".join(communication.shrink_summary(self.plan, st, rows))
+        # A lossy fp32 channel sends what the perfect one sends: 100%, not 1e+02%.
+        self.assertIn("1 of the 11 degraded channels is shown", text)
+        self.assertIn("sends 165000 bytes a training episode, 100% of the perfect", text)
+        rows[1]["bytes_per_episode"] = np.array([np.nan])
+        self.assertIn("bytes sent not recorded",
+                      "".join(communication.shrink_summary(self.plan, st, rows)))
+
     def test_the_shipped_plan_reads_its_suites(self):
         plan = planmod.load(communication.PLAN if os.path.isabs(communication.PLAN)
                             else os.path.join(REPO, communication.PLAN))
