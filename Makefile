@@ -220,7 +220,7 @@ reproduce-quick: build
 plots: deps
 	$(call report,results,plots/out,results/claims,--suites $(PAPER_SUITE_NAMES),figures claims pareto,lines)
 	$(call compute_report,results)
-	PYTHONPATH=plots $(PYTHON) -m forage_report communication --root results --out results/communication --figures plots/out/communication
+	$(COMMUNICATION_REPORT)
 
 
 clean:
@@ -339,6 +339,11 @@ confirmatory-timing: deps
 # (a run counts in the study only when its commit is clean); the estimate is printed first.
 .PHONY: communication communication-report
 COMMUNICATION := suites/communication
+# yes: the study stopped short by whole suites (docs/communication-plan.md), a decision to
+# commit here with the report it changes, so that make plots keeps reading it so.
+COMMUNICATION_STOPPED ?=
+COMMUNICATION_REPORT = PYTHONPATH=plots $(PYTHON) -m forage_report communication --root results \
+	--out results/communication --figures plots/out/communication $(if $(COMMUNICATION_STOPPED),--stopped)
 communication: build
 	@if $(BUILD)/forage --version | head -n 1 | grep -Eq -- '-dirty|unknown'; then \
 	  echo "communication: $(BUILD)/forage is not built from a clean commit: commit first" >&2; exit 2; fi
@@ -348,4 +353,4 @@ communication: build
 	$(MAKE) communication-report
 
 communication-report: deps
-	PYTHONPATH=plots $(PYTHON) -m forage_report communication --root results --out results/communication --figures plots/out/communication
+	$(COMMUNICATION_REPORT)

@@ -18,7 +18,9 @@ n=$(ls "$out/figures"/*.png 2>/dev/null | wc -l)
 [ -s "$out/claims.md" ] && [ "$n" -gt 0 ] || { echo "1 passed, 1 failed"; exit 1; }
 # The communication study's report (no date in it) is the one committed: make plots was run
 # after the last change to its code or its runs.
-report communication --root results --out "$out/communication" --figures "" \
+# Read as the Makefile reads it: stopped short only where COMMUNICATION_STOPPED says so.
+stopped=$(sed -n 's/^COMMUNICATION_STOPPED ?= *//p' Makefile)
+report communication --root results --out "$out/communication" --figures "" ${stopped:+--stopped} \
   > "$out/communication.log" 2>&1 &&
   cmp "$out/communication.md" results/communication.md &&
   cmp "$out/communication.csv" results/communication.csv ||
