@@ -124,16 +124,16 @@ def sort_runs(plan, runs, cells, committed):
     """({plan cell: {seed: run}}, [(run, why)]) of the runs that count and the others. A
     copy (the same config_sha256) is one run with its original, taken after the checks so
     that a copy that counts stands in for an original that does not."""
-    counted, dropped, passing = {c: {} for c in cells}, [], []
+    counted, dropped, passing = {c: {} for c in cells}, [], {}
     for r in runs:
         why = run_problem(plan, r, committed)
         mine, why = ([], why) if why else cells_of(r, cells)
         if why:
             dropped.append((r, why))
         else:
-            passing.append(r)
-    for r in R.dedupe(passing):
-        for c in cells_of(r, cells)[0]:
+            passing[r.path] = mine
+    for r in R.dedupe([r for r in runs if r.path in passing]):
+        for c in passing[r.path]:
             if r.seed in counted[c]:
                 dropped.append((r, "a second run of cell %s seed %s (%s counts)" % (
                     c, r.seed, counted[c][r.seed].path)))
