@@ -178,6 +178,13 @@ def draw_profiles(rows, title, prefix):
     return render.save(fig, prefix)
 
 
+def _inside(x, lo, hi):
+    """The alignment that keeps a label at x inside the axis lo..hi: it runs away from the
+    nearer edge when x is within a sixth of the range of it."""
+    edge = (hi - lo) / 6
+    return "left" if x < lo + edge else "right" if x > hi - edge else "center"
+
+
 def draw_aggregates(iqm, poi, title, prefix):
     plt = render.pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11.5, 0.5 * max(len(iqm), len(poi)) + 2.4),
@@ -191,7 +198,8 @@ def draw_aggregates(iqm, poi, title, prefix):
     for yi, r in zip(y, iqm):
         a1.annotate(r["ci"].fmt(1) if not render.why(r["ci"]) else "%.1f (%s)" % (
             r["ci"].est, render.why(r["ci"]).replace("\n", " ")), (r["ci"].est, yi),
-            xytext=(0, -9), textcoords="offset points", ha="center", va="top", fontsize=7)
+            xytext=(0, -9), textcoords="offset points", ha=_inside(r["ci"].est, 0, 100),
+            va="top", fontsize=7)
     a1.set_yticks(y)
     a1.set_yticklabels(["%s\n(n=%d)" % (r["label"], r["n"]) for r in iqm])
     a1.set_xlim(-4, 104)
@@ -207,8 +215,8 @@ def draw_aggregates(iqm, poi, title, prefix):
         c = r["ci"]
         note = render.why(c).replace("\n", " ")
         a2.annotate(c.fmt(2) if not note else "%.2f (%s)" % (c.est, note), (c.est, yi),
-                    xytext=(0, -9), textcoords="offset points", ha="center", va="top",
-                    fontsize=7)
+                    xytext=(0, -9), textcoords="offset points", ha=_inside(c.est, 0, 1),
+                    va="top", fontsize=7)
     a2.set_yticks(y)
     a2.set_yticklabels(["P(%s > %s)\n(n = %d vs %d)" % (r["x_label"], r["y_label"], r["n_x"],
                                                          r["n_y"]) for r in poi])

@@ -135,6 +135,21 @@ class PaperLikeTest(synth.TempDirTest):
             self.assertAlmostEqual(float(poi[x, y]["estimate"]), pairs_beat(wx, wy), places=5)
             self.assertEqual((poi[x, y]["n_x"], poi[x, y]["n_y"]), ("5", "5"))
 
+    def test_aggregate_labels_stay_inside_their_axes(self):
+        # P(sharing > MARL) is 0 and P(MARL > centralised) 1 here: labels at both edges.
+        iqm, poi = aggregate.aggregate_rows(self.ag, (10, 40))
+        self.assertEqual(sorted(r["ci"].est for r in poi)[::2], [0.0, 1.0])
+        cap = Captured()
+        with mock.patch.object(render, "save", cap):
+            aggregate.draw_aggregates(iqm, poi, "aggregates", os.path.join(self.tmp, "ag"))
+        fig = dict(cap.figs)["ag"]
+        r = fig.canvas.get_renderer()
+        for ax in fig.axes:
+            box = ax.get_window_extent(r)
+            for t in ax.texts:
+                e = t.get_window_extent(r)
+                self.assertTrue(box.x0 <= e.x0 and e.x1 <= box.x1, (t.get_text(), e, box))
+
     def test_step_ratio_is_the_claims_cpu_ratio_with_fieller(self):
         # Seeds 5-9 of sharing 10x40 added later at three times the CPU: the ratio compares
         # the runs made together (seeds 0-4), as claim e1 does.
