@@ -77,13 +77,12 @@ def plan_cells(plan, suites):
 
 def disagreement(run, values):
     """The first key where the run's config differs from a cell's values, in words, or ""."""
-    missing = object()
-    for (t, k), want in sorted(values.items()):
-        got = run.config_value(t, k, missing)
-        if got is missing or not confirmatory._same(got, want):
-            return "%s.%s is %s, the cell's %r" % (
-                t, k, "missing" if got is missing else repr(got), want)
-    return ""
+    bad = run.disagreement(values)
+    if not bad:
+        return ""
+    t, k, got = bad
+    return "%s.%s is %s, the cell's %r" % (t, k, "missing" if got is R.MISSING else repr(got),
+                                           values[t, k])
 
 
 def run_problem(plan, run, committed):

@@ -114,25 +114,18 @@ def plan_suites(plan, folder=None):
     return out
 
 
-def _same(a, b):
-    if isinstance(a, bool) or isinstance(b, bool):
-        return a is b
-    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
-        return math.isclose(float(a), float(b), rel_tol=1e-12, abs_tol=0.0)
-    return a == b
-
-
 def config_problem(run, suite):
     """Why the run's config disagrees with its suite's keys and sweeps, or ""."""
+    bad = run.disagreement(suite.keys)
+    if bad:
+        t, k, got = bad
+        return "config %s.%s is %s, %s says %r" % (
+            t, k, "missing" if got is R.MISSING else repr(got), os.path.basename(suite.path),
+            suite.keys[t, k])
     missing = object()
-    for (t, k), want in sorted(suite.keys.items()):
-        got = run.config_value(t, k, missing)
-        if got is missing or not _same(got, want):
-            return "config %s.%s is %s, %s says %r" % (
-                t, k, "missing" if got is missing else repr(got), os.path.basename(suite.path), want)
     for keys, combos in suite.sweeps:
         got = tuple(run.config_value(t, k, missing) for t, k in keys)
-        if not any(all(_same(g, c) for g, c in zip(got, combo)) for combo in combos):
+        if not any(all(R.same_value(g, c) for g, c in zip(got, combo)) for combo in combos):
             return "config (%s) = %r is none of %s's sweep" % (
                 ", ".join("%s.%s" % k for k in keys), got, os.path.basename(suite.path))
     return ""
@@ -221,7 +214,7 @@ def check_tuned(plan, tuning_runs):
     rates = said.get("rates", {})
     if said.get("plan_sha256") != plan.sha256:
         return rule, "%s is not of this plan (plan_sha256 %s)" % (path, said.get("plan_sha256"))
-    if set(rates) != set(rule) or any(not _same(float(rates[a]), rule[a]) for a in rule):
+    if set(rates) != set(rule) or any(not R.same_value(float(rates[a]), rule[a]) for a in rule):
         return rule, "%s says %s; the tuning runs give %s by the plan's rule" % (
             path, dict(sorted(rates.items())), dict(sorted(rule.items())))
     return rule, ""

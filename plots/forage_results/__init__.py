@@ -38,10 +38,11 @@ from .errors import ResultsError, check_root, note
 from .measures import (eval_per_agent, eval_wins, explorer_gap, read_roles, reward_shares,
                        shaping_ra_shares, step_cpu_ms, step_wall_ms,
                        timing_phases, timing_row)
-from .runs import (APPROACH_LABEL, APPROACH_ORDER, APPROACH_SHORT, PAPER_APPROACHES, VARIED_KEYS,
-                   Key, Results, Run, common_seeds, complete_runs, dedupe, eval_problem, find_run_dirs,
-                   largest_family, load_root, parse_split, parse_suites, run_period,
-                   same_world, unique_runs, world_difference)
+from .runs import (APPROACH_LABEL, APPROACH_ORDER, APPROACH_SHORT, MISSING, PAPER_APPROACHES,
+                   VARIED_KEYS, Key, Results, Run, common_seeds, complete_runs, dedupe,
+                   eval_problem, find_run_dirs, largest_family, load_root, parse_split,
+                   parse_suites, run_period, same_value, same_world, unique_runs,
+                   world_difference)
 from .traces import config_size, has_trace, read_resources, read_trace
 
 __all__ = [

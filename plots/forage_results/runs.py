@@ -45,6 +45,17 @@ VARIED_KEYS = (("run", "approach"), ("run", "lifetimes"), ("run", "episodes_per_
 
 
 _ABSENT = object()  # a config key a run's manifest does not hold
+MISSING = object()  # Run.disagreement's value of a key the run's config does not have
+
+
+def same_value(a, b):
+    """Whether two config values agree: booleans only with booleans, numbers to a relative
+    1e-12 (a TOML float and the manifest's JSON rendering of it), anything else by ==."""
+    if isinstance(a, bool) or isinstance(b, bool):
+        return a is b
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+        return math.isclose(float(a), float(b), rel_tol=1e-12, abs_tol=0.0)
+    return a == b
 
 
 def _isclose(a, b):
@@ -213,6 +224,15 @@ class Run:
         if got is _ABSENT:
             got = schema.SCHEMA.defaults_when_unrecorded.get("%s.%s" % (table, key), missing)
         return got
+
+    def disagreement(self, values):
+        """The first key of values, {(table, key): value} in sorted order, whose config value
+        differs (same_value) from it, as (table, key, the run's value or missing), or None."""
+        for (t, k), want in sorted(values.items()):
+            got = self.config_value(t, k, MISSING)
+            if got is MISSING or not same_value(got, want):
+                return t, k, got
+        return None
 
     def world(self):
         """What decides the evaluation worlds a run plays: its config's env and reward

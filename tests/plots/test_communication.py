@@ -271,6 +271,20 @@ class CommunicationStudyTest(TempDirTest):
         suite.keys[("env", "size")] = 100
         self.assertIn("env.size is missing", conf.config_problem(R.Run(self.tmp, {"config": {}}), suite))
 
+    def test_both_studies_compare_config_values_by_one_rule(self):
+        run = R.Run(self.tmp, {"config": {"dqn": {"learning_rate": 0.001 * (1 + 1e-14),
+                                                   "double": True, "batch_size": 32}}})
+        self.assertIsNone(run.disagreement({("dqn", "learning_rate"): 0.001,
+                                            ("dqn", "batch_size"): 32.0}))
+        # A boolean is never the number 1; the first differing key in sorted order is named.
+        self.assertEqual(run.disagreement({("dqn", "double"): 1, ("dqn", "learning_rate"): 0.1}),
+                         ("dqn", "double", True))
+        self.assertEqual(run.disagreement({("dqn", "gone"): 1}), ("dqn", "gone", R.MISSING))
+        self.assertEqual(communication.disagreement(run, {("dqn", "learning_rate"): 0.0011}),
+                         "dqn.learning_rate is %r, the cell's 0.0011" % (0.001 * (1 + 1e-14)))
+        self.assertEqual(communication.disagreement(run, {("dqn", "gone"): 1}),
+                         "dqn.gone is missing, the cell's 1")
+
     def test_how_far_the_channel_shrinks_with_equal_or_unrecorded_bytes(self):
         import numpy as np
         fam = self.plan.family("channel")
