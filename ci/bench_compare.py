@@ -10,21 +10,16 @@ two runs and more than 5%. Exit status 0 always: on a shared machine timing is j
 by a person, not by CI (Google Benchmark's own tools/compare.py, installed by
 libbenchmark-tools at /usr/share/benchmark/compare.py, gives U-test p-values too).
 """
-import json
 import sys
 
+from bench_json import aggregates
 
-def aggregates(path):
-    with open(path) as f:
-        data = json.load(f)
-    out = {}
-    for b in data["benchmarks"]:
-        if b.get("run_type") != "aggregate":
-            continue
-        name = b["run_name"]
-        out.setdefault(name, {})[b["aggregate_name"]] = b["real_time"]
-        out[name]["unit"] = b.get("time_unit", "ns")
-    return out, data.get("context", {})
+
+def _time(s):
+    for unit, scale in (("s", 1.0), ("ms", 1e-3), ("us", 1e-6)):
+        if s >= scale:
+            return "%.4g %s" % (s / scale, unit)
+    return "%.4g ns" % (s * 1e9)
 
 
 def main(argv):
@@ -41,14 +36,15 @@ def main(argv):
         b, n = base[name], new[name]
         if "mean" not in b or "mean" not in n:
             continue
-        change = n["mean"] / b["mean"] - 1
-        noise = max(b.get("cv", 0.0), n.get("cv", 0.0))
+        change = n["mean"]["real"] / b["mean"]["real"] - 1
+        noise = max(b.get("cv", {}).get("real", 0.0), n.get("cv", {}).get("real", 0.0))
         beyond = abs(change) > max(3 * noise, 0.05)
         verdict = ("SLOWER" if change > 0 else "faster") + " beyond noise" if beyond else "within noise"
         if beyond:
             moved.append(name)
-        print("%-36s %11.4g %-2s %11.4g %-2s %+7.1f%%  %s (cv %.1f%%)"
-              % (name, b["mean"], b["unit"], n["mean"], n["unit"], 100 * change, verdict, 100 * noise))
+        print("%-36s %14s %14s %+7.1f%%  %s (cv %.1f%%)" % (
+            name, _time(b["mean"]["real"]), _time(n["mean"]["real"]), 100 * change, verdict,
+            100 * noise))
     for name in sorted(set(base) ^ set(new)):
         print("%-36s only in %s" % (name, "baseline" if name in base else "new"))
     print("moved beyond noise: %s" % (", ".join(moved) if moved else "none"))

@@ -6,25 +6,15 @@ Usage: bench_ratios.py RUN.json NAME=REFERENCE [NAME=REFERENCE ...]
 
 Each row: the benchmark's and its reference's median CPU time per iteration, their ratio,
 and the larger coefficient of variation of the two (the run's noise)."""
-import json
 import sys
 
-SCALE = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
+from bench_json import aggregates
 
 
-def medians(data):
-    """{run_name: (median CPU s, cv)} of the aggregates."""
-    out = {}
-    for b in data["benchmarks"]:
-        if b.get("run_type") != "aggregate":
-            continue
-        t = b["cpu_time"] * SCALE[b.get("time_unit", "ns")]
-        entry = out.setdefault(b["run_name"], [None, 0.0])
-        if b["aggregate_name"] == "median":
-            entry[0] = t
-        elif b["aggregate_name"] == "cv":
-            entry[1] = b["cpu_time"]  # a cv aggregate's time is the ratio itself
-    return out
+def medians(agg):
+    """{run_name: (median CPU s or None, cv)} of a run's aggregates."""
+    return {name: (a.get("median", {}).get("cpu"), a.get("cv", {}).get("cpu", 0.0))
+            for name, a in agg.items()}
 
 
 def fmt(t):
@@ -35,10 +25,8 @@ def main(argv):
     if len(argv) < 3 or any("=" not in a for a in argv[2:]):
         print(__doc__, file=sys.stderr)
         return 2
-    with open(argv[1]) as f:
-        data = json.load(f)
-    m = medians(data)
-    ctx = data.get("context", {})
+    agg, ctx = aggregates(argv[1])
+    m = medians(agg)
     rows = []
     for pair in argv[2:]:
         name, ref = pair.split("=", 1)
