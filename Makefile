@@ -335,21 +335,20 @@ confirmatory-timing: deps
 
 # The communication study (docs/communication-plan.md, exploratory): after the confirmatory
 # study. channel.toml first and alone, so that the perfect cell's runs exist before the
-# other suites copy them; then the report and the figures. Resumable; from a clean tree only
-# (a run counts in the study only when its commit is clean); the estimate is printed first.
+# other suites copy them; then the report and the figures. Resumable; the estimate is
+# printed first.
 .PHONY: communication communication-report
-COMMUNICATION := suites/communication
 # yes: the study stopped short by whole suites (docs/communication-plan.md), a decision to
 # commit here with the report it changes, so that make plots keeps reading it so.
 COMMUNICATION_STOPPED ?=
 COMMUNICATION_REPORT = PYTHONPATH=plots $(PYTHON) -m forage_report communication --root results \
 	--out results/communication --figures plots/out/communication $(if $(COMMUNICATION_STOPPED),--stopped)
-communication: build
-	@if $(BUILD)/forage --version | head -n 1 | grep -Eq -- '-dirty|unknown'; then \
-	  echo "communication: $(BUILD)/forage is not built from a clean commit: commit first" >&2; exit 2; fi
-	$(BUILD)/forage list $(COMMUNICATION)/channel.toml $(COMMUNICATION)/limits.toml $(COMMUNICATION)/sparse.toml --jobs $(JOBS)
-	$(BUILD)/forage run $(COMMUNICATION)/channel.toml --root results --jobs $(JOBS)
-	$(BUILD)/forage run $(COMMUNICATION)/limits.toml $(COMMUNICATION)/sparse.toml --root results --jobs $(JOBS)
+# The one commit every run of the study is built from (ci/communication.sh, in a worktree
+# under BUILD): a clean commit at or after the plan's, set here and committed when the study
+# starts, so that it resumes at that commit whatever main holds later.
+COMMUNICATION_COMMIT ?=
+communication: deps
+	bash ci/communication.sh $(BUILD) $(JOBS) "$(COMMUNICATION_COMMIT)"
 	$(MAKE) communication-report
 
 communication-report: deps

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# The communication study's runs (docs/communication-plan.md), all from one clean commit:
+# COMMIT, checked out in a worktree under BUILD and built there, so that every run records
+# it whatever main holds when the study resumes. Resumable: complete runs are skipped.
+#   ci/communication.sh BUILD JOBS COMMIT
+# channel.toml runs first and alone, so that its perfect cell's runs are complete before
+# the other suites look for copies of them.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=$1 jobs=$2 commit=${3:-}
+plan=suites/communication/plan/plan.toml
+fail() { echo "communication: $*" >&2; exit 2; }
+
+[ -n "$commit" ] || fail "COMMUNICATION_COMMIT is not set: every run of the study is built \
+from one commit; set it in the Makefile to a clean commit of this tree (git rev-parse HEAD) \
+and commit that, or pass make communication COMMUNICATION_COMMIT=SHA"
+full=$(git rev-parse --verify --quiet "$commit^{commit}") || fail "$commit is no commit of this repository"
+plan_commit=$(git log -1 --format=%H -- "$plan")
+[ -n "$plan_commit" ] || fail "$plan is not committed: commit the plan before its runs"
+git merge-base --is-ancestor "$plan_commit" "$full" ||
+  fail "$commit does not contain the plan's commit $plan_commit: its runs would not count"
+# The suites are the plan's: the report checks every run's config against this tree's.
+git diff --quiet "$full" -- suites/communication ||
+  fail "suites/communication differs between $commit and this tree: a changed suite is a new plan"
+
+tree=$build/communication-$full
+if [ ! -x "$tree/build/forage" ]; then
+  echo "== communication: building $full in $tree"
+  rm -rf "$tree"
+  git worktree prune
+  git worktree add --detach "$tree" "$full" > /dev/null
+  cmake -S "$tree" -B "$tree/build" -DCMAKE_BUILD_TYPE=Release > /dev/null
+  cmake --build "$tree/build" -j "$jobs" --target forage > /dev/null
+fi
+forage=$tree/build/forage
+if "$forage" --version | head -n 1 | grep -Eq -- '-dirty|unknown'; then
+  fail "$forage is not built from a clean commit"
+fi
+
+suites=$tree/suites/communication
+echo "== communication: $("$forage" list "$suites/channel.toml" "$suites/limits.toml" \
+  "$suites/sparse.toml" --jobs "$jobs" | tail -n 1)"
+"$forage" run "$suites/channel.toml" --root results --jobs "$jobs"
+"$forage" run "$suites/limits.toml" "$suites/sparse.toml" --root results --jobs "$jobs"
