@@ -24,18 +24,8 @@ git diff --quiet "$full" -- suites/communication ||
   fail "suites/communication differs between $commit and this tree: a changed suite is a new plan"
 
 tree=$build/communication-$full
-if [ ! -x "$tree/build/forage" ]; then
-  echo "== communication: building $full in $tree"
-  rm -rf "$tree"
-  git worktree prune
-  git worktree add --detach "$tree" "$full" > /dev/null
-  cmake -S "$tree" -B "$tree/build" -DCMAKE_BUILD_TYPE=Release > /dev/null
-  cmake --build "$tree/build" -j "$jobs" --target forage > /dev/null
-fi
+bash ci/build_commit.sh communication "$tree" "$full" "$jobs"
 forage=$tree/build/forage
-if "$forage" --version | head -n 1 | grep -Eq -- '-dirty|unknown'; then
-  fail "$forage is not built from a clean commit"
-fi
 
 suites=$tree/suites/communication
 echo "== communication: $("$forage" list "$suites/channel.toml" "$suites/limits.toml" \

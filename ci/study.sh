@@ -27,19 +27,8 @@ for f in sharing approaches timing tuning; do
 done
 
 tree=$build/study-$commit
-if [ ! -x "$tree/build/forage" ]; then
-  echo "== study: building the plan's commit $commit in $tree"
-  rm -rf "$tree"
-  git worktree prune
-  git worktree add --detach "$tree" "$commit" > /dev/null
-  cmake -S "$tree" -B "$tree/build" -DCMAKE_BUILD_TYPE=Release > /dev/null
-  cmake --build "$tree/build" -j "$jobs" --target forage > /dev/null
-fi
+bash ci/build_commit.sh study "$tree" "$commit" "$jobs"
 forage=$tree/build/forage
-if "$forage" --version | grep -q -- "-dirty"; then
-  echo "study: $forage was built from a dirty tree" >&2
-  exit 2
-fi
 
 suites=$tree/suites/confirmatory
 primary="$suites/sharing.toml $suites/approaches.toml"

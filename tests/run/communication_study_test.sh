@@ -12,7 +12,7 @@ pass=0 fail=0
 check() { if "$@"; then pass=$((pass + 1)); else echo "FAILED: line ${BASH_LINENO[0]}: $*"; fail=$((fail + 1)); fi; }
 
 repo=$tmp/repo
-mkdir -p "$repo/ci" && cp "$src/ci/communication.sh" "$repo/ci/"
+mkdir -p "$repo/ci" && cp "$src/ci/communication.sh" "$src/ci/build_commit.sh" "$repo/ci/"
 g() { git -C "$repo" -c user.name=t -c user.email=t@t "$@"; }
 g init -q && g add . && g commit -q -m "before the plan"
 before=$(g rev-parse HEAD)
