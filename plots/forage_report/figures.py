@@ -145,12 +145,19 @@ def curve_rows(groups, window):
 
 # ------------------------------------------------------------------------------ drawing
 
+# A bar's seeds spread over its left part and its interval stands in its right part, so
+# that many seeds close together never hide the interval.
 def scatter_seeds(ax, x, values, width):
     values = np.asarray(values, dtype=float)
     if len(values) < 1:
         return
-    jitter = np.linspace(-width * 0.25, width * 0.25, len(values)) if len(values) > 1 else [0.0]
-    ax.scatter(x + np.asarray(jitter), values, **render.SEED_MARK)
+    at = np.linspace(-0.38, 0.02, len(values)) if len(values) > 1 else np.array([-0.18])
+    ax.scatter(x + width * at, values, **render.SEED_MARK)
+
+
+def ci_x(x, width):
+    """Where the interval of the bar at x (of that width) stands: right of its seeds."""
+    return np.asarray(x, dtype=float) + 0.24 * width
 
 
 def paired_bars(ax, rows, team_key, adv_key, width=0.38):
@@ -160,7 +167,7 @@ def paired_bars(ax, rows, team_key, adv_key, width=0.38):
         cis = [r[key]["ci"] for r in rows]
         pos = x + side * width / 2
         ax.bar(pos, [0 if math.isnan(c.est) else c.est for c in cis], width, zorder=2, **style)
-        render.ci_bars(ax, pos, cis)
+        render.ci_bars(ax, ci_x(pos, width), cis)
         for p, r in zip(pos, rows):
             scatter_seeds(ax, p, r[key]["values"], width)
     ax.set_xticks(x)
@@ -291,7 +298,8 @@ def draw_rewards(rows, label, prefix):
             scatter_seeds(a, xs[i], r["parts"][2]["values"], 0.5)
         a.scatter(xs, [c.est for c in cis], marker="_", s=260, color="black", zorder=5,
                   label="mean over seeds, 95%% t CI (%s)" % n)
-        render.ci_bars(a, xs, cis, note=(lo, hi) == order[-1], capsize=5, elinewidth=1.2)
+        render.ci_bars(a, ci_x(xs, 0.5), cis, note=(lo, hi) == order[-1], capsize=5,
+                       elinewidth=1.2)
         a1 = agents.index("ally1") if "ally1" in agents else None
         a.axhline(PAPER_RA_SHARE, color="#D55E00", linestyle="--", linewidth=1.0, zorder=1,
                   label="paper: 78.64% (ally 1's Ra share)")
@@ -333,7 +341,7 @@ def _bar_panel(ax, rows, key, ylabel, title):
                edgecolor=render.APPROACH_COLOUR[a], hatch=render.APPROACH_HATCH[a],
                linewidth=1.3, zorder=2)
         scatter_seeds(ax, x[i], r[key]["values"], 0.62)
-    render.ci_bars(ax, x, cis)
+    render.ci_bars(ax, ci_x(x, 0.62), cis)
     ax.set_xticks(x)
     ax.set_xticklabels(["%s\n(n=%d)" % (r["label"], len(r[key]["values"])) for r in rows])
     ax.set_ylabel(ylabel)

@@ -150,6 +150,26 @@ class PaperLikeTest(synth.TempDirTest):
                 e = t.get_window_extent(r)
                 self.assertTrue(box.x0 <= e.x0 and e.x1 <= box.x1, (t.get_text(), e, box))
 
+    def test_every_interval_stands_right_of_its_bars_seeds(self):
+        # Seeds close together (18 of them within a few wins) once covered the interval.
+        from matplotlib.collections import LineCollection, PathCollection
+        groups = [(label, runs) for label, runs in self.ag]
+        rows = figures.successes_rows(groups)
+        cap = Captured()
+        with mock.patch.object(render, "save", cap):
+            figures.draw_successes(rows, "approach", "Fig. 5", os.path.join(self.tmp, "f5"))
+        ax = dict(cap.figs)["f5"].axes[0]
+        seeds = sorted((c.get_offsets()[:, 0] for c in ax.collections
+                        if isinstance(c, PathCollection) and len(c.get_offsets())),
+                       key=lambda xs: xs.min())
+        bars = sorted(seg[0][0] for c in ax.collections if isinstance(c, LineCollection)
+                      for seg in c.get_segments() if seg[0][0] == seg[1][0])  # vertical
+        self.assertEqual(len(seeds), 2 * len(rows))  # team and adversaries, every row
+        self.assertEqual(len(bars), len(seeds))
+        for xs, bar in zip(seeds, bars):
+            self.assertLess(xs.max(), bar)
+        self.assertTrue(all(len(x) == 5 for x in seeds))
+
     def test_step_ratio_is_the_claims_cpu_ratio_with_fieller(self):
         # Seeds 5-9 of sharing 10x40 added later at three times the CPU: the ratio compares
         # the runs made together (seeds 0-4), as claim e1 does.
