@@ -210,6 +210,7 @@ add_test(NAME plan COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/plan_test.sh $<TAR
 add_test(NAME signal COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/signal_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 add_test(NAME build_dir COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/build_dir_test.sh ${CMAKE_SOURCE_DIR})
 add_test(NAME communication_study COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/communication_study_test.sh ${CMAKE_SOURCE_DIR})
+add_test(NAME ci_scripts COMMAND /usr/bin/python3 -m unittest discover -s tests/ci WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 add_test(NAME learning COMMAND bash ${CMAKE_SOURCE_DIR}/tests/run/learning_test.sh $<TARGET_FILE:forage> ${CMAKE_SOURCE_DIR})
 # forage_env from Python (pytest): the simulate trace step for step, PettingZoo's API rules.
 add_test(NAME python COMMAND ${FORAGE_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)

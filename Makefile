@@ -344,8 +344,8 @@ COMMUNICATION_STOPPED ?=
 COMMUNICATION_REPORT = PYTHONPATH=plots $(PYTHON) -m forage_report communication --root results \
 	--out results/communication --figures plots/out/communication $(if $(COMMUNICATION_STOPPED),--stopped)
 # The one commit every run of the study is built from (ci/communication.sh, in a worktree
-# under BUILD): a clean commit at or after the plan's, set here and committed when the study
-# starts, so that it resumes at that commit whatever main holds later.
+# under BUILD): the full hash of a clean commit at or after the plan's, set here and
+# committed when the study starts, so that it resumes at that commit whatever main holds later.
 COMMUNICATION_COMMIT ?=
 communication: deps
 	bash ci/communication.sh $(BUILD) $(JOBS) "$(COMMUNICATION_COMMIT)"

@@ -14,6 +14,9 @@ fail() { echo "communication: $*" >&2; exit 2; }
 [ -n "$commit" ] || fail "COMMUNICATION_COMMIT is not set: every run of the study is built \
 from one commit; set it in the Makefile to a clean commit of this tree (git rev-parse HEAD) \
 and commit that, or pass make communication COMMUNICATION_COMMIT=SHA"
+# A full hash: a name such as HEAD or main would move between sessions.
+[[ $commit =~ ^[0-9a-f]{40}$ ]] || fail "COMMUNICATION_COMMIT is '$commit', not a full \
+40-digit commit hash (git rev-parse HEAD): a name or a short hash can come to mean another commit"
 full=$(git rev-parse --verify --quiet "$commit^{commit}") || fail "$commit is no commit of this repository"
 plan_commit=$(git log -1 --format=%H -- "$plan")
 [ -n "$plan_commit" ] || fail "$plan is not committed: commit the plan before its runs"
@@ -28,7 +31,9 @@ bash ci/build_commit.sh communication "$tree" "$full" "$jobs"
 forage=$tree/build/forage
 
 suites=$tree/suites/communication
-echo "== communication: $("$forage" list "$suites/channel.toml" "$suites/limits.toml" \
-  "$suites/sparse.toml" --jobs "$jobs" | tail -n 1)"
+estimate=$("$forage" list "$suites/channel.toml" "$suites/limits.toml" "$suites/sparse.toml" \
+  --jobs "$jobs")
+echo "$estimate"
+echo "== communication: ${estimate##*$'\n'}"
 "$forage" run "$suites/channel.toml" --root results --jobs "$jobs"
 "$forage" run "$suites/limits.toml" "$suites/sparse.toml" --root results --jobs "$jobs"

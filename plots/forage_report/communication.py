@@ -81,8 +81,7 @@ def disagreement(run, values):
     if not bad:
         return ""
     t, k, got = bad
-    return "%s.%s is %s, the cell's %r" % (t, k, "missing" if got is R.MISSING else repr(got),
-                                           values[t, k])
+    return "%s.%s is %r, the cell's %r" % (t, k, got, values[t, k])
 
 
 def run_problem(plan, run, committed):

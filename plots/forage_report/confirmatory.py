@@ -119,12 +119,10 @@ def config_problem(run, suite):
     bad = run.disagreement(suite.keys)
     if bad:
         t, k, got = bad
-        return "config %s.%s is %s, %s says %r" % (
-            t, k, "missing" if got is R.MISSING else repr(got), os.path.basename(suite.path),
-            suite.keys[t, k])
-    missing = object()
+        return "config %s.%s is %r, %s says %r" % (t, k, got, os.path.basename(suite.path),
+                                                     suite.keys[t, k])
     for keys, combos in suite.sweeps:
-        got = tuple(run.config_value(t, k, missing) for t, k in keys)
+        got = tuple(run.config_value(t, k, R.MISSING) for t, k in keys)
         if not any(all(R.same_value(g, c) for g, c in zip(got, combo)) for combo in combos):
             return "config (%s) = %r is none of %s's sweep" % (
                 ", ".join("%s.%s" % k for k in keys), got, os.path.basename(suite.path))

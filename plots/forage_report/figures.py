@@ -296,8 +296,8 @@ def draw_rewards(rows, label, prefix):
         cis = [r["parts"][2]["ci"] for r in rows]
         for i, r in enumerate(rows):
             scatter_seeds(a, xs[i], r["parts"][2]["values"], 0.5)
-        a.scatter(xs, [c.est for c in cis], marker="_", s=260, color="black", zorder=5,
-                  label="mean over seeds, 95%% t CI (%s)" % n)
+        a.scatter(ci_x(xs, 0.5), [c.est for c in cis], marker="_", s=260, color="black",
+                  zorder=5, label="mean over seeds, 95%% t CI (%s)" % n)
         render.ci_bars(a, ci_x(xs, 0.5), cis, note=(lo, hi) == order[-1], capsize=5,
                        elinewidth=1.2)
         a1 = agents.index("ally1") if "ally1" in agents else None

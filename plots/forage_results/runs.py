@@ -45,7 +45,12 @@ VARIED_KEYS = (("run", "approach"), ("run", "lifetimes"), ("run", "episodes_per_
 
 
 _ABSENT = object()  # a config key a run's manifest does not hold
-MISSING = object()  # Run.disagreement's value of a key the run's config does not have
+class _Missing:
+    def __repr__(self):
+        return "missing"
+
+
+MISSING = _Missing()  # the value of a key a run's config does not have (repr: missing)
 
 
 def same_value(a, b):

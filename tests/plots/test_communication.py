@@ -284,6 +284,11 @@ class CommunicationStudyTest(TempDirTest):
                          "dqn.learning_rate is %r, the cell's 0.0011" % (0.001 * (1 + 1e-14)))
         self.assertEqual(communication.disagreement(run, {("dqn", "gone"): 1}),
                          "dqn.gone is missing, the cell's 1")
+        conf = communication.confirmatory
+        sweep = [((("dqn", "batch_size"), ("dqn", "gone")), [(32, 1), (64, 2)])]
+        self.assertEqual(conf.config_problem(run, conf.Suite("s", "s.toml", conf.MAIN, {}, sweep)),
+                         "config (dqn.batch_size, dqn.gone) = (32, missing) is none of s.toml's "
+                         "sweep")
 
     def test_how_far_the_channel_shrinks_with_equal_or_unrecorded_bytes(self):
         import numpy as np

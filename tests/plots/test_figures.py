@@ -151,7 +151,7 @@ class PaperLikeTest(synth.TempDirTest):
                 self.assertTrue(box.x0 <= e.x0 and e.x1 <= box.x1, (t.get_text(), e, box))
 
     def test_every_interval_stands_right_of_its_bars_seeds(self):
-        # Seeds close together (18 of them within a few wins) once covered the interval.
+        # Seeds close together (18 within a few wins) must not cover the interval.
         from matplotlib.collections import LineCollection, PathCollection
         groups = [(label, runs) for label, runs in self.ag]
         rows = figures.successes_rows(groups)
@@ -169,6 +169,22 @@ class PaperLikeTest(synth.TempDirTest):
         for xs, bar in zip(seeds, bars):
             self.assertLess(xs.max(), bar)
         self.assertTrue(all(len(x) == 5 for x in seeds))
+        # Fig. 3's Ra panel: per agent the seeds, then the mean's dash on its interval.
+        cap = Captured()
+        with mock.patch.object(render, "save", cap):
+            figures.draw_rewards(figures.reward_rows(self.res.get("sharing", 0.001, (10, 40))),
+                                 "f3", os.path.join(self.tmp, "f3"))
+        ax = dict(cap.figs)["f3"].axes[-1]
+        dots = [c for c in ax.collections if isinstance(c, PathCollection)]
+        mean = next(c for c in dots if c.get_label().startswith("mean over seeds"))
+        seeds = [c.get_offsets()[:, 0] for c in dots
+                 if len(c.get_offsets()) > 1 and c is not mean]  # not the paper's star
+        bars = sorted(seg[0][0] for c in ax.collections if isinstance(c, LineCollection)
+                      for seg in c.get_segments() if seg[0][0] == seg[1][0])
+        self.assertEqual(len(seeds), 5)  # leader and four allies
+        np.testing.assert_allclose(sorted(mean.get_offsets()[:, 0]), bars)
+        for xs, bar in zip(sorted(seeds, key=lambda xs: xs.min()), bars):
+            self.assertLess(xs.max(), bar)
 
     def test_step_ratio_is_the_claims_cpu_ratio_with_fieller(self):
         # Seeds 5-9 of sharing 10x40 added later at three times the CPU: the ratio compares

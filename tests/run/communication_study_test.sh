@@ -1,8 +1,9 @@
 #!/bin/bash
 # ci/communication.sh runs the communication study from the one commit it is given: it
-# refuses no commit, an unknown one, one without the plan, suites that differ from that
-# commit's and a binary that is not clean; otherwise it runs the estimate, channel.toml
-# alone, then limits and sparse, under --root results. A fake forage stands in for the build.
+# refuses no commit, a name or short hash, an unknown one, one without the plan, suites
+# that differ from that commit's and a binary that is not a clean build of it
+# (ci/build_commit.sh); otherwise it runs the estimate, channel.toml alone, then limits and
+# sparse, under --root results. A fake forage stands in for the build.
 # Usage: communication_study_test.sh SOURCE_DIR
 set -u
 src=$1
@@ -23,8 +24,12 @@ planned=$(g rev-parse HEAD)
 run() { out=$(cd "$repo" && bash ci/communication.sh "$tmp/build" 2 "$@" 2>&1); rc=$?; }
 run ""
 check [ $rc -eq 2 ]; check grep -q "COMMUNICATION_COMMIT is not set" <<< "$out"
-run 0123456789abcdef
-check [ $rc -eq 2 ]; check grep -q "0123456789abcdef is no commit" <<< "$out"
+for name in HEAD "${planned:0:10}"; do  # names that can come to mean another commit
+  run "$name"
+  check [ $rc -eq 2 ]; check grep -q "COMMUNICATION_COMMIT is '$name', not a full" <<< "$out"
+done
+run 0123456789abcdef0123456789abcdef01234567
+check [ $rc -eq 2 ]; check grep -q "0123456789abcdef0123456789abcdef01234567 is no commit" <<< "$out"
 run "$before"
 check [ $rc -eq 2 ]; check grep -q "does not contain the plan's commit $planned" <<< "$out"
 echo "# edited" >> "$repo/suites/communication/limits.toml"
@@ -33,16 +38,20 @@ check [ $rc -eq 2 ]; check grep -q "suites/communication differs between $planne
 g checkout -q -- suites
 check [ ! -e "$tmp/build" ]  # nothing was built for a refused commit
 
-# The built binary, faked: it logs its arguments; its version line says clean or dirty.
+# The built binary, faked: it logs its arguments; its version line is $VERSION's.
 fake=$tmp/build/communication-$planned/build/forage
 mkdir -p "$(dirname "$fake")"
-printf '#!/bin/bash\necho "$*" >> %s/calls\n[ "$1" = --version ] && echo "forage 0.2.0 ($VERSION)"\n[ "$1" = list ] && echo "estimated compute: 1 s"\nexit 0\n' "$tmp" > "$fake"
+printf '#!/bin/bash\necho "$*" >> %s/calls\n[ "$1" = --version ] && { echo "forage 0.2.0 ($VERSION)"; exit ${FAIL:-0}; }\n[ "$1" = list ] && printf "a cell\\nestimated compute: 1 s\\n"\nexit 0\n' "$tmp" > "$fake"
 chmod +x "$fake"
-VERSION=$planned-dirty run "$planned"
-check [ $rc -eq 2 ]; check grep -q "is not built from a clean commit" <<< "$out"
-check [ "$(grep -cv -- --version "$tmp/calls")" -eq 0 ]  # no run with a dirty binary
+for version in "$planned-dirty" unknown "$before"; do  # not a clean build of the commit
+  VERSION=$version run "$planned"
+  check [ $rc -eq 2 ]; check grep -q "is 'forage 0.2.0 ($version)', not a clean build of $planned" <<< "$out"
+done
+FAIL=1 VERSION=$planned run "$planned"
+check [ $rc -eq 2 ]; check grep -q "forage --version failed" <<< "$out"
+check [ "$(grep -cv -- --version "$tmp/calls")" -eq 0 ]  # no run with any of those binaries
 rm "$tmp/calls"
-VERSION=$planned run "${planned:0:10}"  # an abbreviated sha names the same commit
+VERSION=$planned run "$planned"
 check [ $rc -eq 0 ]
 check grep -q "== communication: estimated compute: 1 s" <<< "$out"
 s=$tmp/build/communication-$planned/suites/communication
