@@ -346,7 +346,7 @@ COMMUNICATION_REPORT = PYTHONPATH=plots $(PYTHON) -m forage_report communication
 # The one commit every run of the study is built from (ci/communication.sh, in a worktree
 # under BUILD): the full hash of a clean commit at or after the plan's, set here and
 # committed when the study starts, so that it resumes at that commit whatever main holds later.
-COMMUNICATION_COMMIT ?=
+COMMUNICATION_COMMIT ?= dd03858d79999f1b049d2b674551e5e764cface6
 communication: deps
 	bash ci/communication.sh $(BUILD) $(JOBS) "$(COMMUNICATION_COMMIT)"
 	$(MAKE) communication-report
