@@ -44,7 +44,6 @@ VARIED_KEYS = (("run", "approach"), ("run", "lifetimes"), ("run", "episodes_per_
     tuple(k.split(".", 1)) for k in schema.SCHEMA.output_only_config_keys)
 
 
-_ABSENT = object()  # a config key a run's manifest does not hold
 class _Missing:
     def __repr__(self):
         return "missing"
@@ -225,8 +224,8 @@ class Run:
         """The run's config value of table.key: its manifest's, else the key's default when
         the manifest records it only when set (schema defaults_when_unrecorded), else
         missing."""
-        got = self.config.get(table, {}).get(key, _ABSENT)
-        if got is _ABSENT:
+        got = self.config.get(table, {}).get(key, MISSING)
+        if got is MISSING:
             got = schema.SCHEMA.defaults_when_unrecorded.get("%s.%s" % (table, key), missing)
         return got
 
