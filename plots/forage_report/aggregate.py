@@ -192,8 +192,9 @@ def draw_aggregates(iqm, poi, title, prefix):
     y = np.arange(len(iqm))[::-1]
     for yi, r in zip(y, iqm):
         a = r["approach"]
-        a1.scatter([r["ci"].est], [yi], marker=render.APPROACH_MARKER[a], s=40, zorder=6,
-                   color=render.APPROACH_COLOUR[a])
+        # Hollow and beneath the bar: an interval narrower than the marker still shows.
+        a1.scatter([r["ci"].est], [yi], marker=render.APPROACH_MARKER[a], s=40, zorder=4,
+                   facecolors="none", edgecolors=render.APPROACH_COLOUR[a], linewidths=1.4)
     render.ci_bars(a1, y, [r["ci"] for r in iqm], horizontal=True, note=False)
     for yi, r in zip(y, iqm):
         a1.annotate(r["ci"].fmt(1) if not render.why(r["ci"]) else "%.1f (%s)" % (
@@ -209,7 +210,7 @@ def draw_aggregates(iqm, poi, title, prefix):
     a1.set_title("interquartile mean over seeds, 95% CI (stats.iqm_ci)")
     a1.grid(axis="x", **render.GRID)
     y = np.arange(len(poi))[::-1]
-    a2.scatter([r["ci"].est for r in poi], y, color="black", s=24, zorder=6)
+    a2.scatter([r["ci"].est for r in poi], y, color="black", s=24, zorder=4)
     render.ci_bars(a2, y, [r["ci"] for r in poi], horizontal=True, note=False)
     for yi, r in zip(y, poi):
         c = r["ci"]

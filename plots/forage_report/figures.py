@@ -351,7 +351,9 @@ def _bar_panel(ax, rows, key, ylabel, title):
     ax.set_axisbelow(True)
 
 
-def draw_step_time(rows, ratio, title, prefix):
+def draw_step_time(rows, ratio, title, prefix, e1_elsewhere=False):
+    """Fig. 6. e1_elsewhere: claim e1 is decided on other runs (the confirmatory timing
+    rounds), so the ratio of these runs is labelled exploratory, not as the claim."""
     plt = render.pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(12.5, 4.6))
     _bar_panel(axes[0], rows, "wall", "wall time of one training time step (ms)",
@@ -364,9 +366,12 @@ def draw_step_time(rows, ratio, title, prefix):
     if ratio is not None:
         value = ratio.fmt(3) if ratio.defined() else "%.3f (%s)" % (
             ratio.est, render.why(ratio).replace("\n", " "))
-        lines.append("claim e1: single-agent learning / MARL, CPU per step = %s (ratio of "
+        lines.append("%ssingle-agent learning / MARL, CPU per step = %s (ratio of "
                      "means, Fieller 95%% CI, n = %d seeds each; paper: about 0.20)"
-                     % (value, ratio.n))
+                     % ("" if e1_elsewhere else "claim e1: ", value, ratio.n))
+        if e1_elsewhere:
+            lines.append("exploratory: claim e1 is decided on the timing rounds "
+                         "(results/claims.md)")
     fig.suptitle("\n".join(lines))
     fig.tight_layout()
     return render.save(fig, prefix)
@@ -427,9 +432,9 @@ def fig_rewards(runs, label, out, name, written):
     written += draw_rewards(rows, label, os.path.join(out, name))
 
 
-def fig_step_time(groups, title, out, name, written):
+def fig_step_time(groups, title, out, name, written, e1_elsewhere=False):
     rows, ratio = step_rows(groups)
-    written += draw_step_time(rows, ratio, title, os.path.join(out, name))
+    written += draw_step_time(rows, ratio, title, os.path.join(out, name), e1_elsewhere)
 
 
 def fig_learning_curves(groups, window, title, out, name, written):
@@ -462,11 +467,12 @@ def confirmatory(root, out, plan_path, window=10):
         R.note("no confirmatory run counts under %s (%s): no figures" % (root, st.state))
         return []
     res = R.Results(root, st.counted)
-    return draw_all(res, root, out, plan.learning_rate, (10, 40), window)
+    return draw_all(res, root, out, plan.learning_rate, (10, 40), window, e1_elsewhere=True)
 
 
-def draw_all(res, root, out, lr=0.001, compare_split=(10, 40), window=10):
-    """make_all's figures from the runs of res (an R.Results)."""
+def draw_all(res, root, out, lr=0.001, compare_split=(10, 40), window=10, e1_elsewhere=False):
+    """make_all's figures from the runs of res (an R.Results); e1_elsewhere as in
+    draw_step_time."""
     os.makedirs(out, exist_ok=True)
     written = []
     lrs = res.lrs()
@@ -509,7 +515,7 @@ def draw_all(res, root, out, lr=0.001, compare_split=(10, 40), window=10):
             fig_successes(groups, "approach", "Fig. 5: evaluation episodes won per team, per "
                           "approach\n(%s)" % at, out, "fig5_approach_successes" + sfx, written)
             fig_step_time(short, "Fig. 6: time of one training time step, per approach (%s)"
-                          % at, out, "fig6_step_time" + sfx, written)
+                          % at, out, "fig6_step_time" + sfx, written, e1_elsewhere)
         else:
             R.note("Figs. 4-6 at %s: %d approach(es) present, need 2, skipped" % (at, len(groups)))
         if groups:

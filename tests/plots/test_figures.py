@@ -150,6 +150,25 @@ class PaperLikeTest(synth.TempDirTest):
                 e = t.get_window_extent(r)
                 self.assertTrue(box.x0 <= e.x0 and e.x1 <= box.x1, (t.get_text(), e, box))
 
+    def test_aggregate_markers_never_hide_their_intervals(self):
+        # An interval narrower than its marker (MARL's IQM over 18 seeds) must still show:
+        # the IQM markers are hollow and every estimate marker lies beneath the bars.
+        from matplotlib.collections import LineCollection, PathCollection
+        iqm, poi = aggregate.aggregate_rows(self.ag, (10, 40))
+        cap = Captured()
+        with mock.patch.object(render, "save", cap):
+            aggregate.draw_aggregates(iqm, poi, "aggregates", os.path.join(self.tmp, "ag"))
+        fig = dict(cap.figs)["ag"]
+        for i, ax in enumerate(fig.axes):
+            marks = [c for c in ax.collections if isinstance(c, PathCollection)]
+            bars = [c for c in ax.collections if isinstance(c, LineCollection)]
+            self.assertTrue(marks and bars, i)
+            self.assertLess(max(c.get_zorder() for c in marks),
+                            min(c.get_zorder() for c in bars), i)
+            if i == 0:
+                for c in marks:
+                    self.assertTrue(all(f[3] == 0 for f in c.get_facecolors()), c)
+
     def test_every_interval_stands_right_of_its_bars_seeds(self):
         # Seeds close together (18 within a few wins) must not cover the interval.
         from matplotlib.collections import LineCollection, PathCollection
@@ -220,6 +239,16 @@ class PaperLikeTest(synth.TempDirTest):
         title = dict(cap.figs)["f6"]._suptitle.get_text()
         self.assertIn("CPU per step = %s" % ratio.fmt(3), title)
         self.assertIn("Fieller", title)
+        self.assertIn("claim e1", title)
+        # Where e1 is decided on other runs (the confirmatory timing rounds), these runs'
+        # ratio is exploratory and not called the claim.
+        with mock.patch.object(render, "save", cap):
+            figures.draw_step_time(rows, ratio, "Fig. 6", os.path.join(self.tmp, "f6c"),
+                                   e1_elsewhere=True)
+        title = dict(cap.figs)["f6c"]._suptitle.get_text()
+        self.assertIn("CPU per step = %s" % ratio.fmt(3), title)
+        self.assertNotIn("claim e1:", title)
+        self.assertIn("exploratory: claim e1 is decided on the timing rounds", title)
 
     def test_fig3_marks_the_paper_and_breaks_the_axis_only_when_far(self):
         rows = figures.reward_rows(self.res.get("sharing", 0.001, (10, 40)))
