@@ -319,6 +319,10 @@ class ConfirmatoryTest(TempDirTest):
         self.assertIn("made on AMD EPYC (the bits do not depend on the CPU)", md)
         self.assertEqual(conf["d3"], claims.FAILS)
         self.assertNotEqual(pilot["d3"], claims.FAILS)  # paper_like_root: every claim holds
+        # Claim c in words from the confirmatory runs too, before the pilot's part.
+        ahead = md.split("## Pilot (exploratory)")[0]
+        self.assertIn("- Claim c, confirmatory runs, at lr 0.001 (sharing 10 x 40, %d seeds)"
+                      % len(self.plan.seeds), ahead)
         section = md.split("### Against the pilot")[1].split("##")[0]
         for cid, v in conf.items():
             line = next(x for x in section.splitlines() if x.startswith("- %s:" % cid))
