@@ -43,35 +43,44 @@ def committed_plan(tmp):
     return planmod.load(os.path.join(d, "plan", "plan.toml"))
 
 
+def plan_cells(plan):
+    """{plan cell: (suite, {(table, key): value})} of a committed copy of the plan."""
+    suites = communication.confirmatory.plan_suites(
+        plan, os.path.dirname(os.path.dirname(plan.path)))
+    return communication.plan_cells(plan, suites)
+
+
+def comm_run(root, plan, cells, cell, seed, wins=300, manifest=None, config=None, name=None,
+             n_eval=None, **kw):
+    """A run of the plan cell `cell` as forage writes it (its suite's keys and the cell's
+    sweep values in the config), or of another config (config: {table: {key: value}})."""
+    suite, values = cells[cell]
+    cfg = {}
+    unrecorded = R.schema.SCHEMA.defaults_when_unrecorded
+    for (t, k), v in values.items():
+        # forage's manifest leaves out a key recorded only when set that is its default
+        if unrecorded.get("%s.%s" % (t, k), object()) != v:
+            cfg.setdefault(t, {})[k] = v
+    for t, keys in (config or {}).items():
+        cfg.setdefault(t, {}).update(keys)
+    m = {"plan_sha256": plan.sha256, "numerics": "portable", "git_commit": "c" * 40,
+         "started_utc": STARTED, "cpu_model": "AMD EPYC"}
+    m.update(manifest or {})
+    team, adv = episodes(min(wins, n_eval or wins), n=n_eval or plan.eval_episodes)
+    return write_run(root, suite, name or cell.split("/", 1)[1], values[("run", "approach")],
+                     seed, team_eval=team, adv_eval=adv, rewards=[(10, 10, 10)] * 5,
+                     extra_manifest=m, extra_config=cfg, train_episodes=2, **kw)
+
+
 class CommunicationStudyTest(TempDirTest):
     def setUp(self):
         super().setUp()
         self.plan = committed_plan(self.tmp)
-        suites = communication.confirmatory.plan_suites(
-            self.plan, os.path.dirname(os.path.dirname(self.plan.path)))
-        self.cells = communication.plan_cells(self.plan, suites)
+        self.cells = plan_cells(self.plan)
         self.root = os.path.join(self.tmp, "results")
 
-    def run_of(self, cell, seed, wins=300, manifest=None, config=None, name=None, n_eval=None,
-               **kw):
-        """A run of the plan cell `cell` as forage writes it (its suite's keys and the cell's
-        sweep values in the config), or of another config (config: {table: {key: value}})."""
-        suite, values = self.cells[cell]
-        cfg = {}
-        unrecorded = R.schema.SCHEMA.defaults_when_unrecorded
-        for (t, k), v in values.items():
-            # forage's manifest leaves out a key recorded only when set that is its default
-            if unrecorded.get("%s.%s" % (t, k), object()) != v:
-                cfg.setdefault(t, {})[k] = v
-        for t, keys in (config or {}).items():
-            cfg.setdefault(t, {}).update(keys)
-        m = {"plan_sha256": self.plan.sha256, "numerics": "portable", "git_commit": "c" * 40,
-             "started_utc": STARTED, "cpu_model": "AMD EPYC"}
-        m.update(manifest or {})
-        team, adv = episodes(min(wins, n_eval or wins), n=n_eval or self.plan.eval_episodes)
-        return write_run(self.root, suite, name or cell.split("/", 1)[1], values[("run", "approach")],
-                         seed, team_eval=team, adv_eval=adv, rewards=[(10, 10, 10)] * 5,
-                         extra_manifest=m, extra_config=cfg, train_episodes=2, **kw)
+    def run_of(self, cell, seed, wins=300, **kw):
+        return comm_run(self.root, self.plan, self.cells, cell, seed, wins, **kw)
 
     def study(self):
         return communication.load(self.root, self.plan)
