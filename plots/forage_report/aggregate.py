@@ -210,7 +210,8 @@ def draw_aggregates(iqm, poi, title, prefix):
     a1.set_title("interquartile mean over seeds, 95% CI (stats.iqm_ci)")
     a1.grid(axis="x", **render.GRID)
     y = np.arange(len(poi))[::-1]
-    a2.scatter([r["ci"].est for r in poi], y, color="black", s=24, zorder=4)
+    a2.scatter([r["ci"].est for r in poi], y, s=24, zorder=4, facecolors="none",
+               edgecolors="black", linewidths=1.2)
     render.ci_bars(a2, y, [r["ci"] for r in poi], horizontal=True, note=False)
     for yi, r in zip(y, poi):
         c = r["ci"]

@@ -229,13 +229,19 @@ def study(plan, runs, notes=(), stopped=False):
 
 # ---- the report ----------------------------------------------------------------------
 
-def load(root, plan, stopped=False):
-    """The Study of the plan's runs under root; an external run is no run of the study."""
+def read_runs(root):
+    """(runs, notes): the runs of the study's suites under root, copies kept, and why the
+    others were not read; an external run is no run of the study (a note names it)."""
     runs, notes, _ = R.unique_runs(root, suites=set(SUITES), need_eval=True, keep_copies=True)
     notes = [n for n in notes if "left out" not in n]
     notes += ["%s: an external run (%s), not a run of the study" % (r.path, r.approach)
               for r in runs if r.external]
-    return study(plan, [r for r in runs if not r.external], notes, stopped)
+    return [r for r in runs if not r.external], notes
+
+
+def load(root, plan, stopped=False):
+    """The Study of the plan's runs under root (read_runs)."""
+    return study(plan, *read_runs(root), stopped=stopped)
 
 
 def _mb(x):

@@ -286,9 +286,9 @@ def pilot_section(plan, res, lrs, split=(10, 40)):
     return out, by_lr, csv
 
 
-def explorer_detail(res, lr, whose=""):
+def explorer_detail(res, lr, whose=None):
     """Claim c in words: the top ally's and the leader's Ra share, against the paper's;
-    whose names the runs (", confirmatory runs") where they are not the pilot's."""
+    whose names the runs ("confirmatory runs") where they are not the pilot's."""
     runs = res.get("sharing", lr, (10, 40))
     shares = [R.reward_shares(r) for r in runs]
     shares = [s for s in shares if s]
@@ -301,7 +301,7 @@ def explorer_detail(res, lr, whose=""):
     return ["- Claim c%s at lr %g (sharing 10 x 40, %d seeds): the top ally takes %s%% of its "
             "training reward from Ra and the leader %s%%, against the paper's %.2f%% for "
             "ally 1; an explorer (G > 10 points) in %d of %d seeds." % (
-                whose, lr, len(shares), top.fmt(1), leader.fmt(1), PAPER_RA_SHARE, n_expl,
+                ", %s," % whose if whose else "", lr, len(shares), top.fmt(1), leader.fmt(1), PAPER_RA_SHARE, n_expl,
                 len(gaps))]
 
 
@@ -363,7 +363,7 @@ def write(root, out_prefix, plan_path, split=(10, 40), lrs=PILOT_LRS, suites=PIL
     L += confirmatory_section(plan, st) + against_pilot(plan, st, by_lr)
     if st.state == confirmatory.COMPLETE:
         L += explorer_detail(R.Results(root, st.counted), plan.learning_rate,
-                             ", confirmatory runs,") + [""]
+                             "confirmatory runs") + [""]
     csv = [r for name, fam in st.results.items() if "exploratory" not in name
            for r in csv_rows(fam, "confirmatory")]
     L += pilot + [""]

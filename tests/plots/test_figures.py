@@ -152,7 +152,7 @@ class PaperLikeTest(synth.TempDirTest):
 
     def test_aggregate_markers_never_hide_their_intervals(self):
         # An interval narrower than its marker (MARL's IQM over 18 seeds) must still show:
-        # the IQM markers are hollow and every estimate marker lies beneath the bars.
+        # every estimate marker is hollow and lies beneath the bars.
         from matplotlib.collections import LineCollection, PathCollection
         iqm, poi = aggregate.aggregate_rows(self.ag, (10, 40))
         cap = Captured()
@@ -165,9 +165,9 @@ class PaperLikeTest(synth.TempDirTest):
             self.assertTrue(marks and bars, i)
             self.assertLess(max(c.get_zorder() for c in marks),
                             min(c.get_zorder() for c in bars), i)
-            if i == 0:
-                for c in marks:
-                    self.assertTrue(all(f[3] == 0 for f in c.get_facecolors()), c)
+            for c in marks:
+                faces = c.get_facecolors()
+                self.assertTrue(len(faces) == 0 or all(f[3] == 0 for f in faces), (i, faces))
 
     def test_every_interval_stands_right_of_its_bars_seeds(self):
         # Seeds close together (18 within a few wins) must not cover the interval.
