@@ -1,6 +1,7 @@
 """The README's claims table says what results/claims.csv says: each claim's verdict in
-the confirmatory column (or "planned, not run" / "in progress" while the study has no
-verdicts) and in each pilot column, so the front page cannot go stale.
+the confirmatory columns (the primary family; the tuned family, "-" for a claim outside
+it; "planned, not run" / "in progress" while a family has no verdicts) and in each pilot
+column, so the front page cannot go stale.
 
     /usr/bin/python3 -m unittest tests/plots/test_readme.py   (from the repository root)
 """
@@ -8,6 +9,7 @@ verdicts) and in each pilot column, so the front page cannot go stale.
 import csv
 import os
 import re
+import tomllib
 import unittest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -30,11 +32,18 @@ def readme_table(path):
     return {h: i for i, h in enumerate(header)}, rows
 
 
-def verdicts(path):
-    """{(lr label, id): verdict} of claims.csv's primary family."""
+def verdicts(path, family="primary"):
+    """{(lr label, id): verdict} of a family of claims.csv."""
     with open(path, encoding="utf-8") as f:
         return {(r["lr"], r["id"]): r["verdict"] for r in csv.DictReader(f)
-                if r["family"] == "primary"}
+                if r["family"] == family}
+
+
+def tuned_ids(plan):
+    """{primary claim id: its tuned family's id} of the plan (d1 -> d1.tuned)."""
+    with open(plan, "rb") as f:
+        claims = tomllib.load(f)["claims"]
+    return {c["id"].split(".")[0]: c["id"] for c in claims if c["family"] == "tuned"}
 
 
 class ReadmeTest(unittest.TestCase):
@@ -43,7 +52,7 @@ class ReadmeTest(unittest.TestCase):
         v = verdicts(os.path.join(REPO, "results", "claims.csv"))
         ids = sorted({i for _, i in v})
         self.assertEqual(sorted(rows), ids)
-        conf = next(h for h in cols if h.startswith("confirmatory"))
+        conf = next(h for h in cols if h.startswith("confirmatory, primary"))
         pilots = {h: re.search(r"lr ([0-9.]+)", h).group(1) for h in cols if h.startswith("pilot")}
         self.assertEqual(sorted(pilots.values()), sorted({lr for lr, _ in v} - {"confirmatory"}))
         for cid in ids:
@@ -55,6 +64,20 @@ class ReadmeTest(unittest.TestCase):
                 self.assertEqual(row[cols[conf]], want, cid)
             for h, lr in pilots.items():
                 self.assertEqual(row[cols[h]], v[(lr, cid)], "%s, %s" % (cid, h))
+
+    def test_the_tuned_column_says_what_claims_csv_says(self):
+        cols, rows = readme_table(os.path.join(REPO, "README.md"))
+        v = verdicts(os.path.join(REPO, "results", "claims.csv"), "tuned")
+        tuned = tuned_ids(os.path.join(REPO, "suites", "confirmatory", "plan.toml"))
+        self.assertEqual(sorted(tuned), ["d1", "d2", "d3", "x1"])
+        col = cols[next(h for h in cols if h.startswith("confirmatory, tuned"))]
+        for cid, row in rows.items():
+            if cid not in tuned:
+                self.assertEqual(row[col], "-", cid)
+            elif ("confirmatory", tuned[cid]) in v:
+                self.assertEqual(row[col], v[("confirmatory", tuned[cid])], cid)
+            else:
+                self.assertIn(row[col], NOT_YET, cid)
 
 
 if __name__ == "__main__":
