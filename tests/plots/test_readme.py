@@ -1,7 +1,8 @@
 """The README's claims table says what results/claims.csv says: each claim's verdict in
 the confirmatory columns (the primary family; the tuned family, "-" for a claim outside
 it; "planned, not run" / "in progress" while a family has no verdicts) and in each pilot
-column, so the front page cannot go stale.
+column, so the front page cannot go stale; and its words on the communication study follow
+results/communication.md (planned, under way, or how far the channel shrinks).
 
     /usr/bin/python3 -m unittest tests/plots/test_readme.py   (from the repository root)
 """
@@ -78,6 +79,25 @@ class ReadmeTest(unittest.TestCase):
                 self.assertEqual(row[col], v[("confirmatory", tuned[cid])], cid)
             else:
                 self.assertIn(row[col], NOT_YET, cid)
+
+    def test_the_communication_study_is_described_as_it_stands(self):
+        # The README's words follow results/communication.md: planned, under way, or (a
+        # family decided) how far the channel shrinks, with the report's own number.
+        with open(os.path.join(REPO, "README.md"), encoding="utf-8") as f:
+            readme = " ".join(f.read().split())
+        with open(os.path.join(REPO, "results", "communication.md"), encoding="utf-8") as f:
+            md = f.read()
+        shrink = next((ln for ln in md.splitlines()
+                       if ln.startswith("- How far the channel shrinks:")), None)
+        if "**Planned, not run**" in md:
+            self.assertIn("planned, not yet run", readme)
+            return
+        self.assertNotIn("planned, not yet run", readme)
+        if shrink is None:
+            self.assertIn("communication study is under way", readme)
+            return
+        pct = re.search(r", ([0-9.e+-]+)% of the perfect channel's", shrink)
+        self.assertIn(pct.group(1) + "%" if pct else "no degraded channel", readme, shrink)
 
 
 if __name__ == "__main__":
