@@ -265,14 +265,15 @@ def rules_section(plan):
     return out + [""]
 
 
-def pilot_section(plan, res, lrs, split=(10, 40)):
-    """The pilot's runs under the plan's rules, one Holm family per learning rate."""
+def pilot_section(plan, res, lrs, split=(10, 40), facts=()):
+    """The pilot's runs under the plan's rules, one Holm family per learning rate; facts:
+    lines on the runs, after the section's opening paragraph."""
     out = ["## Pilot (exploratory): the plan's rules on the runs of this root", "",
            "**Exploratory.** These runs sized the plan: their margins were first written after "
            "their numbers had been read, and their last seeds were added after a first look, "
            "so their verdicts are not confirmatory. The timing claims use the CPU ms per "
            "training step of the runs made together (one CPU model, common seeds); the "
-           "confirmatory study has timing rounds of its own.", ""]
+           "confirmatory study has timing rounds of its own.", ""] + list(facts)
     by_lr, csv, seeds_by = {}, [], {}
     for lr in lrs:
         if not res.has_lr(lr):
@@ -351,15 +352,17 @@ def write(root, out_prefix, plan_path, split=(10, 40), lrs=PILOT_LRS, suites=PIL
     L = ["# forage: the paper's claims, decided", "",
          "Produced %s by `python3 -m forage_report claims` from the results root `%s`%s. "
          "Analysis environment: %s." % (now, root, run_times(res.runs + conf_runs),
-                                        environment()), "",
-         "- Pilot runs: %d complete run directories of the pilot's suites, %d unique after "
-         "deduplicating copies (same config_sha256), %d used." % (
-             getattr(res, "n_found", len(res.runs)), getattr(res, "n_unique", len(res.runs)),
-             len(res.runs)) + (" Besides them, %d external run(s) (trained outside forage) "
-                               "are shown beside the pilot's, in no claim (External entries)."
-                               % len(res.external) if res.external else "")]
-    L += ["- %s: %s" % kv for kv in machine_facts(res.runs)] + [""]
-    pilot, by_lr, pilot_csv = pilot_section(plan, res, lrs, split)
+                                        environment()), ""]
+    pilot_runs = ["- Pilot runs: %d complete run directories of the pilot's suites, %d unique "
+                  "after deduplicating copies (same config_sha256), %d used." % (
+                      getattr(res, "n_found", len(res.runs)),
+                      getattr(res, "n_unique", len(res.runs)), len(res.runs)) + (
+                      " Besides them, %d external run(s) (trained outside forage) are shown "
+                      "beside the pilot's, in no claim (External entries)." % len(res.external)
+                      if res.external else "")]
+    pilot_runs += ["- %s: %s" % kv for kv in machine_facts(res.runs)] + [""]
+    # The confirmatory verdicts lead; the facts of the pilot's runs open the pilot's part.
+    pilot, by_lr, pilot_csv = pilot_section(plan, res, lrs, split, facts=pilot_runs)
     L += confirmatory_section(plan, st) + against_pilot(plan, st, by_lr)
     if st.state == confirmatory.COMPLETE:
         L += explorer_detail(R.Results(root, st.counted), plan.learning_rate,

@@ -319,6 +319,10 @@ class ConfirmatoryTest(TempDirTest):
         self.assertIn("made on AMD EPYC (the bits do not depend on the CPU)", md)
         self.assertEqual(conf["d3"], claims.FAILS)
         self.assertNotEqual(pilot["d3"], claims.FAILS)  # paper_like_root: every claim holds
+        # The confirmatory verdicts lead: the first section, the pilot's facts in its own.
+        heads = [ln for ln in md.splitlines() if ln.startswith("## ")]
+        self.assertEqual(heads[0], "## Confirmatory verdicts")
+        self.assertGreater(md.index("- Pilot runs:"), md.index("## Pilot (exploratory)"))
         # Claim c in words from the confirmatory runs too, before the pilot's part.
         ahead = md.split("## Pilot (exploratory)")[0]
         self.assertIn("- Claim c, confirmatory runs, at lr 0.001 (sharing 10 x 40, %d seeds)"

@@ -420,10 +420,15 @@ class ClaimsTest(synth.TempDirTest):
         self.assertEqual(cells[5], "1.00 [0.57, 1.00]")  # P(X > sharing 10 x 40), Wilson, n 5
         self.assertTrue(any(x.startswith("| sharing 10 x 40 | forage, lr 0.001 | 5 |")
                             for x in section.splitlines()))
-        # The pilot's verdict tables are the same tables: no external row in them.
-        pilot = md.split("## Pilot (exploratory)")[1].split(external.HEADING)[0]
-        self.assertEqual(pilot, md0.split("## Pilot (exploratory)")[1].split(
-            "## The claims and their rules")[0])
+        # The pilot's verdict tables are the same tables: no external row in them (its
+        # facts line counts the run directories, the external ones among them).
+        def pilot_part(text, end):
+            part = text.split("## Pilot (exploratory)")[1].split(end)[0]
+            return [ln for ln in part.splitlines() if not ln.startswith("- Pilot runs:")]
+        self.assertEqual(pilot_part(md, external.HEADING),
+                         pilot_part(md0, "## The claims and their rules"))
+        self.assertIn("external run(s) (trained outside forage)",
+                      md.split("## Pilot (exploratory)")[1])
         # The confirmatory study: still planned, the external run named in its notes.
         conf_part = md.split("## Confirmatory verdicts")[1].split("## Pilot")[0]
         self.assertIn("Planned, not run", conf_part)
