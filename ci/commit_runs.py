@@ -31,11 +31,11 @@ PLANS = {"confirmatory": "suites/confirmatory/plan.toml", "communication": commu
 LISTED = 6  # up to this many seeds a commit message lists each run's wins, else their span
 
 
-def git(top, *args):
+def git(top, *args, check=True):
     # Literal pathspecs: a cell's name is a directory, never a pattern.
     env = dict(os.environ, GIT_LITERAL_PATHSPECS="1")
     return subprocess.run(["git", *args], cwd=top, env=env, capture_output=True, text=True,
-                          check=True).stdout
+                          check=check).stdout
 
 
 def suites_of(study):
@@ -114,7 +114,7 @@ def _won(ms):
 def message(top, cell_dir, run_dirs):
     """The commit message of one cell's runs, from their manifests."""
     ms = sorted((manifest_of(d) for d in run_dirs), key=lambda m: m["seed"])
-    lr = R.Run(run_dirs[0], manifest_of(run_dirs[0])).lr  # as the report reads it
+    lr = R.Run(run_dirs[0], ms[0]).lr  # as the report reads it; one rate a cell
     copies = sum(1 for m in ms if m.get("same_as"))
     return "%s: %s%s, %s%s%s; plan %s, commit %s, %s numerics, %s, %s CPU s" % (
         os.path.relpath(os.path.dirname(cell_dir), top), os.path.basename(cell_dir),
@@ -134,8 +134,7 @@ def commit(top, dirs, msg):
         git(top, "commit", "-q", "-m", msg, "--", *dirs)
         return True
     except subprocess.CalledProcessError as e:
-        subprocess.run(["git", "reset", "-q", "--", *dirs], cwd=top, capture_output=True,
-                       env=dict(os.environ, GIT_LITERAL_PATHSPECS="1"))
+        git(top, "reset", "-q", "--", *dirs, check=False)
         print("commit_runs: git %s failed: %s" % (e.cmd[1], (e.stderr or e.stdout).strip()),
               file=sys.stderr)
         return False

@@ -302,8 +302,8 @@ def explorer_detail(res, lr, whose=None):
     return ["- Claim c%s at lr %g (sharing 10 x 40, %d seeds): the top ally takes %s%% of its "
             "training reward from Ra and the leader %s%%, against the paper's %.2f%% for "
             "ally 1; an explorer (G > 10 points) in %d of %d seeds." % (
-                ", %s," % whose if whose else "", lr, len(shares), top.fmt(1), leader.fmt(1), PAPER_RA_SHARE, n_expl,
-                len(gaps))]
+                ", %s," % whose if whose else "", lr, len(shares), top.fmt(1), leader.fmt(1),
+                PAPER_RA_SHARE, n_expl, len(gaps))]
 
 
 def aggregates_section(data, seeds):

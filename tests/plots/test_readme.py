@@ -10,11 +10,13 @@ results/communication.md (planned, under way, or how far the channel shrinks).
 import csv
 import os
 import re
-import tomllib
+import sys
 import unittest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(REPO, "plots"))
+from forage_report import plan as planmod  # noqa: E402
 NOT_YET = ("planned, not run", "in progress")
 
 
@@ -42,9 +44,7 @@ def verdicts(path, family="primary"):
 
 def tuned_ids(plan):
     """{primary claim id: its tuned family's id} of the plan (d1 -> d1.tuned)."""
-    with open(plan, "rb") as f:
-        claims = tomllib.load(f)["claims"]
-    return {c["id"].split(".")[0]: c["id"] for c in claims if c["family"] == "tuned"}
+    return {c.id.split(".")[0]: c.id for c in planmod.load(plan).claims if c.family == "tuned"}
 
 
 class ReadmeTest(unittest.TestCase):
