@@ -10,7 +10,8 @@ rliable-style aggregates over seeds.
                      (plus aggregates.csv with those numbers)
 
 Drawn by `python3 -m forage_report figures` (make_all calls make()); `_lr<lr>` suffixes for
-learning rates other than the main one. The win rate is 100 x the team's evaluation wins
+learning rates other than the main one, `_tuned` for the confirmatory study's tuned family
+(every approach at the rate tuning gave it). The win rate is 100 x the team's evaluation wins
 / the evaluation episodes (ties count for neither), as in the claims report. An interval
 from fewer than stats.MIN_SEEDS seeds is not drawn: its reason is written instead.
 """
@@ -37,14 +38,19 @@ def win_rates(runs):
     return np.array([100.0 * x[0] / x[2] for x in w], dtype=float)
 
 
-def label(approach, split):
+def label(approach, split, rate=None):
+    """The approach's short name, sharing's split, and its learning rate when cells of one
+    figure train at different rates (the tuned family)."""
     s = R.APPROACH_SHORT.get(approach, approach)
-    return s + (" %dx%d" % tuple(split) if approach == "sharing" else "")
+    s += " %dx%d" % tuple(split) if approach == "sharing" else ""
+    return s + (" (lr %g)" % rate if rate is not None else "")
 
 
-def strip_rows(split_groups, approach_groups, split):
+def strip_rows(split_groups, approach_groups, split, rates=None):
     """One row per cell: panel ("splits" or "approaches"), label, approach, per-seed win
-    rates, their mean with the t interval."""
+    rates, their mean with the t interval. rates: approach -> its learning rate, for the
+    labels of a figure whose approaches train at different rates."""
+    rates = rates or {}
     rows = []
     for lab, runs in split_groups:
         v = win_rates(runs)
@@ -52,28 +58,31 @@ def strip_rows(split_groups, approach_groups, split):
                      "values": v, "ci": S.mean_ci(v, bounds=(0, 100))})
     for a, runs in approach_groups:
         v = win_rates(runs)
-        rows.append({"panel": "approaches", "label": label(a, split), "approach": a,
+        rows.append({"panel": "approaches", "label": label(a, split, rates.get(a)), "approach": a,
                      "values": v, "ci": S.mean_ci(v, bounds=(0, 100))})
     return rows
 
 
-def profile_rows(approach_groups, split, taus=TAUS):
+def profile_rows(approach_groups, split, taus=TAUS, rates=None):
     """Per approach: the performance profile over taus and its Clopper-Pearson band."""
+    rates = rates or {}
     rows = []
     for a, runs in approach_groups:
         v = win_rates(runs)
         if not len(v):
             continue
         lo, hi = S.profile_band(v, taus)
-        rows.append({"approach": a, "label": label(a, split), "n": len(v), "taus": taus,
+        rows.append({"approach": a, "label": label(a, split, rates.get(a)), "n": len(v),
+                     "taus": taus,
                      "profile": S.performance_profile(v, taus), "lo": lo, "hi": hi})
     return rows
 
 
-def aggregate_rows(approach_groups, split):
+def aggregate_rows(approach_groups, split, rates=None):
     """(iqm, poi): per approach its IQM with the interval; per pair of approaches (in
     approach order) P(X > Y) with the interval."""
-    vals = [(a, label(a, split), win_rates(runs)) for a, runs in approach_groups]
+    rates = rates or {}
+    vals = [(a, label(a, split, rates.get(a)), win_rates(runs)) for a, runs in approach_groups]
     vals = [v for v in vals if len(v[2])]
     iqm = [{"approach": a, "label": lab, "n": len(v), "ci": S.iqm_ci(v)} for a, lab, v in vals]
     poi = []
@@ -85,18 +94,20 @@ def aggregate_rows(approach_groups, split):
 
 
 def csv_rows(iqm, poi, lr):
+    """aggregates.csv's rows; lr a rate, or a word ("tuned") for cells at several rates."""
     def num(v):
         return "" if v is None or math.isnan(v) else "%.6g" % v
 
+    lr = lr if isinstance(lr, str) else "%g" % lr
     out = []
     for r in iqm:
         c = r["ci"]
-        out.append({"lr": "%g" % lr, "metric": "iqm_win_rate_pct", "x": r["label"], "y": "",
+        out.append({"lr": lr, "metric": "iqm_win_rate_pct", "x": r["label"], "y": "",
                     "n_x": r["n"], "n_y": "", "estimate": num(c.est), "ci_lo": num(c.lo),
                     "ci_hi": num(c.hi), "note": c.why})
     for r in poi:
         c = r["ci"]
-        out.append({"lr": "%g" % lr, "metric": "p_x_beats_y", "x": r["x_label"],
+        out.append({"lr": lr, "metric": "p_x_beats_y", "x": r["x_label"],
                     "y": r["y_label"], "n_x": r["n_x"], "n_y": r["n_y"], "estimate": num(c.est),
                     "ci_lo": num(c.lo), "ci_hi": num(c.hi), "note": c.why})
     return out
@@ -161,19 +172,19 @@ def draw_profiles(rows, title, prefix):
                         zorder=2)
         c = render.APPROACH_COLOUR[r["approach"]]
         ax.fill_between(r["taus"], r["lo"], r["hi"], color=c, alpha=0.22, linewidth=0,
-                        step="post", zorder=1, label="95% Clopper-Pearson band")
-        ax.step(r["taus"], r["profile"], where="post", color=c, linewidth=1.8, zorder=3,
-                label="fraction of the %d seeds" % r["n"])
+                        step="post", zorder=1)
+        ax.step(r["taus"], r["profile"], where="post", color=c, linewidth=1.8, zorder=3)
         ax.axvline(50, color="black", linestyle=":", linewidth=0.8)
         ax.set_xlim(0, 100)
         ax.set_ylim(-0.02, 1.02)
         ax.set_title("%s (n = %d seeds)" % (r["label"], r["n"]))
         ax.set_xlabel("tau: win rate threshold (%)")
         ax.grid(**render.GRID)
-        ax.legend(loc="lower left", fontsize=7)
     axes[0].set_ylabel("fraction of seeds with a win rate above tau")
-    fig.suptitle("%s\nperformance profiles (grey: the other approaches); bands: pointwise 95%% "
-                 "Clopper-Pearson intervals (exact binomial)" % title)
+    # Said once above the panels: a legend inside one would lie over a band or a profile.
+    fig.suptitle("%s\nline: the fraction of the seeds whose win rate exceeds tau (grey: the "
+                 "other approaches)\nband: its pointwise 95%% Clopper-Pearson interval (exact "
+                 "binomial)" % title)
     fig.tight_layout()
     return render.save(fig, prefix)
 
@@ -225,7 +236,8 @@ def draw_aggregates(iqm, poi, title, prefix):
     a2.set_xlim(-0.06, 1.06)
     a2.set_ylim(-0.8, len(poi) - 0.4)
     a2.axvline(0.5, color="black", linestyle=":", linewidth=0.8)
-    a2.set_xlabel("probability that a seed of X wins more than a seed of Y (ties count half)")
+    # Two lines: long tick labels (a rate in each) leave the axis narrower than one line.
+    a2.set_xlabel("probability that a seed of X wins more than a seed of Y\n(ties count half)")
     a2.set_title("probability of improvement, 95% CI (stats.poi_ci)")
     a2.grid(axis="x", **render.GRID)
     fig.suptitle(title)
@@ -233,10 +245,11 @@ def draw_aggregates(iqm, poi, title, prefix):
     return render.save(fig, prefix)
 
 
-def make(split_groups, approach_groups, split, lr, out, sfx, written):
-    """Draw strip_wins, profiles and aggregates at one learning rate; returns the CSV rows."""
-    at = "learning rate %g" % lr
-    rows = strip_rows(split_groups, approach_groups, split)
+def make(split_groups, approach_groups, split, lr, out, sfx, written, rates=None):
+    """Draw strip_wins, profiles and aggregates at one learning rate, or with rates
+    (approach -> rate) each approach at its own; returns the CSV rows."""
+    at = "learning rate %g" % lr if rates is None else "each approach at its tuned learning rate"
+    rows = strip_rows(split_groups, approach_groups, split, rates)
     if any(len(r["values"]) for r in rows):
         written += draw_strip(rows, "Evaluation win rate per seed, per cell (%s)" % at,
                               os.path.join(out, "strip_wins" + sfx))
@@ -244,13 +257,13 @@ def make(split_groups, approach_groups, split, lr, out, sfx, written):
         R.note("profiles and aggregates at %s: %d approach(es), need 2, skipped"
                % (at, len(approach_groups)))
         return []
-    profiles = profile_rows(approach_groups, split)
+    profiles = profile_rows(approach_groups, split, rates=rates)
     if not profiles:  # runs without evaluation (timing rounds): no win rates to profile
         R.note("profiles and aggregates at %s: no approach has evaluation wins, skipped" % at)
         return []
     written += draw_profiles(profiles, "Win rate of the approaches over seeds (%s)" % at,
                              os.path.join(out, "profiles" + sfx))
-    iqm, poi = aggregate_rows(approach_groups, split)
+    iqm, poi = aggregate_rows(approach_groups, split, rates)
     written += draw_aggregates(iqm, poi, "Aggregates of the win rate over seeds (%s)" % at,
                                os.path.join(out, "aggregates" + sfx))
-    return csv_rows(iqm, poi, lr)
+    return csv_rows(iqm, poi, "tuned" if rates is not None else lr)

@@ -457,8 +457,10 @@ def make_all(root, out, lr=0.001, compare_split=(10, 40), window=10, suites=None
 
 
 def confirmatory(root, out, plan_path, window=10):
-    """The figures of the confirmatory study's runs that count (forage_report.confirmatory),
-    at the plan's primary rate; returns the files written, [] while no run counts."""
+    """The figures of the confirmatory study's runs that count (forage_report.confirmatory):
+    at the plan's primary rate, and once tuning moved a rate, the tuned family's (suffix
+    _tuned); returns the files written, [] while no run counts."""
+    from . import confirmatory as conf
     from . import plan as planmod
     from . import report
     plan = planmod.load(plan_path)
@@ -467,12 +469,18 @@ def confirmatory(root, out, plan_path, window=10):
         R.note("no confirmatory run counts under %s (%s): no figures" % (root, st.state))
         return []
     res = R.Results(root, st.counted)
-    return draw_all(res, root, out, plan.learning_rate, (10, 40), window, e1_elsewhere=True)
+    split = (10, 40)
+    os.makedirs(out, exist_ok=True)
+    written = []
+    rows = draw_rate(res, plan.learning_rate, "", out, split, window, written, e1_elsewhere=True)
+    if not st.tuning and conf.moved(plan, st.tuned):
+        rows += draw_tuned(res, st.tuned, out, split, window, written)
+    write_aggregates(out, rows, written)
+    return written
 
 
-def draw_all(res, root, out, lr=0.001, compare_split=(10, 40), window=10, e1_elsewhere=False):
-    """make_all's figures from the runs of res (an R.Results); e1_elsewhere as in
-    draw_step_time."""
+def draw_all(res, root, out, lr=0.001, compare_split=(10, 40), window=10):
+    """make_all's figures from the runs of res (an R.Results), every learning rate's."""
     os.makedirs(out, exist_ok=True)
     written = []
     lrs = res.lrs()
@@ -483,50 +491,86 @@ def draw_all(res, root, out, lr=0.001, compare_split=(10, 40), window=10, e1_els
         R.note("no runs at the main learning rate %g; figures for %s only"
                % (lr, ", ".join("%g" % x for x in lrs)))
     order = [x for x in lrs if np.isclose(x, lr)] + [x for x in lrs if not np.isclose(x, lr)]
-    L, E = compare_split
-    agg_rows = []
+    rows = []
     for this_lr in order:
         sfx = "" if np.isclose(this_lr, lr) else "_lr%g" % this_lr
-        at = "learning rate %g" % this_lr
-        splits = res.sharing_splits(this_lr)
-        split_groups = [("%d x %d" % (k.lifetimes, k.epl), res.groups[k]) for k in splits]
-        xl = "lifetime split: lifetimes x episodes per lifetime (model sharing)"
-        if len(split_groups) >= 2:
-            fig_resources(split_groups, xl, "Fig. 1: resources collected per agent, per lifetime "
-                          "split (model sharing, %s)" % at, out, "fig1_sharing_resources" + sfx,
-                          written)
-            fig_successes(split_groups, xl, "Fig. 2: evaluation episodes won per team, per lifetime"
-                          " split\n(model sharing, %s)" % at, out, "fig2_sharing_successes" + sfx,
-                          written)
-        else:
-            R.note("Figs. 1-2 at %s: %d sharing split(s), need 2, skipped" % (at, len(split_groups)))
-        sharing = res.get("sharing", this_lr, compare_split)
-        if sharing:
-            fig_rewards(sharing, "model sharing %d x %d, %s" % (L, E, at), out,
-                        "fig3_reward_breakdown" + sfx, written)
-        else:
-            R.note("Fig. 3 at %s: no sharing %d x %d runs, skipped" % (at, L, E))
-        ag = res.approach_groups(this_lr, compare_split)
-        groups = [(approach_label(a, compare_split), runs) for a, runs in ag]
-        short = [(approach_label(a, compare_split, short=True), runs) for a, runs in ag]
-        if len(groups) >= 2:
-            fig_resources(groups, "approach", "Fig. 4: resources collected per agent, per approach"
-                          " (%s)" % at, out, "fig4_approach_resources" + sfx, written)
-            fig_successes(groups, "approach", "Fig. 5: evaluation episodes won per team, per "
-                          "approach\n(%s)" % at, out, "fig5_approach_successes" + sfx, written)
-            fig_step_time(short, "Fig. 6: time of one training time step, per approach (%s)"
-                          % at, out, "fig6_step_time" + sfx, written, e1_elsewhere)
-        else:
-            R.note("Figs. 4-6 at %s: %d approach(es) present, need 2, skipped" % (at, len(groups)))
-        if groups:
-            fig_learning_curves(groups, window, "Learning curves per approach (%s)" % at, out,
-                                "learning_curves" + sfx, written)
-        agg_rows += aggregate.make(split_groups, ag, compare_split, this_lr, out, sfx, written)
-    if agg_rows:
-        path = os.path.join(out, "aggregates.csv")
-        render.write_csv(path, aggregate.CSV_FIELDS, agg_rows)
-        written.append(path)
+        rows += draw_rate(res, this_lr, sfx, out, compare_split, window, written)
+    write_aggregates(out, rows, written)
     return written
+
+
+def write_aggregates(out, rows, written):
+    if rows:
+        path = os.path.join(out, "aggregates.csv")
+        render.write_csv(path, aggregate.CSV_FIELDS, rows)
+        written.append(path)
+
+
+def draw_rate(res, lr, sfx, out, compare_split, window, written, e1_elsewhere=False):
+    """Every figure of the runs at one learning rate (file names + sfx); returns the
+    aggregates' CSV rows. e1_elsewhere as in draw_step_time."""
+    at = "learning rate %g" % lr
+    L, E = compare_split
+    splits = res.sharing_splits(lr)
+    split_groups = [("%d x %d" % (k.lifetimes, k.epl), res.groups[k]) for k in splits]
+    xl = "lifetime split: lifetimes x episodes per lifetime (model sharing)"
+    if len(split_groups) >= 2:
+        fig_resources(split_groups, xl, "Fig. 1: resources collected per agent, per lifetime "
+                      "split (model sharing, %s)" % at, out, "fig1_sharing_resources" + sfx,
+                      written)
+        fig_successes(split_groups, xl, "Fig. 2: evaluation episodes won per team, per lifetime"
+                      " split\n(model sharing, %s)" % at, out, "fig2_sharing_successes" + sfx,
+                      written)
+    else:
+        R.note("Figs. 1-2 at %s: %d sharing split(s), need 2, skipped" % (at, len(split_groups)))
+    sharing = res.get("sharing", lr, compare_split)
+    if sharing:
+        fig_rewards(sharing, "model sharing %d x %d, %s" % (L, E, at), out,
+                    "fig3_reward_breakdown" + sfx, written)
+    else:
+        R.note("Fig. 3 at %s: no sharing %d x %d runs, skipped" % (at, L, E))
+    ag = res.approach_groups(lr, compare_split)
+    groups = [(approach_label(a, compare_split), runs) for a, runs in ag]
+    short = [(approach_label(a, compare_split, short=True), runs) for a, runs in ag]
+    if len(groups) >= 2:
+        fig_resources(groups, "approach", "Fig. 4: resources collected per agent, per approach"
+                      " (%s)" % at, out, "fig4_approach_resources" + sfx, written)
+        fig_successes(groups, "approach", "Fig. 5: evaluation episodes won per team, per "
+                      "approach\n(%s)" % at, out, "fig5_approach_successes" + sfx, written)
+        fig_step_time(short, "Fig. 6: time of one training time step, per approach (%s)"
+                      % at, out, "fig6_step_time" + sfx, written, e1_elsewhere)
+    else:
+        R.note("Figs. 4-6 at %s: %d approach(es) present, need 2, skipped" % (at, len(groups)))
+    if groups:
+        fig_learning_curves(groups, window, "Learning curves per approach (%s)" % at, out,
+                            "learning_curves" + sfx, written)
+    return aggregate.make(split_groups, ag, compare_split, lr, out, sfx, written)
+
+
+def draw_tuned(res, tuned, out, split, window, written):
+    """The tuned family's figures (suffix _tuned): every approach at the rate tuning gave it
+    (tuned: approach -> rate), its rate in its label; returns the aggregates' CSV rows.
+    Fig. 6 is left out: the family has no timing claim."""
+    ag = [(a, res.get(a, tuned[a], split if a == "sharing" else None))
+          for a in R.APPROACH_ORDER if a in tuned]
+    ag = [(a, runs) for a, runs in ag if runs]
+    at = "each approach at its tuned learning rate"
+    groups = [(approach_label(a, split) + " (lr %g)" % tuned[a], runs) for a, runs in ag]
+    sharing = dict(ag).get("sharing")
+    if sharing:
+        fig_rewards(sharing, "model sharing %d x %d, learning rate %g (tuned)"
+                    % (split[0], split[1], tuned["sharing"]), out, "fig3_reward_breakdown_tuned",
+                    written)
+    if len(groups) >= 2:
+        fig_resources(groups, "approach", "Fig. 4: resources collected per agent, per approach"
+                      " (%s)" % at, out, "fig4_approach_resources_tuned", written)
+        fig_successes(groups, "approach", "Fig. 5: evaluation episodes won per team, per "
+                      "approach\n(%s)" % at, out, "fig5_approach_successes_tuned", written)
+    if groups:
+        fig_learning_curves(groups, window, "Learning curves per approach (%s)" % at, out,
+                            "learning_curves_tuned", written)
+    return aggregate.make([], ag, split, None, out, "_tuned", written,
+                          rates={a: tuned[a] for a, _ in ag})
 
 
 def add_arguments(p):

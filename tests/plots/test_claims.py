@@ -389,6 +389,23 @@ class ConfirmatoryTest(TempDirTest):
         self.assertEqual(st.state, confirmatory.COMPLETE, st.dropped[:3])
         self.assertEqual(sorted(r.claim.id for r in st.results["tuned"]),
                          ["d1.tuned", "d2.tuned"])
+        # Its figures put every approach at its tuned rate side by side, the rate in the
+        # label; the primary rate's figures hold none of the tuned runs.
+        out = os.path.join(self.tmp, "figures")
+        with quiet():
+            names = {os.path.basename(w) for w in figures.confirmatory(self.root, out,
+                                                                          self.plan.path)}
+        for want in ("strip_wins_tuned.png", "aggregates_tuned.png", "profiles_tuned.png",
+                     "fig4_approach_resources_tuned.png", "fig5_approach_successes_tuned.png"):
+            self.assertIn(want, names)
+        self.assertFalse([n for n in names if "_lr" in n], names)
+        import csv
+        with open(os.path.join(out, "aggregates.csv")) as f:
+            iqm = {(r["lr"], r["x"]): r["n_x"] for r in csv.DictReader(f)
+                   if r["metric"] == "iqm_win_rate_pct"}
+        n = str(len(self.plan.seeds))
+        self.assertEqual((iqm[("tuned", "MARL (lr 0.003)")], iqm[("0.001", "MARL")]), (n, n))
+        self.assertEqual(iqm[("tuned", "sharing 10x40 (lr 0.001)")], n)
         # tuned.toml that says otherwise than the runs: the tuned family is not tested.
         path = os.path.join(os.path.dirname(self.plan.path), "tuned.toml")
         text = open(path).read().replace("marl = 0.003", "marl = 0.0003")

@@ -150,6 +150,34 @@ class PaperLikeTest(synth.TempDirTest):
                 e = t.get_window_extent(r)
                 self.assertTrue(box.x0 <= e.x0 and e.x1 <= box.x1, (t.get_text(), e, box))
 
+    def test_aggregate_axis_labels_fit_the_figure_with_rates_in_the_labels(self):
+        # The tuned family's labels carry each approach's rate: long tick labels narrow the
+        # probability axis, and its label must still fit inside the figure.
+        rates = {"sharing": 0.0003, "marl": 0.0003, "centralised": 0.0003}
+        iqm, poi = aggregate.aggregate_rows(self.ag, (10, 40), rates)
+        self.assertIn("MARL (lr 0.0003)", [r["label"] for r in iqm])
+        cap = Captured()
+        with mock.patch.object(render, "save", cap):
+            aggregate.draw_aggregates(iqm, poi, "aggregates", os.path.join(self.tmp, "ag"))
+        fig = dict(cap.figs)["ag"]
+        r = fig.canvas.get_renderer()
+        page = fig.get_window_extent(r)
+        for ax in fig.axes:
+            e = ax.xaxis.label.get_window_extent(r)
+            self.assertTrue(page.x0 <= e.x0 and e.x1 <= page.x1, (ax.get_xlabel(), e, page))
+
+    def test_profile_panels_have_no_legend_over_their_data(self):
+        rows = aggregate.profile_rows(self.ag, (10, 40))
+        cap = Captured()
+        with mock.patch.object(render, "save", cap):
+            aggregate.draw_profiles(rows, "profiles", os.path.join(self.tmp, "pr"))
+        fig = dict(cap.figs)["pr"]
+        self.assertEqual([ax.get_legend() for ax in fig.axes], [None] * len(rows))
+        self.assertIn("Clopper-Pearson", fig._suptitle.get_text())
+        r = fig.canvas.get_renderer()
+        page, e = fig.get_window_extent(r), fig._suptitle.get_window_extent(r)
+        self.assertTrue(page.x0 <= e.x0 and e.x1 <= page.x1, (e, page))  # three panels wide
+
     def test_aggregate_markers_never_hide_their_intervals(self):
         # An interval narrower than its marker (MARL's IQM over 18 seeds) must still show:
         # every estimate marker is hollow and lies beneath the bars.
