@@ -56,7 +56,15 @@ def _label(r, name):
     return "%s\n(n=%d)" % (name, r["n"])
 
 
-def draw_channel(rows, prefix):
+def progress(st, families):
+    """A title line while one of families is undecided, what it lacks ("" once every one is
+    decided): a figure of a study still running says so."""
+    lack = ["%s %s" % (f, st.families[f].replace("in progress: ", "")) for f in families
+            if st.families.get(f, "not run") != "decided"]
+    return "in progress, no verdict yet: %s\n" % "; ".join(lack) if lack else ""
+
+
+def draw_channel(rows, prefix, note=""):
     plt = render.pyplot()
     ch = [r for r in rows if r["cell"].startswith("channel/") and r["n"]]
     sp = [r for r in rows if r["cell"].startswith("sparse/") and r["n"]]
@@ -78,9 +86,9 @@ def draw_channel(rows, prefix):
         _axes_common(ax, labels)
         ax.tick_params(axis="x", labelsize=7)
     axes[0][0].set_ylabel("evaluation episodes won by the team (%)")
-    fig.suptitle("Model sharing over a limited channel, %s\none marker per seed; bar: mean over "
-                 "seeds with its 95%% t CI (right of the seeds); dashed: half the episodes"
-                 % EXPLORATORY)
+    fig.suptitle("Model sharing over a limited channel, %s\n%sone marker per seed; bar: mean "
+                 "over seeds with its 95%% t CI (right of the seeds); dashed: half the episodes"
+                 % (EXPLORATORY, note))
     fig.tight_layout()
     return render.save(fig, prefix)
 
@@ -125,7 +133,7 @@ def _marker(p):
     return render.APPROACH_MARKER[a], render.APPROACH_COLOUR[a]
 
 
-def draw_bytes(rows, prefix):
+def draw_bytes(rows, prefix, note=""):
     """Wins against the bytes a training episode sends (log), the approaches that send
     nothing at a "0" left of a break, and the Pareto frontier of all the points."""
     plt = render.pyplot()
@@ -167,16 +175,16 @@ def draw_bytes(rows, prefix):
     ax.set_xlabel("bytes sent per training episode (cost.csv bytes_shared + central_obs_bytes"
                   " / training episodes; mean; log)\nleft of // : 0 bytes, nothing sent")
     ax.set_ylabel("evaluation episodes won (%, mean with 95% t CI)")
-    ax.set_title("Wins against the bytes sent, %s a cell, %s\nfilled: on the Pareto frontier; "
-                 "the losses of one precision send the same bytes and are drawn slightly apart"
-                 % (render.seeds([p["n"] for p in pts]), EXPLORATORY))
+    ax.set_title("Wins against the bytes sent, %s a cell, %s\n%sfilled: on the Pareto "
+                 "frontier; the losses of one precision send the same bytes and are drawn "
+                 "slightly apart" % (render.seeds([p["n"] for p in pts]), EXPLORATORY, note))
     ax.grid(**render.GRID)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
     fig.tight_layout()
     return render.save(fig, prefix)
 
 
-def draw_limits(rows, prefix):
+def draw_limits(rows, prefix, note=""):
     plt = render.pyplot()
     mine = [r for r in rows if r["cell"].startswith("limits/") and r["n"]]
     approaches = list(dict.fromkeys(r["cell"].split("/", 1)[1].split(",")[0] for r in mine))
@@ -190,8 +198,9 @@ def draw_limits(rows, prefix):
         ax.set_title(a)
         ax.tick_params(axis="x", labelsize=7)
     axes[0][0].set_ylabel("evaluation episodes won by the team (%)")
-    fig.suptitle("Limited robots (limits apply to the team and the adversaries), %s\none marker "
-                 "per seed; bar: mean with its 95%% t CI; dashed: half the episodes" % EXPLORATORY)
+    fig.suptitle("Limited robots (limits apply to the team and the adversaries), %s\n%sone "
+                 "marker per seed; bar: mean with its 95%% t CI; dashed: half the episodes"
+                 % (EXPLORATORY, note))
     fig.tight_layout()
     return render.save(fig, prefix)
 
@@ -212,9 +221,11 @@ def draw(plan, st, rows, out):
     """Every figure with data under out; returns the paths written."""
     written = []
     channel = ran(rows, "channel/") + ran(rows, "sparse/")
+    limits = ran(rows, "limits/")
     if channel:
-        written += draw_channel(channel, os.path.join(out, "channel"))
-        written += draw_bytes(channel + ran(rows, "limits/"), os.path.join(out, "bytes"))
-    if ran(rows, "limits/"):
-        written += draw_limits(ran(rows, "limits/"), os.path.join(out, "limits"))
+        written += draw_channel(channel, os.path.join(out, "channel"), progress(st, ["channel"]))
+        written += draw_bytes(channel + limits, os.path.join(out, "bytes"),
+                              progress(st, ["channel"] + (["limits"] if limits else [])))
+    if limits:
+        written += draw_limits(limits, os.path.join(out, "limits"), progress(st, ["limits"]))
     return written

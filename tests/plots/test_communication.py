@@ -212,6 +212,23 @@ class CommunicationStudyTest(TempDirTest):
         self.assertNotIn("p holds", limits)
         for verdict in (claims.HOLDS, claims.FAILS, claims.UNDECIDED):
             self.assertNotIn("**%s**" % verdict, limits)
+        # A figure of a family still running says so in its title; a decided one does not.
+        from unittest import mock
+        from forage_report import render
+        titles = {}
+
+        def save(fig, prefix, **kw):
+            titles[os.path.basename(prefix)] = " ".join(
+                t.get_text() for t in fig.findobj(match=lambda o: hasattr(o, "get_text")))
+            return [prefix + ".png"]
+
+        with mock.patch.object(render, "save", save):
+            communication.communication_figures.draw(
+                self.plan, st, communication.cell_rows(self.plan, st), self.tmp)
+        self.assertIn("in progress, no verdict yet: limits 8 of its 9 cells have every seed",
+                      titles["limits"])
+        self.assertIn("in progress, no verdict yet: limits", titles["bytes"])
+        self.assertNotIn("in progress", titles["channel"])
 
     def test_a_study_stopped_short_by_a_whole_suite_decides_what_ran(self):
         self.complete_root(skip={(c, s) for c in self.plan.cells if c.startswith("sparse/")
