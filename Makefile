@@ -158,6 +158,8 @@ bench-baseline:
 # every suite, the study's suites held out, in results/bench/estimates.md.
 CALIBRATION_SUITES = $(filter-out %/plan.toml %/tuned.toml,$(wildcard suites/*.toml suites/*/*.toml))
 CALIBRATION_HOLDOUT := tuning,confirmatory-timing,confirmatory-sharing,confirmatory-approaches
+CALIBRATION_HOLDOUT := $(CALIBRATION_HOLDOUT),confirmatory-tuned,communication-channel
+CALIBRATION_HOLDOUT := $(CALIBRATION_HOLDOUT),communication-limits,communication-sparse
 .PHONY: calibrate
 calibrate: build
 	$(BUILD)/forage list --csv --no-probe $(CALIBRATION_SUITES) > $(BUILD)/calibration-floors.csv
