@@ -59,9 +59,14 @@ def _label(r, name):
 def progress(st, families):
     """A title line while one of families is undecided, what it lacks ("" once every one is
     decided): a figure of a study still running says so."""
-    lack = ["%s %s" % (f, st.families[f].replace("in progress: ", "")) for f in families
-            if st.families.get(f, "not run") != "decided"]
-    return "in progress, no verdict yet: %s\n" % "; ".join(lack) if lack else ""
+    states = {f: st.families.get(f, "not run") for f in families}
+    lack = {f: v for f, v in states.items() if v != "decided"}
+    if not lack:
+        return ""
+    if all(v.startswith("in progress: ") for v in lack.values()):
+        return "in progress, no verdict yet: %s\n" % "; ".join(
+            "%s %s" % (f, v[len("in progress: "):]) for f, v in lack.items())
+    return "no verdict: %s\n" % "; ".join("%s %s" % (f, v) for f, v in lack.items())
 
 
 def draw_channel(rows, prefix, note=""):

@@ -444,11 +444,14 @@ def fig_learning_curves(groups, window, title, out, name, written):
 
 # ------------------------------------------------------------------------------- driver
 
-def approach_label(a, split, short=False):
+def approach_label(a, split, short=False, rate=None):
+    """The approach's name (sharing with its split), and its rate when the approaches of one
+    figure train at different rates (the tuned family)."""
+    at = " (lr %g)" % rate if rate is not None else ""
     if short:
         base = R.APPROACH_SHORT.get(a, a)
-        return base + ("\n%dx%d" % tuple(split) if a == "sharing" else "")
-    return R.APPROACH_LABEL.get(a, a) + (" %dx%d" % tuple(split) if a == "sharing" else "")
+        return base + ("\n%dx%d" % tuple(split) if a == "sharing" else "") + at
+    return R.APPROACH_LABEL.get(a, a) + (" %dx%d" % tuple(split) if a == "sharing" else "") + at
 
 
 def make_all(root, out, lr=0.001, compare_split=(10, 40), window=10, suites=None):
@@ -473,8 +476,10 @@ def confirmatory(root, out, plan_path, window=10):
     os.makedirs(out, exist_ok=True)
     written = []
     rows = draw_rate(res, plan.learning_rate, "", out, split, window, written, e1_elsewhere=True)
-    if not st.tuning and conf.moved(plan, st.tuned):
+    if st.tuned_family.startswith("tested"):
         rows += draw_tuned(res, st.tuned, out, split, window, written)
+    elif not st.tuning and conf.moved(plan, st.tuned):
+        R.note("no tuned figures: the tuned family is %s" % st.tuned_family)
     write_aggregates(out, rows, written)
     return written
 
@@ -530,47 +535,54 @@ def draw_rate(res, lr, sfx, out, compare_split, window, written, e1_elsewhere=Fa
     else:
         R.note("Fig. 3 at %s: no sharing %d x %d runs, skipped" % (at, L, E))
     ag = res.approach_groups(lr, compare_split)
-    groups = [(approach_label(a, compare_split), runs) for a, runs in ag]
-    short = [(approach_label(a, compare_split, short=True), runs) for a, runs in ag]
+    approach_figures(ag, compare_split, at, sfx, out, window, written, step_time=True,
+                     e1_elsewhere=e1_elsewhere)
+    return aggregate.make(split_groups, ag, compare_split, lr, out, sfx, written)
+
+
+def approach_figures(ag, split, at, sfx, out, window, written, rates=None, step_time=False,
+                     e1_elsewhere=False):
+    """Figs. 4-5 (Fig. 6 with step_time) and the learning curves of ag, [(approach, runs)];
+    rates: approach -> its learning rate, in the labels, when they differ."""
+    rates = rates or {}
+    groups = [(approach_label(a, split, rate=rates.get(a)), runs) for a, runs in ag]
     if len(groups) >= 2:
         fig_resources(groups, "approach", "Fig. 4: resources collected per agent, per approach"
                       " (%s)" % at, out, "fig4_approach_resources" + sfx, written)
         fig_successes(groups, "approach", "Fig. 5: evaluation episodes won per team, per "
                       "approach\n(%s)" % at, out, "fig5_approach_successes" + sfx, written)
-        fig_step_time(short, "Fig. 6: time of one training time step, per approach (%s)"
-                      % at, out, "fig6_step_time" + sfx, written, e1_elsewhere)
+        if step_time:
+            short = [(approach_label(a, split, short=True), runs) for a, runs in ag]
+            fig_step_time(short, "Fig. 6: time of one training time step, per approach (%s)"
+                          % at, out, "fig6_step_time" + sfx, written, e1_elsewhere)
     else:
         R.note("Figs. 4-6 at %s: %d approach(es) present, need 2, skipped" % (at, len(groups)))
     if groups:
         fig_learning_curves(groups, window, "Learning curves per approach (%s)" % at, out,
                             "learning_curves" + sfx, written)
-    return aggregate.make(split_groups, ag, compare_split, lr, out, sfx, written)
 
 
 def draw_tuned(res, tuned, out, split, window, written):
     """The tuned family's figures (suffix _tuned): every approach at the rate tuning gave it
     (tuned: approach -> rate), its rate in its label; returns the aggregates' CSV rows.
     Fig. 6 is left out: the family has no timing claim."""
-    ag = [(a, res.get(a, tuned[a], split if a == "sharing" else None))
-          for a in R.APPROACH_ORDER if a in tuned]
-    ag = [(a, runs) for a, runs in ag if runs]
-    at = "each approach at its tuned learning rate"
-    groups = [(approach_label(a, split) + " (lr %g)" % tuned[a], runs) for a, runs in ag]
+    ag = []
+    for a in R.APPROACH_ORDER:
+        runs = res.get(a, tuned[a], split if a == "sharing" else None) if a in tuned else []
+        if runs:
+            ag.append((a, runs))
+        elif any(k.approach == a for k in res.groups):
+            R.note("tuned figures: no %s runs at %s" % (a, "its tuned rate %g" % tuned[a]
+                                                        if a in tuned else "a tuned rate"))
+    rates = {a: tuned[a] for a, _ in ag}
     sharing = dict(ag).get("sharing")
     if sharing:
         fig_rewards(sharing, "model sharing %d x %d, learning rate %g (tuned)"
                     % (split[0], split[1], tuned["sharing"]), out, "fig3_reward_breakdown_tuned",
                     written)
-    if len(groups) >= 2:
-        fig_resources(groups, "approach", "Fig. 4: resources collected per agent, per approach"
-                      " (%s)" % at, out, "fig4_approach_resources_tuned", written)
-        fig_successes(groups, "approach", "Fig. 5: evaluation episodes won per team, per "
-                      "approach\n(%s)" % at, out, "fig5_approach_successes_tuned", written)
-    if groups:
-        fig_learning_curves(groups, window, "Learning curves per approach (%s)" % at, out,
-                            "learning_curves_tuned", written)
-    return aggregate.make([], ag, split, None, out, "_tuned", written,
-                          rates={a: tuned[a] for a, _ in ag})
+    approach_figures(ag, split, "each approach at its tuned learning rate", "_tuned", out,
+                     window, written, rates)
+    return aggregate.make([], ag, split, None, out, "_tuned", written, rates=rates)
 
 
 def add_arguments(p):

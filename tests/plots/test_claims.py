@@ -381,6 +381,11 @@ class ConfirmatoryTest(TempDirTest):
         self.tune(winner_lr=0.003)
         self.assertEqual(self.study().tuned["marl"], 0.003)
         self.assertIn("in progress: marl@tuned", self.study().tuned_family)
+        with quiet():  # no tuned figures of a family still running
+            early = figures.confirmatory(self.root, os.path.join(self.tmp, "early"),
+                                         self.plan.path)
+        self.assertTrue(early)
+        self.assertFalse([w for w in early if "_tuned" in w], early)
         with open(os.path.join(os.path.dirname(self.plan.path), "tuned-cells.toml")) as f:
             self.assertIn('"dqn.learning_rate" = [0.003]', f.read())
         for s in self.plan.seeds:
@@ -396,6 +401,7 @@ class ConfirmatoryTest(TempDirTest):
             names = {os.path.basename(w) for w in figures.confirmatory(self.root, out,
                                                                           self.plan.path)}
         for want in ("strip_wins_tuned.png", "aggregates_tuned.png", "profiles_tuned.png",
+                     "fig3_reward_breakdown_tuned.png", "learning_curves_tuned.png",
                      "fig4_approach_resources_tuned.png", "fig5_approach_successes_tuned.png"):
             self.assertIn(want, names)
         self.assertFalse([n for n in names if "_lr" in n], names)

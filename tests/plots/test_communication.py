@@ -198,6 +198,7 @@ class CommunicationStudyTest(TempDirTest):
         self.assertEqual(sorted(os.path.basename(w) for w in written),
                          ["bytes.pdf", "bytes.png", "channel.pdf", "channel.png", "limits.pdf",
                           "limits.png"])
+        self.assertEqual(figs.progress(st, ["channel", "limits"]), "")  # decided: no line
 
     def test_a_family_short_of_one_seed_gives_estimates_only(self):
         self.complete_root(skip={("limits/marl,none", self.plan.seeds[-1])})
@@ -229,6 +230,9 @@ class CommunicationStudyTest(TempDirTest):
                       titles["limits"])
         self.assertIn("in progress, no verdict yet: limits", titles["bytes"])
         self.assertNotIn("in progress", titles["channel"])
+        st.families["limits"] = "not decided: the runs' configs differ"
+        self.assertEqual(communication.communication_figures.progress(st, ["limits", "x"]),
+                         "no verdict: limits not decided: the runs' configs differ; x not run\n")
 
     def test_a_study_stopped_short_by_a_whole_suite_decides_what_ran(self):
         self.complete_root(skip={(c, s) for c in self.plan.cells if c.startswith("sparse/")
