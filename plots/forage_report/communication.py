@@ -372,13 +372,33 @@ def csv_rows(plan, st):
     return rows
 
 
+def reference_rows(root, plan):
+    """The centralised DQN's cell of the confirmatory study's primary runs, as cell_rows
+    rows ([] without them): the one approach that sends observations, which this study does
+    not run, drawn beside its approaches (another study: its own seeds, the same world,
+    protocol and learning rate)."""
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(plan.path))),
+                        "confirmatory", "plan.toml")
+    if not os.path.exists(path):
+        return []
+    conf = planmod.load(path)
+    st, _ = report.study(conf, root)
+    runs = R.Results(root, st.counted).get("centralised", conf.learning_rate) if st.counted else []
+    if not runs:
+        return []
+    m = measures(runs)
+    return [{"cell": "confirmatory/centralised", "n": len(runs), "seeds": [r.seed for r in runs],
+             "win": stats.mean_ci(m["win_rate"], bounds=(0, 100)),
+             "bytes_per_episode": m["bytes_per_episode"]}]
+
+
 def write(root, out_prefix, plan_path=PLAN, figures_out=None, stopped=False):
     """OUT.md and OUT.csv (the decided claims), and the figures under figures_out when
     given; returns (the Study, the figure paths written)."""
     plan = planmod.load(plan_path)
     st = load(root, plan, stopped)
-    written = communication_figures.draw(plan, st, cell_rows(plan, st), figures_out) \
-        if figures_out else []
+    written = communication_figures.draw(plan, st, cell_rows(plan, st), figures_out,
+                                         reference_rows(root, plan)) if figures_out else []
     render.write_text(out_prefix + ".md", "\n".join(report_lines(plan, st, root)) + "\n")
     render.write_csv(out_prefix + ".csv", report.CSV_FIELDS, csv_rows(plan, st))
     return st, written

@@ -99,9 +99,10 @@ def draw_channel(rows, prefix, note=""):
 
 
 def bytes_points(rows):
-    """The bytes figure's points: the channel and sparse cells and the approaches with
-    perfect robots (limits/<approach>,none), each {label, kind, bytes (per training episode,
-    mean), win (CI), n}; sparse/top-1 and limits/sharing-10x40,none are channel/fp32,loss-0."""
+    """The bytes figure's points: the channel and sparse cells, the approaches with perfect
+    robots (limits/<approach>,none) and another study's (confirmatory/<approach>), each
+    {label, kind, bytes (per training episode, mean), win (CI), n}; sparse/top-1 and
+    limits/sharing-10x40,none are channel/fp32,loss-0."""
     pts = []
     for r in rows:
         cell, n = r["cell"], r["n"]
@@ -115,10 +116,12 @@ def bytes_points(rows):
             kind, label = "sparse", short
         elif cell.startswith("limits/") and short.endswith(",none"):
             kind, label = "approach", short.split(",")[0]
+        elif cell.startswith("confirmatory/"):
+            kind, label = "reference", short
         else:
             continue
         pts.append({"cell": cell, "kind": kind, "label": label, "bytes": float(np.mean(b)),
-                    "win": r["win"], "n": n})
+                    "win": r["win"], "n": n, "seeds": r.get("seeds", [])})
     return pts
 
 
@@ -138,6 +141,15 @@ def _marker(p):
     return render.APPROACH_MARKER[a], render.APPROACH_COLOUR[a]
 
 
+def _legend(p):
+    if p["kind"] == "reference":  # another study's seeds: its n and seeds in its own label
+        s = p["seeds"]
+        return "%s, perfect robots\n(confirmatory study, n = %d,\nseeds %d-%d)" % (
+            p["label"], p["n"], min(s), max(s))
+    return {"channel": p["label"], "sparse": "sparse (fp32, no loss)",
+            "approach": "%s, perfect robots" % p["label"]}[p["kind"]]
+
+
 def draw_bytes(rows, prefix, note=""):
     """Wins against the bytes a training episode sends (log), the approaches that send
     nothing at a "0" left of a break, and the Pareto frontier of all the points."""
@@ -147,7 +159,7 @@ def draw_bytes(rows, prefix, note=""):
         return []
     lo, hi, x0 = render.zero_log_span([p["bytes"] for p in pts], default_lo=3)  # x0: "0 bytes"
     on = frontier(pts)
-    fig, ax = plt.subplots(figsize=(9.0, 4.8))
+    fig, ax = plt.subplots(figsize=(10.0, 4.8))
     seen = set()
     for p in pts:
         x = p["bytes"] if p["bytes"] > 0 else x0
@@ -156,12 +168,13 @@ def draw_bytes(rows, prefix, note=""):
             loss = p["label"].split(", ")[1]
             x *= 10 ** (0.02 * (list(LOSS_COLOURS).index(loss) - 1)) if loss in LOSS_COLOURS else 1
         marker, colour = _marker(p)
-        label = {"channel": p["label"], "sparse": "sparse (fp32, no loss)",
-                 "approach": "%s, perfect robots" % p["label"]}[p["kind"]]
+        label = _legend(p)
         ax.errorbar([x], [p["win"].est], yerr=np.array(p["win"].err()).reshape(2, 1), fmt="none",
                     **render.ERR)
-        ax.scatter([x], [p["win"].est], s=36, marker=marker, linewidths=1.2, zorder=6,
-                   facecolors=colour if p["cell"] in on else "white", edgecolors=colour,
+        # Beneath its bar, and hollow off the frontier: an interval narrower than the
+        # marker still shows.
+        ax.scatter([x], [p["win"].est], s=36, marker=marker, linewidths=1.2, zorder=4,
+                   facecolors=colour if p["cell"] in on else "none", edgecolors=colour,
                    label=None if label in seen else label)
         seen.add(label)
         if p["kind"] == "sparse":
@@ -177,12 +190,13 @@ def draw_bytes(rows, prefix, note=""):
     render.zero_log_axis(ax, lo, hi)
     ax.set_ylim(-3, 103)
     ax.axhline(50, color="black", linestyle=":", linewidth=0.7, zorder=1)
-    ax.set_xlabel("bytes sent per training episode (cost.csv bytes_shared + central_obs_bytes"
-                  " / training episodes; mean; log)\nleft of // : 0 bytes, nothing sent")
+    ax.set_xlabel("bytes sent per training episode (mean; log): (cost.csv bytes_shared +\n"
+                  "central_obs_bytes) / training episodes; left of // : 0 bytes, nothing sent")
     ax.set_ylabel("evaluation episodes won (%, mean with 95% t CI)")
+    own = [p["n"] for p in pts if p["kind"] != "reference"]
     ax.set_title("Wins against the bytes sent, %s a cell, %s\n%sfilled: on the Pareto "
                  "frontier; the losses of one precision send the same bytes and are drawn "
-                 "slightly apart" % (render.seeds([p["n"] for p in pts]), EXPLORATORY, note))
+                 "slightly apart" % (render.seeds(own), EXPLORATORY, note))
     ax.grid(**render.GRID)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
     fig.tight_layout()
@@ -222,14 +236,15 @@ def ran(rows, prefix):
     return mine if any(r["n"] and r["cell"] not in SHARED for r in mine) else []
 
 
-def draw(plan, st, rows, out):
-    """Every figure with data under out; returns the paths written."""
+def draw(plan, st, rows, out, reference=()):
+    """Every figure with data under out; returns the paths written. reference: rows of
+    another study's cells (communication.reference_rows) for the bytes figure."""
     written = []
     channel = ran(rows, "channel/") + ran(rows, "sparse/")
     limits = ran(rows, "limits/")
     if channel:
         written += draw_channel(channel, os.path.join(out, "channel"), progress(st, ["channel"]))
-        written += draw_bytes(channel + limits, os.path.join(out, "bytes"),
+        written += draw_bytes(channel + limits + list(reference), os.path.join(out, "bytes"),
                               progress(st, ["channel"] + (["limits"] if limits else [])))
     if limits:
         written += draw_limits(limits, os.path.join(out, "limits"), progress(st, ["limits"]))

@@ -16,12 +16,19 @@ REPO = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(REPO, "plots"))
 sys.path.insert(0, HERE)
 
+import numpy as np  # noqa: E402
+
 import forage_results as R  # noqa: E402
 from forage_report import claims, communication  # noqa: E402
 from forage_report import plan as planmod  # noqa: E402
 from synth import TempDirTest, episodes, quiet, write_run  # noqa: E402
 
 STUDY = os.path.join(REPO, "suites", "communication")
+
+
+def ci(est, lo, hi, n=18):
+    from forage_report import stats
+    return stats.CI(est, lo, hi, n)
 STARTED = "2026-06-01T00:00:00Z"  # after the copied plan's commit (GIT_COMMITTER_DATE)
 PERFECT = ("channel/fp32,loss-0", "sparse/top-1", "limits/sharing-10x40,none")
 # Wins of 500 per cell at the first seed (each later seed adds (i % 5) * 5): a cost of
@@ -199,6 +206,36 @@ class CommunicationStudyTest(TempDirTest):
                          ["bytes.pdf", "bytes.png", "channel.pdf", "channel.png", "limits.pdf",
                           "limits.png"])
         self.assertEqual(figs.progress(st, ["channel", "limits"]), "")  # decided: no line
+        # Another study's centralised DQN beside the approaches, its n in its own label; every
+        # marker beneath its bar, hollow off the frontier (a narrow interval still shows).
+        from unittest import mock
+        from matplotlib.collections import LineCollection, PathCollection
+        from forage_report import render
+        got = []
+        ref = {"cell": "confirmatory/centralised", "n": 18, "seeds": list(range(100, 118)),
+               "win": ci(34.5, 33.2, 35.9), "bytes_per_episode": np.array([1.2e7] * 18)}
+        with mock.patch.object(render, "save", lambda fig, prefix, **kw: got.append(fig) or []):
+            figs.draw_bytes(communication.cell_rows(self.plan, st) + [ref], "bytes")
+        ax = got[0].axes[0]
+        self.assertIn("centralised, perfect robots\n(confirmatory study, n = 18,\nseeds 100-117)",
+                      [t.get_text() for t in ax.get_legend().get_texts()])
+        self.assertIn("n = %d seeds a cell" % len(self.plan.seeds), ax.get_title())
+        marks = [c for c in ax.collections if isinstance(c, PathCollection)]
+        bars = [c for c in ax.collections if isinstance(c, LineCollection)]
+        self.assertLess(max(c.get_zorder() for c in marks), min(c.get_zorder() for c in bars))
+        self.assertTrue(any(len(c.get_facecolors()) == 0 or c.get_facecolors()[0][3] == 0
+                            for c in marks))
+
+    def test_the_bytes_figure_takes_the_centralised_dqn_from_the_confirmatory_record(self):
+        plan = planmod.load(os.path.join(REPO, communication.PLAN))
+        conf = planmod.load(os.path.join(REPO, "suites", "confirmatory", "plan.toml"))
+        with quiet():
+            rows = communication.reference_rows(os.path.join(REPO, "results"), plan)
+            self.assertEqual(communication.reference_rows(self.root, plan), [])  # none here
+        self.assertEqual([r["cell"] for r in rows], ["confirmatory/centralised"])
+        self.assertEqual(sorted(rows[0]["seeds"]), sorted(conf.seeds))
+        self.assertTrue((rows[0]["bytes_per_episode"] > 0).all())  # it sends observations
+        self.assertLess(rows[0]["win"].hi, 50)
 
     def test_a_family_short_of_one_seed_gives_estimates_only(self):
         self.complete_root(skip={("limits/marl,none", self.plan.seeds[-1])})
