@@ -294,7 +294,8 @@ def _cells_section(plan, rows):
                plan.eval_episodes, int(plan.raw["evaluation"]["paper_episodes"])), ""]
     table = [[r["cell"], "%d of %d" % (r["n"], len(plan.seeds)), r["win"].fmt(1),
               "-" if math.isnan(r["sd"]) else "%.1f" % r["sd"], r["paper"].fmt(1),
-              r["collection"].fmt(2), _mb(r["bytes"])] for r in rows]
+              r["collection"].fmt(2), _mb(r["bytes"])] if r["n"] else
+             [r["cell"], "0 of %d" % len(plan.seeds)] + ["-"] * 5 for r in rows]
     out.append(render.md_table(["cell", "seeds", "win rate % [95% CI]", "SD", "first 50 episodes %",
                                 "collection per agent", "bytes shared"], table))
     return out

@@ -284,6 +284,10 @@ class CommunicationStudyTest(TempDirTest):
         text = "\n".join(communication.report_lines(self.plan, st, self.root))
         self.assertIn("### Family channel (11 claims; Holm over the 16 hypotheses tested)", text)
         self.assertIn("Suites never run: communication-sparse.", text)
+        # A cell without runs reads "-", not "nan [no data]".
+        self.assertIn("| sparse/top-0.1 | 0 of %d | - | - | - | - | - |" % len(self.plan.seeds),
+                      text)
+        self.assertNotIn("nan", text)
         # Without the sparse suite no sparse panel is drawn; limits ran, so its figure is.
         rows = communication.cell_rows(self.plan, st)
         figs = communication.communication_figures
