@@ -384,7 +384,7 @@ def reference_rows(root, plan):
         return []
     conf = planmod.load(path)
     st, _ = report.study(conf, root)
-    runs = R.Results(root, st.counted).get("centralised", conf.learning_rate) if st.counted else []
+    runs = st.counted_results(root).get("centralised", conf.learning_rate) if st.counted else []
     if not runs:
         return []
     m = measures(runs)

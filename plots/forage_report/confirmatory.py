@@ -53,6 +53,11 @@ class Study:
     tuned_family: str = ""    # what became of the tuned family, in words
     notes: list = field(default_factory=list)
 
+    def counted_results(self, root):
+        """The runs that count, grouped as forage_results does (the figures' and readers'
+        view of the study)."""
+        return R.Results(root, self.counted)
+
 
 def plan_commit(plan_path):
     """(commit, commit time UTC, problem): the commit that last changed the plan file, by

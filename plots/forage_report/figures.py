@@ -471,7 +471,7 @@ def confirmatory(root, out, plan_path, window=10):
     if not st.counted:
         R.note("no confirmatory run counts under %s (%s): no figures" % (root, st.state))
         return []
-    res = R.Results(root, st.counted)
+    res = st.counted_results(root)
     split = (10, 40)
     os.makedirs(out, exist_ok=True)
     written = []

@@ -365,7 +365,7 @@ def write(root, out_prefix, plan_path, split=(10, 40), lrs=PILOT_LRS, suites=PIL
     pilot, by_lr, pilot_csv = pilot_section(plan, res, lrs, split, facts=pilot_runs)
     L += confirmatory_section(plan, st) + against_pilot(plan, st, by_lr)
     if st.state == confirmatory.COMPLETE:
-        L += explorer_detail(R.Results(root, st.counted), plan.learning_rate,
+        L += explorer_detail(st.counted_results(root), plan.learning_rate,
                              "confirmatory runs") + [""]
     csv = [r for name, fam in st.results.items() if "exploratory" not in name
            for r in csv_rows(fam, "confirmatory")]
