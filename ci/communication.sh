@@ -4,8 +4,7 @@
 # it whatever main holds when the study resumes. Resumable: complete runs are skipped.
 #   ci/communication.sh BUILD JOBS COMMIT
 # channel.toml runs first and alone, so that its perfect cell's runs are complete before
-# the other suites look for copies of them; sparse.toml next, which completes the channel
-# family (channel and sparse claims), so that it is decided before limits' long MARL runs.
+# the other suites look for copies of them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=$1 jobs=$2 commit=${3:-}
@@ -37,4 +36,4 @@ estimate=$("$forage" list "$suites/channel.toml" "$suites/limits.toml" "$suites/
 echo "$estimate"
 echo "== communication: ${estimate##*$'\n'}"
 "$forage" run "$suites/channel.toml" --root results --jobs "$jobs"
-"$forage" run "$suites/sparse.toml" "$suites/limits.toml" --root results --jobs "$jobs"
+"$forage" run "$suites/limits.toml" "$suites/sparse.toml" --root results --jobs "$jobs"

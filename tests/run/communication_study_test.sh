@@ -2,8 +2,8 @@
 # ci/communication.sh runs the communication study from the one commit it is given: it
 # refuses no commit, a name or short hash, an unknown one, one without the plan, suites
 # that differ from that commit's and a binary that is not a clean build of it
-# (ci/build_commit.sh); otherwise it runs the estimate, channel.toml alone, then sparse and
-# limits, under --root results. A fake forage stands in for the build.
+# (ci/build_commit.sh); otherwise it runs the estimate, channel.toml alone, then limits and
+# sparse, under --root results. A fake forage stands in for the build.
 # Usage: communication_study_test.sh SOURCE_DIR
 set -u
 src=$1
@@ -59,7 +59,7 @@ mapfile -t calls < <(grep -v -- --version "$tmp/calls")
 check [ "${#calls[@]}" -eq 3 ]
 check [ "${calls[0]:-}" = "list $s/channel.toml $s/limits.toml $s/sparse.toml --jobs 2" ]
 check [ "${calls[1]:-}" = "run $s/channel.toml --root results --jobs 2" ]
-check [ "${calls[2]:-}" = "run $s/sparse.toml $s/limits.toml --root results --jobs 2" ]
+check [ "${calls[2]:-}" = "run $s/limits.toml $s/sparse.toml --root results --jobs 2" ]
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
