@@ -1,7 +1,8 @@
 """The communication study's plan (suites/communication/plan/plan.toml) against its
 suites and the power rule of docs/communication-plan.md: the plan loads in the
 confirmatory plan's format, names exactly the suites' cells, every suite runs the plan's
-seeds and evaluation episodes under run.plan, the seeds are fresh, every contrast compares
+seeds and evaluation episodes under run.plan, ci/communication.sh runs the suites in the
+plan's stopping order, the seeds are fresh, every contrast compares
 a cell with its own approach's perfect cell, the claims engine decides the plan's claims,
 and the pilot in results/ sizes the plan at the seeds it names.
 
@@ -93,6 +94,21 @@ class CommunicationPlanTest(unittest.TestCase):
         with open(os.path.join(REPO, "docs", "communication-plan.md")) as f:
             doc = f.read()
         self.assertIn("`%s`" % self.plan.sha256, doc.replace("\n", ""))
+
+    def test_the_study_runs_its_suites_in_the_plans_stopping_order(self):
+        # The plan fixed the order before any data (docs/communication-plan.md: a study
+        # stopped short stops by whole suites, channel, limits, sparse); the script runs
+        # them so, and the report's --stopped reads them so.
+        import re
+        from forage_report import communication
+        with open(os.path.join(REPO, "ci", "communication.sh")) as f:
+            runs = [line for line in f if re.match(r'"\$forage" run ', line)]
+        ran = [m for line in runs for m in re.findall(r'\$suites/(\w+)\.toml', line)]
+        self.assertEqual(["communication-" + s for s in ran], list(communication.SUITES))
+        with open(os.path.join(REPO, "docs", "communication-plan.md")) as f:
+            doc = " ".join(f.read().split())
+        self.assertIn("stops by whole suites in that order (%s)" % ", ".join(
+            s.split("-", 1)[1] for s in communication.SUITES), doc)
 
     def test_the_plan_names_exactly_the_suites_cells(self):
         want = {"%s/%s" % (k, c) for k, cells in self.cells.items() for c in cells}
