@@ -2,9 +2,9 @@
 suites and the power rule of docs/communication-plan.md: the plan loads in the
 confirmatory plan's format, names exactly the suites' cells, every suite runs the plan's
 seeds and evaluation episodes under run.plan, ci/communication.sh runs the suites in the
-plan's stopping order, the seeds are fresh, every contrast compares
-a cell with its own approach's perfect cell, the claims engine decides the plan's claims,
-and the pilot in results/ sizes the plan at the seeds it names.
+plan's stopping order, the seeds are fresh, every contrast compares a cell with its own
+approach's perfect cell, the claims engine decides the plan's claims, and the pilot in
+results/ sizes the plan at the seeds it names.
 
     /usr/bin/python3 -m unittest tests/plots/test_communication_plan.py   (from the repository root)
 """
@@ -12,6 +12,7 @@ and the pilot in results/ sizes the plan at the seeds it names.
 import glob
 import itertools
 import os
+import re
 import sys
 import tomllib
 import unittest
@@ -23,7 +24,7 @@ REPO = os.path.dirname(os.path.dirname(HERE))
 STUDY = os.path.join(REPO, "suites", "communication")
 sys.path.insert(0, os.path.join(REPO, "plots"))
 
-from forage_report import claims  # noqa: E402
+from forage_report import claims, communication  # noqa: E402
 from forage_report import plan as planmod  # noqa: E402
 
 PLAN = os.path.join(STUDY, "plan", "plan.toml")
@@ -99,8 +100,6 @@ class CommunicationPlanTest(unittest.TestCase):
         # The plan fixed the order before any data (docs/communication-plan.md: a study
         # stopped short stops by whole suites, channel, limits, sparse); the script runs
         # them so, and the report's --stopped reads them so.
-        import re
-        from forage_report import communication
         with open(os.path.join(REPO, "ci", "communication.sh")) as f:
             runs = [line for line in f if re.match(r'"\$forage" run ', line)]
         ran = [m for line in runs for m in re.findall(r'\$suites/(\w+)\.toml', line)]
