@@ -24,6 +24,9 @@ EXPLORATORY = "exploratory (docs/communication-plan.md)"
 LOSS_COLOURS = {"loss-0": "#000000", "loss-0.25": "#56B4E9", "loss-0.5": "#D55E00"}
 PRECISION_MARKERS = {"fp32": "h", "fp16": "p", "int8": "v"}
 SPARSE_MARKER, SPARSE_COLOUR = "X", "0.35"
+# The bytes figure's markers (points squared) and the points between the losses of one
+# precision: more than a marker's and a cap's width, so no bar hides behind another.
+MARKER_AREA, LOSS_APART = 36, 8
 
 
 def _jitter(n, width):
@@ -150,6 +153,18 @@ def _legend(p):
             "approach": "%s, perfect robots" % p["label"]}[p["kind"]]
 
 
+def _apart(ax, fig, p):
+    """The data transform, shifted by LOSS_APART points per loss for a channel cell: the
+    losses of one precision send the same bytes (a lost share was sent), so their markers
+    and bars are drawn side by side while the frontier keeps the bytes."""
+    from matplotlib.transforms import ScaledTranslation
+    loss = p["label"].split(", ")[1] if p["kind"] == "channel" else None
+    if loss not in LOSS_COLOURS:
+        return ax.transData
+    dx = LOSS_APART * (list(LOSS_COLOURS).index(loss) - 1) / 72.0
+    return ax.transData + ScaledTranslation(dx, 0, fig.dpi_scale_trans)
+
+
 def draw_bytes(rows, prefix, note=""):
     """Wins against the bytes a training episode sends (log), the approaches that send
     nothing at a "0" left of a break, and the Pareto frontier of all the points."""
@@ -163,19 +178,16 @@ def draw_bytes(rows, prefix, note=""):
     seen = set()
     for p in pts:
         x = p["bytes"] if p["bytes"] > 0 else x0
-        if p["kind"] == "channel":
-            # The losses of one precision send the same bytes (a lost share was sent).
-            loss = p["label"].split(", ")[1]
-            x *= 10 ** (0.02 * (list(LOSS_COLOURS).index(loss) - 1)) if loss in LOSS_COLOURS else 1
         marker, colour = _marker(p)
         label = _legend(p)
+        at = _apart(ax, fig, p)
         ax.errorbar([x], [p["win"].est], yerr=np.array(p["win"].err()).reshape(2, 1), fmt="none",
-                    **render.ERR)
+                    transform=at, **render.ERR)
         # Beneath its bar, and hollow off the frontier: an interval narrower than the
         # marker still shows.
-        ax.scatter([x], [p["win"].est], s=36, marker=marker, linewidths=1.2, zorder=4,
+        ax.scatter([x], [p["win"].est], s=MARKER_AREA, marker=marker, linewidths=1.2, zorder=4,
                    facecolors=colour if p["cell"] in on else "none", edgecolors=colour,
-                   label=None if label in seen else label)
+                   label=None if label in seen else label, transform=at)
         seen.add(label)
         if p["kind"] == "sparse":
             ax.annotate(p["label"], (x, p["win"].est), xytext=(0, 9), textcoords="offset points",
@@ -195,8 +207,8 @@ def draw_bytes(rows, prefix, note=""):
     ax.set_ylabel("evaluation episodes won (%, mean with 95% t CI)")
     own = [p["n"] for p in pts if p["kind"] != "reference"]
     ax.set_title("Wins against the bytes sent, %s a cell, %s\n%sfilled: on the Pareto "
-                 "frontier; the losses of one precision send the same bytes and are drawn "
-                 "slightly apart" % (render.seeds(own), EXPLORATORY, note))
+                 "frontier (drawn at the bytes); the losses of one precision send the same "
+                 "bytes, drawn side by side" % (render.seeds(own), EXPLORATORY, note))
     ax.grid(**render.GRID)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
     fig.tight_layout()
