@@ -24,9 +24,9 @@ EXPLORATORY = "exploratory (docs/communication-plan.md)"
 LOSS_COLOURS = {"loss-0": "#000000", "loss-0.25": "#56B4E9", "loss-0.5": "#D55E00"}
 PRECISION_MARKERS = {"fp32": "h", "fp16": "p", "int8": "v"}
 SPARSE_MARKER, SPARSE_COLOUR = "X", "0.35"
-# The bytes figure's markers (points squared) and the points between the losses of one
-# precision: more than a marker's and a cap's width, so no bar hides behind another.
-MARKER_AREA, LOSS_APART = 36, 8
+# The bytes figure's markers (points squared) and the least distance between two of them
+# (points): more than a marker's and a cap's width, so no bar hides behind another.
+MARKER_AREA, POINTS_APART = 36, 8
 
 
 def _jitter(n, width):
@@ -153,16 +153,15 @@ def _legend(p):
             "approach": "%s, perfect robots" % p["label"]}[p["kind"]]
 
 
-def _apart(ax, fig, p):
-    """The data transform, shifted by LOSS_APART points per loss for a channel cell: the
-    losses of one precision send the same bytes (a lost share was sent), so their markers
-    and bars are drawn side by side while the frontier keeps the bytes."""
+def _apart(ax, fig, xs):
+    """A transform per point: the data's, shifted on the display so that no two markers are
+    closer than POINTS_APART (render.dodge): the losses of one precision send the same bytes
+    (a lost share was sent), and a sparse share may send about what int8 does."""
     from matplotlib.transforms import ScaledTranslation
-    loss = p["label"].split(", ")[1] if p["kind"] == "channel" else None
-    if loss not in LOSS_COLOURS:
-        return ax.transData
-    dx = LOSS_APART * (list(LOSS_COLOURS).index(loss) - 1) / 72.0
-    return ax.transData + ScaledTranslation(dx, 0, fig.dpi_scale_trans)
+    lo, hi = (math.log10(v) for v in ax.get_xlim())
+    per_decade = fig.get_figwidth() * 72.0 * ax.get_position().width / (hi - lo)
+    shifts = render.dodge([math.log10(x) * per_decade for x in xs], POINTS_APART)
+    return [ax.transData + ScaledTranslation(dx / 72.0, 0, fig.dpi_scale_trans) for dx in shifts]
 
 
 def draw_bytes(rows, prefix, note=""):
@@ -175,12 +174,13 @@ def draw_bytes(rows, prefix, note=""):
     lo, hi, x0 = render.zero_log_span([p["bytes"] for p in pts], default_lo=3)  # x0: "0 bytes"
     on = frontier(pts)
     fig, ax = plt.subplots(figsize=(10.0, 4.8))
+    ax.set_xscale("log")
+    ax.set_xlim(10.0 ** (lo - 1.5), 10.0 ** (hi + 0.3))
+    xs = [p["bytes"] if p["bytes"] > 0 else x0 for p in pts]
     seen = set()
-    for p in pts:
-        x = p["bytes"] if p["bytes"] > 0 else x0
+    for p, x, at in zip(pts, xs, _apart(ax, fig, xs)):
         marker, colour = _marker(p)
         label = _legend(p)
-        at = _apart(ax, fig, p)
         ax.errorbar([x], [p["win"].est], yerr=np.array(p["win"].err()).reshape(2, 1), fmt="none",
                     transform=at, **render.ERR)
         # Beneath its bar, and hollow off the frontier: an interval narrower than the
@@ -190,15 +190,13 @@ def draw_bytes(rows, prefix, note=""):
                    label=None if label in seen else label, transform=at)
         seen.add(label)
         if p["kind"] == "sparse":
-            ax.annotate(p["label"], (x, p["win"].est), xytext=(0, 9), textcoords="offset points",
-                        ha="center", fontsize=6.5, color="0.25")
+            ax.annotate(p["label"], (x, p["win"].est), xycoords=at, xytext=(0, 9),
+                        textcoords="offset points", ha="center", fontsize=6.5, color="0.25")
     front = sorted((p for p in pts if p["cell"] in on), key=lambda p: p["bytes"])
-    xs = [p["bytes"] if p["bytes"] > 0 else x0 for p in front] + [10.0 ** (hi + 0.3)]
+    fx = [p["bytes"] if p["bytes"] > 0 else x0 for p in front] + [10.0 ** (hi + 0.3)]
     ys = [p["win"].est for p in front]
-    ax.step(xs, ys + ys[-1:], where="post", color="0.4", linestyle="--", linewidth=0.9,
+    ax.step(fx, ys + ys[-1:], where="post", color="0.4", linestyle="--", linewidth=0.9,
             zorder=2, label="Pareto frontier")
-    ax.set_xscale("log")
-    ax.set_xlim(10.0 ** (lo - 1.5), 10.0 ** (hi + 0.3))
     render.zero_log_axis(ax, lo, hi)
     ax.set_ylim(-3, 103)
     ax.axhline(50, color="black", linestyle=":", linewidth=0.7, zorder=1)
@@ -207,8 +205,8 @@ def draw_bytes(rows, prefix, note=""):
     ax.set_ylabel("evaluation episodes won (%, mean with 95% t CI)")
     own = [p["n"] for p in pts if p["kind"] != "reference"]
     ax.set_title("Wins against the bytes sent, %s a cell, %s\n%sfilled: on the Pareto "
-                 "frontier (drawn at the bytes); the losses of one precision send the same "
-                 "bytes, drawn side by side" % (render.seeds(own), EXPLORATORY, note))
+                 "frontier (drawn at the bytes); points closer than a marker are drawn side by "
+                 "side" % (render.seeds(own), EXPLORATORY, note))
     ax.grid(**render.GRID)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
     fig.tight_layout()

@@ -188,6 +188,29 @@ def ci_bars(ax, xs, cis, horizontal=False, note=True, fontsize=6.5, **kw):
                     va="bottom", fontsize=fontsize, color="0.25", zorder=6, bbox=box)
 
 
+def dodge(xs, apart):
+    """Shifts that put every two of xs at least `apart` apart (a 1-D beeswarm): each run of
+    points closer than that is spread evenly about its centre, in the order of xs (ties in
+    their given order). xs and apart in one unit (a display's points)."""
+    runs = [[i] for i in sorted(range(len(xs)), key=lambda i: xs[i])]  # adjacent runs merge until none is closer than apart
+    centre = lambda run: sum(xs[i] for i in run) / len(run)
+    half = lambda run: apart * (len(run) - 1) / 2.0
+    merged = True
+    while merged:
+        merged = False
+        for k in range(len(runs) - 1):
+            a, b = runs[k], runs[k + 1]
+            if (centre(b) - half(b)) - (centre(a) + half(a)) < apart - 1e-9:
+                runs[k:k + 2] = [a + b]
+                merged = True
+                break
+    shift = [0.0] * len(xs)
+    for run in runs:
+        for j, i in enumerate(run):
+            shift[i] = centre(run) - half(run) + apart * j - xs[i]
+    return shift
+
+
 def zero_log_span(values, default_lo=6):
     """(lo, hi, x0) of a log axis over the positive values: its decades lo..hi, and x0, a
     decade below lo, where a 0 (which has no place on a log axis) is drawn."""

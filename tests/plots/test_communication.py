@@ -226,8 +226,8 @@ class CommunicationStudyTest(TempDirTest):
         self.assertTrue(any(len(c.get_facecolors()) == 0 or c.get_facecolors()[0][3] == 0
                             for c in marks))
 
-    def test_the_losses_of_one_precision_are_drawn_apart_at_their_bytes(self):
-        self.complete_root()
+    def test_no_two_markers_of_the_bytes_figure_collide_and_each_keeps_its_bytes(self):
+        self.complete_root()  # int8 sends about what top-0.1 does; MARL and shared-dqn 0
         from unittest import mock
         from matplotlib.collections import LineCollection, PathCollection
         from forage_report import render
@@ -237,22 +237,19 @@ class CommunicationStudyTest(TempDirTest):
         with mock.patch.object(render, "save", lambda fig, prefix, **kw: got.append(fig) or []):
             figs.draw_bytes(rows, "bytes")
         ax, fig = got[0].axes[0], got[0]
-        points = 72.0 / fig.dpi
-        def display_x(c, xy):
-            return (c.get_offset_transform() if isinstance(c, PathCollection)
-                    else c.get_transform()).transform(xy)[:, 0] * points
-        # fp32's three losses: a marker and a bar each, at their bytes in data coordinates
-        # (the frontier's), shifted apart only on the display.
-        marks = [c for c in ax.collections if isinstance(c, PathCollection)
-                 and len(c.get_offsets()) and c.get_offsets()[0][0] == 6.6e7 / 400]
-        bars = [c for c in ax.collections if isinstance(c, LineCollection)
-                and len(c.get_segments()) and c.get_segments()[0][0][0] == 6.6e7 / 400]
-        self.assertEqual((len(marks), len(bars)), (3, 3))
-        for kind in (marks, bars):
-            xs = sorted(float(display_x(c, np.asarray(c.get_offsets() if c in marks else
-                                                       c.get_segments()[0]))[0]) for c in kind)
-            # wider apart than a marker (36 points squared) and a cap (3 points a side)
-            self.assertGreater(min(np.diff(xs)), max(np.sqrt(figs.MARKER_AREA), 2 * 3))
+        marks = [c for c in ax.collections if isinstance(c, PathCollection)]
+        bars = [c for c in ax.collections if isinstance(c, LineCollection)]
+        at = [c.get_offset_transform().transform(c.get_offsets())[0] for c in marks]
+        xs = sorted(x * 72.0 / fig.dpi for x, _ in at)  # display points
+        self.assertEqual(len(xs), len(figs.bytes_points(rows)))
+        # wider apart than a marker (MARKER_AREA points squared) and a cap (3 points a side)
+        self.assertGreater(min(np.diff(xs)), max(np.sqrt(figs.MARKER_AREA), 2 * 3))
+        # every bar through its marker
+        ends = [c.get_transform().transform(c.get_segments()[0]) for c in bars]
+        self.assertEqual(sorted(round(e[0][0], 6) for e in ends),
+                         sorted(round(x, 6) for x, _ in at))
+        # in data, fp32's three losses at their bytes: the frontier's x
+        self.assertEqual(sum(1 for c in marks if c.get_offsets()[0][0] == 6.6e7 / 400), 3)
 
     def test_the_bytes_figure_takes_the_centralised_dqn_from_the_confirmatory_record(self):
         plan = planmod.load(os.path.join(REPO, communication.PLAN))

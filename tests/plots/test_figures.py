@@ -369,6 +369,18 @@ class RenderTest(synth.TempDirTest):
         plt.close(fig)
 
 
+    def test_dodge_spreads_close_points_about_their_centre_and_leaves_far_ones(self):
+        rng = np.random.default_rng(7)
+        for xs in ([0, 0, 0], [0, 5, 100], [0, 0, 0, 20, 20, 20], [3, 1], [],
+                   list(rng.uniform(0, 60, 12)), list(rng.integers(0, 4, 9).astype(float))):
+            moved = [x + d for x, d in zip(xs, render.dodge(xs, 8))]
+            order = sorted(range(len(xs)), key=lambda i: xs[i])  # ties in their given order
+            self.assertEqual(sorted(range(len(xs)), key=lambda i: moved[i]), order, xs)
+            self.assertTrue(all(np.diff(sorted(moved)) >= 8 - 1e-9), (xs, moved))
+            self.assertAlmostEqual(sum(moved), sum(xs))  # each run about its centre
+        self.assertEqual(render.dodge([0, 0, 0], 8), [-8.0, 0.0, 8.0])
+        self.assertEqual(render.dodge([0, 5, 100], 8), [-1.5, 1.5, 0.0])  # 100 stays
+
 class OtherFiguresTest(synth.TempDirTest):
     def test_pareto_draws_an_approach_it_does_not_know(self):
         # pareto.py once indexed MARK[a]: a new approach raised KeyError.
