@@ -192,7 +192,8 @@ def dodge(xs, apart):
     """Shifts that put every two of xs at least `apart` apart (a 1-D beeswarm): each run of
     points closer than that is spread evenly about its centre, in the order of xs (ties in
     their given order). xs and apart in one unit (a display's points)."""
-    runs = [[i] for i in sorted(range(len(xs)), key=lambda i: xs[i])]  # adjacent runs merge until none is closer than apart
+    # One run a point, in order; two adjacent runs closer than apart merge, until none is.
+    runs = [[i] for i in sorted(range(len(xs)), key=lambda i: xs[i])]
     centre = lambda run: sum(xs[i] for i in run) / len(run)
     half = lambda run: apart * (len(run) - 1) / 2.0
     merged = True
