@@ -144,13 +144,21 @@ def _marker(p):
     return render.APPROACH_MARKER[a], render.APPROACH_COLOUR[a]
 
 
-def _legend(p):
+def _short(p, most):
+    """" (n = k)" for a cell with fewer seeds than the most (a study in progress): the
+    title's range cannot tie an n to a cell."""
+    return " (n = %d)" % p["n"] if p["n"] < most else ""
+
+
+def _legend(p, most):
     if p["kind"] == "reference":  # another study's seeds: its n and seeds in its own label
         s = p["seeds"]
         return "%s, perfect robots\n(confirmatory study, n = %d,\nseeds %d-%d)" % (
             p["label"], p["n"], min(s), max(s))
-    return {"channel": p["label"], "sparse": "sparse (fp32, no loss)",
-            "approach": "%s, perfect robots" % p["label"]}[p["kind"]]
+    if p["kind"] == "sparse":  # one entry for every k: each k's n is in its annotation
+        return "sparse (fp32, no loss)"
+    label = p["label"] if p["kind"] == "channel" else "%s, perfect robots" % p["label"]
+    return label + _short(p, most)
 
 
 def _apart(ax, fig, xs):
@@ -177,10 +185,11 @@ def draw_bytes(rows, prefix, note=""):
     ax.set_xscale("log")
     ax.set_xlim(10.0 ** (lo - 1.5), 10.0 ** (hi + 0.3))
     xs = [p["bytes"] if p["bytes"] > 0 else x0 for p in pts]
-    seen = set()
+    own = [p["n"] for p in pts if p["kind"] != "reference"]
+    most, seen = max(own, default=0), set()
     for p, x, at in zip(pts, xs, _apart(ax, fig, xs)):
         marker, colour = _marker(p)
-        label = _legend(p)
+        label = _legend(p, most)
         ax.errorbar([x], [p["win"].est], yerr=np.array(p["win"].err()).reshape(2, 1), fmt="none",
                     transform=at, **render.ERR)
         # Beneath its bar, and hollow off the frontier: an interval narrower than the
@@ -190,7 +199,7 @@ def draw_bytes(rows, prefix, note=""):
                    label=None if label in seen else label, transform=at)
         seen.add(label)
         if p["kind"] == "sparse":
-            ax.annotate(p["label"], (x, p["win"].est), xycoords=at, xytext=(0, 9),
+            ax.annotate(p["label"] + _short(p, most), (x, p["win"].est), xycoords=at, xytext=(0, 9),
                         textcoords="offset points", ha="center", fontsize=6.5, color="0.25")
     front = sorted((p for p in pts if p["cell"] in on), key=lambda p: p["bytes"])
     fx = [p["bytes"] if p["bytes"] > 0 else x0 for p in front] + [10.0 ** (hi + 0.3)]
@@ -203,7 +212,6 @@ def draw_bytes(rows, prefix, note=""):
     ax.set_xlabel("bytes sent per training episode (mean; log): (cost.csv bytes_shared +\n"
                   "central_obs_bytes) / training episodes; left of // : 0 bytes, nothing sent")
     ax.set_ylabel("evaluation episodes won (%, mean with 95% t CI)")
-    own = [p["n"] for p in pts if p["kind"] != "reference"]
     ax.set_title("Wins against the bytes sent, %s a cell, %s\n%sfilled: on the Pareto "
                  "frontier (drawn at the bytes); points closer than a marker are drawn side by "
                  "side" % (render.seeds(own), EXPLORATORY, note))

@@ -92,6 +92,15 @@ class CommunicationStudyTest(TempDirTest):
     def study(self):
         return communication.load(self.root, self.plan)
 
+    def bytes_figure(self, rows):
+        """draw_bytes's figure, kept in memory rather than saved."""
+        from unittest import mock
+        from forage_report import render
+        got = []
+        with mock.patch.object(render, "save", lambda fig, prefix, **kw: got.append(fig) or []):
+            communication.communication_figures.draw_bytes(rows, "bytes")
+        return got[0]
+
     def why(self, cell="channel/fp16,loss-0", seed=200, **kw):
         shutil.rmtree(self.root, ignore_errors=True)
         self.run_of(cell, seed, **kw)
@@ -208,15 +217,10 @@ class CommunicationStudyTest(TempDirTest):
         self.assertEqual(figs.progress(st, ["channel", "limits"]), "")  # decided: no line
         # Another study's centralised DQN beside the approaches, its n in its own label; every
         # marker beneath its bar, hollow off the frontier (a narrow interval still shows).
-        from unittest import mock
         from matplotlib.collections import LineCollection, PathCollection
-        from forage_report import render
-        got = []
         ref = {"cell": "confirmatory/centralised", "n": 18, "seeds": list(range(100, 118)),
                "win": ci(34.5, 33.2, 35.9), "bytes_per_episode": np.array([1.2e7] * 18)}
-        with mock.patch.object(render, "save", lambda fig, prefix, **kw: got.append(fig) or []):
-            figs.draw_bytes(communication.cell_rows(self.plan, st) + [ref], "bytes")
-        ax = got[0].axes[0]
+        ax = self.bytes_figure(communication.cell_rows(self.plan, st) + [ref]).axes[0]
         self.assertIn("centralised, perfect robots\n(confirmatory study, n = 18,\nseeds 100-117)",
                       [t.get_text() for t in ax.get_legend().get_texts()])
         self.assertIn("n = %d seeds a cell" % len(self.plan.seeds), ax.get_title())
@@ -228,15 +232,12 @@ class CommunicationStudyTest(TempDirTest):
 
     def test_no_two_markers_of_the_bytes_figure_collide_and_each_keeps_its_bytes(self):
         self.complete_root()  # int8 sends about what top-0.1 does; MARL and shared-dqn 0
-        from unittest import mock
         from matplotlib.collections import LineCollection, PathCollection
-        from forage_report import render
-        figs, got = communication.communication_figures, []
+        figs = communication.communication_figures
         with quiet():
             rows = communication.cell_rows(self.plan, self.study())
-        with mock.patch.object(render, "save", lambda fig, prefix, **kw: got.append(fig) or []):
-            figs.draw_bytes(rows, "bytes")
-        ax, fig = got[0].axes[0], got[0]
+        fig = self.bytes_figure(rows)
+        ax = fig.axes[0]
         marks = [c for c in ax.collections if isinstance(c, PathCollection)]
         bars = [c for c in ax.collections if isinstance(c, LineCollection)]
         at = [c.get_offset_transform().transform(c.get_offsets())[0] for c in marks]
@@ -250,6 +251,16 @@ class CommunicationStudyTest(TempDirTest):
                          sorted(round(x, 6) for x, _ in at))
         # in data, fp32's three losses at their bytes: the frontier's x
         self.assertEqual(sum(1 for c in marks if c.get_offsets()[0][0] == 6.6e7 / 400), 3)
+
+    def test_a_sparse_share_short_of_seeds_says_its_n_beside_its_k(self):
+        self.complete_root(skip={("sparse/top-0.01", self.plan.seeds[-1])})
+        with quiet():
+            ax = self.bytes_figure(communication.cell_rows(self.plan, self.study())).axes[0]
+        notes = [t.get_text() for t in ax.texts if t.get_text().startswith("top-")]
+        self.assertEqual(sorted(notes), ["top-0.001", "top-0.01 (n = 31)", "top-0.1"])
+        legend = [t.get_text() for t in ax.get_legend().get_texts()]
+        self.assertEqual([t for t in legend if "n = " in t], [])  # one sparse entry, no n
+        self.assertIn("sparse (fp32, no loss)", legend)
 
     def test_the_bytes_figure_takes_the_centralised_dqn_from_the_confirmatory_record(self):
         plan = planmod.load(os.path.join(REPO, communication.PLAN))
@@ -292,6 +303,11 @@ class CommunicationStudyTest(TempDirTest):
                       titles["limits"])
         self.assertIn("in progress, no verdict yet: limits", titles["bytes"])
         self.assertNotIn("in progress", titles["channel"])
+        # The title's seed range names no cell: the one short of seeds says its n.
+        self.assertIn("n = 31-32 seeds a cell", titles["bytes"])
+        self.assertIn("marl, perfect robots (n = 31)", titles["bytes"])
+        self.assertEqual(titles["bytes"].count("(n = "),
+                         titles["bytes"].count("marl, perfect robots (n = 31)"))
         st.families["limits"] = "not decided: the runs' configs differ"
         self.assertEqual(communication.communication_figures.progress(st, ["limits", "x"]),
                          "no verdict: limits not decided: the runs' configs differ; x not run\n")
