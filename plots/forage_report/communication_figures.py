@@ -145,8 +145,8 @@ def _marker(p):
 
 
 def _short(p, most):
-    """" (n = k)" for a cell with fewer seeds than the most (a study in progress): the
-    title's range cannot tie an n to a cell."""
+    """The suffix ' (n = k)' for a cell with fewer seeds than the most (a study in
+    progress): the title's range cannot tie an n to a cell."""
     return " (n = %d)" % p["n"] if p["n"] < most else ""
 
 
