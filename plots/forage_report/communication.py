@@ -166,7 +166,7 @@ def _family_state(plan, fam, seeds, unrun):
     cells = [c for c in every if c not in unrun]
     short = [c for c in cells if sorted(seeds.get(c, [])) != sorted(plan.seeds)]
     if short:
-        return "in progress: %d of its %d cells have every seed" % (
+        return "in progress: %d of its %d cells with every seed" % (
             len(cells) - len(short), len(every))
     return "decided" if cells else "not run"
 

@@ -299,7 +299,7 @@ class CommunicationStudyTest(TempDirTest):
         with mock.patch.object(render, "save", save):
             communication.communication_figures.draw(
                 self.plan, st, communication.cell_rows(self.plan, st), self.tmp)
-        self.assertIn("in progress, no verdict yet: limits 8 of its 9 cells have every seed",
+        self.assertIn("in progress, no verdict yet: limits 8 of its 9 cells with every seed",
                       titles["limits"])
         self.assertIn("in progress, no verdict yet: limits", titles["bytes"])
         self.assertNotIn("in progress", titles["channel"])
@@ -316,7 +316,7 @@ class CommunicationStudyTest(TempDirTest):
         self.complete_root(skip={(c, s) for c in self.plan.cells if c.startswith("sparse/")
                                  for s in self.plan.seeds})
         self.assertEqual(self.study().families["channel"],
-                         "in progress: 10 of its 13 cells have every seed")
+                         "in progress: 10 of its 13 cells with every seed")
         st = communication.load(self.root, self.plan, stopped=True)
         self.assertEqual(st.state, communication.COMPLETE)
         v = {r.claim.id: r.verdict for r in st.results["channel"]}
