@@ -3,8 +3,12 @@
 normal data, wins out of 50 (per-seed p ~ Beta with mean 0.7, or 0.93 near the bound, and
 SD 0.06; wins ~ Binomial(50, p)), 3, 5, 10 and 18 seeds (the confirmatory plan's count;
 iqm_ci: IQM_MIN_SEEDS and up, none below), unequal counts (3 and 5 vs 10) and unequal SDs
-(1 vs 3). No scenario is held to a lower floor, and the check is decisive: a coverage must
-clear FLOOR by 3 binomial SEs (the SE at FLOOR); the closed-form intervals run REPS
+(1 vs 3); and the communication plan's cells at its 32 seeds, wins of 500 episodes with a
+collapsing cell among them (35% of its seeds near 0 wins, as the study's shared-dqn at
+sensor_noise 0.1). A rarer collapse is the harder shape and is not held to FLOOR: with 3-10%
+of 32 seeds collapsing, mean_ci covers 0.932-0.938 and a drop 0.930-0.931, at the floor. No
+scenario is held to a lower floor, and the check is decisive: a coverage must clear FLOOR
+by 3 binomial SEs (the SE at FLOOR); the closed-form intervals run REPS
 replications, SE 0.0011 <= MAX_SE (the bootstrap runs fewer and clears FLOOR by more). The
 mean of wins is taken with the scores' bounds (mean_ci(x, bounds=(0, 50))); a sample with
 every seed at one bound gets no interval and counts as not covering. Intervals the project
@@ -85,12 +89,15 @@ class Wins:
     """Wins of 50 evaluation episodes: per-seed p ~ Beta(mean, sd), wins ~ Bin(50, p)."""
 
     def __init__(self, mean, sd=0.06, episodes=50):
-        s = mean * (1 - mean) / (sd * sd) - 1
-        self.a, self.b, self.episodes = mean * s, (1 - mean) * s, episodes
+        self.parts = [(1.0,) + beta_ab(mean, sd)]
         self.name, self.key = "wins p=%.2f" % mean, ("wins", mean, sd, episodes)
-        self.bounds = (0, episodes)
+        self.with_pmf(episodes)
+
+    def with_pmf(self, episodes):
+        self.episodes, self.bounds = episodes, (0, episodes)
         k = np.arange(episodes + 1)
-        self.k, self.pmf = k, sps.betabinom.pmf(k, episodes, self.a, self.b)
+        self.k = k
+        self.pmf = sum(w * sps.betabinom.pmf(k, episodes, a, b) for w, a, b in self.parts)
         self.mean = float((k * self.pmf).sum())
         cdf = np.cumsum(self.pmf)
         # The population IQM: the mean of the quantile function over (0.25, 0.75).
@@ -99,7 +106,13 @@ class Wins:
         self.elog = float((np.log(k[1:]) * self.pmf[1:]).sum())  # P(0 wins) < 1e-20
 
     def sample(self, rng, shape):
-        return rng.binomial(self.episodes, rng.beta(self.a, self.b, shape)).astype(float)
+        if len(self.parts) == 1:
+            _, a, b = self.parts[0]
+            return rng.binomial(self.episodes, rng.beta(a, b, shape)).astype(float)
+        which = rng.choice(len(self.parts), shape, p=[w for w, _, _ in self.parts])
+        a = np.array([a for _, a, _ in self.parts])[which]
+        b = np.array([b for _, _, b in self.parts])[which]
+        return rng.binomial(self.episodes, rng.beta(a, b)).astype(float)
 
     def sf(self, tau):
         return float(self.pmf[self.k > tau].sum())
@@ -107,6 +120,25 @@ class Wins:
     def taus(self):
         cdf = np.cumsum(self.pmf)
         return [float(self.k[np.searchsorted(cdf, q)]) for q in QUANTILES]
+
+
+class Collapse(Wins):
+    """Wins of 500 episodes where a share of the seeds collapses: p ~ Beta(0.01, SD 0.01)
+    with probability `share`, else Beta(0.80, SD 0.15). The shape of a cell whose seeds
+    split between about 0 and 80-95% won (the communication study's shared-dqn at
+    sensor_noise 0.1 split 11 of its 32 seeds near 0)."""
+
+    def __init__(self, share=0.35, episodes=500):
+        self.parts = [(share,) + beta_ab(0.01, 0.01), (1 - share,) + beta_ab(0.80, 0.15)]
+        self.name = "collapse %.2f" % share
+        self.key = ("collapse", share, episodes)
+        self.with_pmf(episodes)
+        self.elog = float("nan")  # P(0 wins) > 0: no log ratio of it
+
+
+def beta_ab(mean, sd):
+    s = mean * (1 - mean) / (sd * sd) - 1
+    return mean * s, (1 - mean) * s
 
 
 def poi_truth(x, y):
@@ -290,6 +322,21 @@ NORMAL_PAIR = {
 }
 ONE = [Normal(0, 1), Wins(0.70), Wins(0.93)]
 XS = np.arange(6.0)  # six cells, e.g. six budgets
+# The communication study's seeds a cell (suites/communication/plan/plan.toml) and its
+# 500-episode wins: a cell's mean, a drop (two cells) and a graceful contrast (four, weights
+# +1, -1, -1, +1), each with a collapsing cell among them.
+N_COMMUNICATION = 32
+COMMUNICATION_PLAN = os.path.join(REPO, "suites", "communication", "plan", "plan.toml")
+STUDY_ONE = [Wins(0.72, episodes=500), Collapse()]
+STUDY_CONTRASTS = [
+    ("drop, wins p=0.72 - collapse", [Wins(0.72, episodes=500), Collapse()], [1, -1]),
+    ("graceful, collapse as the other's limit",
+     [Wins(0.72, episodes=500), Collapse(), Wins(0.69, episodes=500),
+      Wins(0.55, sd=0.1, episodes=500)], [1, -1, -1, 1]),
+    ("graceful, collapse as sharing's limit",
+     [Wins(0.71, episodes=500), Wins(0.30, sd=0.15, episodes=500),
+      Wins(0.69, episodes=500), Collapse(0.2)], [1, -1, -1, 1]),
+]
 
 
 def two_sample_scenarios(method):
@@ -449,6 +496,33 @@ class CoverageTest(unittest.TestCase):
                     self.same(ci, lo[i], hi[i])
                 truth = float(np.dot(w, [p.mean for p in pops]))
                 self.record(method, label, welch_covers(groups, w, truth))
+
+    # -- the communication study's cells, at its seeds --
+
+    def test_communication_plan_seeds(self):
+        sys.path.insert(0, os.path.join(REPO, "plots"))
+        from forage_report import plan as planmod
+        self.assertEqual(len(planmod.load(COMMUNICATION_PLAN).seeds), N_COMMUNICATION)
+
+    def test_communication_cells(self):
+        """mean_ci with the bounds (0, 500), and the Welch contrasts its claims test."""
+        n = N_COMMUNICATION
+        for pop in STUDY_ONE:
+            x = sample(pop, REPS, n, "one")
+            lo, hi = bounded_mean(x, pop.bounds)
+            for i in range(CHECKED):
+                self.same(S.mean_ci(x[i], bounds=pop.bounds), lo[i], hi[i])
+            self.record("mean_ci", "%s of %d, %d seeds" % (pop.name, pop.episodes, n),
+                        in_interval(lo, hi, pop.mean))
+        for label, pops, w in STUDY_CONTRASTS:
+            groups = [sample(p, REPS, n, "study %d %s" % (i, label), keep=False)
+                      for i, p in enumerate(pops)]
+            lo, hi = welch([g[:CHECKED] for g in groups], w)
+            for i in range(CHECKED):
+                self.same(S.contrast_ci([g[i] for g in groups], w), lo[i], hi[i])
+            truth = float(np.dot(w, [p.mean for p in pops]))
+            self.record("contrast_ci", "%s, %d seeds" % (label, n),
+                        welch_covers(groups, w, truth))
 
     # -- no interval below the minimum --
 
