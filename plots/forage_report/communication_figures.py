@@ -89,7 +89,7 @@ def draw_channel(rows, prefix, note=""):
         else:
             colours = ["0.25"] * len(p)
             labels = [_label(r, r["cell"].split("/", 1)[1]) for r in p]
-            ax.set_title("sparse shares: top fraction (fp32, no loss)")
+            ax.set_title("sparse shares: top fraction\n(fp32, no loss)")
         _strip(ax, range(len(p)), p, colours)
         _axes_common(ax, labels)
         ax.tick_params(axis="x", labelsize=7)
