@@ -35,6 +35,7 @@ from scipy import stats as sps
 
 REPO = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 sys.path.insert(0, os.path.join(REPO, "plots"))
+from forage_report import plan as planmod  # noqa: E402
 from forage_report import stats as S  # noqa: E402
 
 REPS = 50000        # closed-form intervals: binomial SE of a coverage near 0.93, 0.0011
@@ -106,7 +107,7 @@ class Wins:
         self.elog = float((np.log(k[1:]) * self.pmf[1:]).sum())  # P(0 wins) < 1e-20
 
     def sample(self, rng, shape):
-        if len(self.parts) == 1:
+        if len(self.parts) == 1:  # one part draws as Wins always has: the same samples
             _, a, b = self.parts[0]
             return rng.binomial(self.episodes, rng.beta(a, b, shape)).astype(float)
         which = rng.choice(len(self.parts), shape, p=[w for w, _, _ in self.parts])
@@ -500,8 +501,6 @@ class CoverageTest(unittest.TestCase):
     # -- the communication study's cells, at its seeds --
 
     def test_communication_plan_seeds(self):
-        sys.path.insert(0, os.path.join(REPO, "plots"))
-        from forage_report import plan as planmod
         self.assertEqual(len(planmod.load(COMMUNICATION_PLAN).seeds), N_COMMUNICATION)
 
     def test_communication_cells(self):
