@@ -2,7 +2,8 @@
 the confirmatory columns (the primary family; the tuned family, "-" for a claim outside
 it; "planned, not run" / "in progress" while a family has no verdicts) and in each pilot
 column, so the front page cannot go stale; and its words on the communication study follow
-results/communication.md (planned, under way, or how far the channel shrinks).
+results/communication.md (planned, under way, or how far the channel shrinks), and each
+communication verdict it quotes is results/communication.csv's.
 
     /usr/bin/python3 -m unittest tests/plots/test_readme.py   (from the repository root)
 """
@@ -98,6 +99,25 @@ class ReadmeTest(unittest.TestCase):
             return
         pct = re.search(r", ([0-9.e+-]+)% of the perfect channel's", shrink)
         self.assertIn(pct.group(1) + "%" if pct else "no degraded channel", readme, shrink)
+
+    def test_quoted_communication_verdicts_are_communication_csvs(self):
+        # Each "`id`, verdict: est [lo, hi]" the README quotes is that claim's row of
+        # results/communication.csv, and a decided family is quoted at least once.
+        with open(os.path.join(REPO, "README.md"), encoding="utf-8") as f:
+            readme = " ".join(f.read().split())
+        with open(os.path.join(REPO, "results", "communication.csv"), encoding="utf-8") as f:
+            rows = {r["id"]: r for r in csv.DictReader(f)}
+        quoted = re.findall(r"`([a-z][a-z0-9.-]*)`, ([a-z ,]+?): (-?[0-9.]+) "
+                            r"\[(-?[0-9.]+), (-?[0-9.]+)\]", readme)
+        for cid, verdict, est, lo, hi in quoted:
+            self.assertIn(cid, rows, "the README quotes %s, which communication.csv lacks" % cid)
+            r = rows[cid]
+            self.assertEqual(verdict, r["verdict"], cid)
+            self.assertEqual((est, lo, hi), tuple("%.1f" % float(r[k])
+                                                  for k in ("estimate", "ci_lo", "ci_hi")), cid)
+        for family in {r["family"] for r in rows.values()}:
+            self.assertIn(family, {rows[c]["family"] for c, *_ in quoted},
+                          "family %s is decided but the README quotes none of it" % family)
 
 
 if __name__ == "__main__":
