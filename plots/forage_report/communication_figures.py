@@ -199,10 +199,11 @@ def draw_bytes(rows, prefix, note=""):
                    label=None if label in seen else label, transform=at)
         seen.add(label)
         if p["kind"] == "sparse":
-            # Above the top of its bar, so the bar does not cross the label.
+            # Above its bar's top and ending left of it: neither the bar nor the channel
+            # cells, which send more bytes (to the right), cross the label.
             top = p["win"].hi if p["win"].defined() else p["win"].est
-            ax.annotate(p["label"] + _short(p, most), (x, top), xycoords=at, xytext=(0, 4),
-                        textcoords="offset points", ha="center", va="bottom", fontsize=6.5,
+            ax.annotate(p["label"] + _short(p, most), (x, top), xycoords=at, xytext=(-3, 3),
+                        textcoords="offset points", ha="right", va="bottom", fontsize=6.5,
                         color="0.25")
     front = sorted((p for p in pts if p["cell"] in on), key=lambda p: p["bytes"])
     fx = [p["bytes"] if p["bytes"] > 0 else x0 for p in front] + [10.0 ** (hi + 0.3)]

@@ -262,6 +262,38 @@ class CommunicationStudyTest(TempDirTest):
         self.assertEqual([t for t in legend if "n = " in t], [])  # one sparse entry, no n
         self.assertIn("sparse (fp32, no loss)", legend)
 
+    def test_no_label_of_the_committed_bytes_figure_crosses_a_marker_or_a_bar(self):
+        # The record's own geometry: top-0.1 wins about 10 points under int8 at about the
+        # same bytes, so a label centred over its bar ran into int8's marker.
+        from matplotlib.collections import LineCollection, PathCollection
+        from matplotlib.transforms import Bbox
+        plan = planmod.load(os.path.join(REPO, communication.PLAN))
+        results = os.path.join(REPO, "results")
+        with quiet():
+            st = communication.load(results, plan)
+            rows = communication.cell_rows(plan, st)
+            ref = communication.reference_rows(results, plan)
+        figs = communication.communication_figures
+        chosen = figs.ran(rows, "channel/") + figs.ran(rows, "sparse/") + figs.ran(rows, "limits/")
+        fig = self.bytes_figure(chosen + list(ref))
+        ax, renderer = fig.axes[0], fig.canvas.get_renderer()
+        half = np.sqrt(figs.MARKER_AREA) / 2 * fig.dpi / 72.0  # pixels
+        boxes = [Bbox.from_extents(x - half, y - half, x + half, y + half)
+                 for c in ax.collections if isinstance(c, PathCollection)
+                 for x, y in c.get_offset_transform().transform(c.get_offsets())]
+        for c in ax.collections:
+            if isinstance(c, LineCollection):
+                for seg in c.get_segments():
+                    (x0, y0), (x1, y1) = c.get_transform().transform(seg)
+                    boxes.append(Bbox.from_extents(min(x0, x1), min(y0, y1), max(x0, x1) + 1,
+                                                   max(y0, y1) + 1))
+        labels = [t for t in ax.texts if t.get_text().startswith("top-")]
+        self.assertTrue(labels)
+        for t in labels:
+            box = t.get_window_extent(renderer)
+            hit = [b for b in boxes if box.overlaps(b)]
+            self.assertEqual(hit, [], "%r crosses a marker or bar" % t.get_text())
+
     def test_the_bytes_figure_takes_the_centralised_dqn_from_the_confirmatory_record(self):
         plan = planmod.load(os.path.join(REPO, communication.PLAN))
         conf = planmod.load(os.path.join(REPO, "suites", "confirmatory", "plan.toml"))
