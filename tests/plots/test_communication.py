@@ -273,9 +273,13 @@ class CommunicationStudyTest(TempDirTest):
             st = communication.load(results, plan)
             rows = communication.cell_rows(plan, st)
             ref = communication.reference_rows(results, plan)
-        figs = communication.communication_figures
-        chosen = figs.ran(rows, "channel/") + figs.ran(rows, "sparse/") + figs.ran(rows, "limits/")
-        fig = self.bytes_figure(chosen + list(ref))
+        from unittest import mock
+        from forage_report import render
+        figs, drawn = communication.communication_figures, {}
+        with mock.patch.object(render, "save", lambda fig, prefix, **kw:
+                               drawn.update({os.path.basename(prefix): fig}) or []):
+            figs.draw(plan, st, rows, "unsaved", ref)
+        fig = drawn["bytes"]
         ax, renderer = fig.axes[0], fig.canvas.get_renderer()
         half = np.sqrt(figs.MARKER_AREA) / 2 * fig.dpi / 72.0  # pixels
         boxes = [Bbox.from_extents(x - half, y - half, x + half, y + half)

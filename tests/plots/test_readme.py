@@ -102,7 +102,8 @@ class ReadmeTest(unittest.TestCase):
 
     def test_quoted_communication_verdicts_are_communication_csvs(self):
         # Each "`id`, verdict: est [lo, hi]" the README quotes is that claim's row of
-        # results/communication.csv, and a decided family is quoted at least once.
+        # results/communication.csv, no id is named without it, and a decided family is
+        # quoted at least once.
         with open(os.path.join(REPO, "README.md"), encoding="utf-8") as f:
             readme = " ".join(f.read().split())
         with open(os.path.join(REPO, "results", "communication.csv"), encoding="utf-8") as f:
@@ -115,6 +116,8 @@ class ReadmeTest(unittest.TestCase):
             self.assertEqual(verdict, r["verdict"], cid)
             self.assertEqual((est, lo, hi), tuple("%.1f" % float(r[k])
                                                   for k in ("estimate", "ci_lo", "ci_hi")), cid)
+        named = {c for c in re.findall(r"`([a-z][a-z0-9.-]*)`", readme) if c in rows}
+        self.assertEqual(named - {c for c, *_ in quoted}, set(), "named without its verdict")
         for family in {r["family"] for r in rows.values()}:
             self.assertIn(family, {rows[c]["family"] for c, *_ in quoted},
                           "family %s is decided but the README quotes none of it" % family)
