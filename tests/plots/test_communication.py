@@ -92,14 +92,19 @@ class CommunicationStudyTest(TempDirTest):
     def study(self):
         return communication.load(self.root, self.plan)
 
-    def bytes_figure(self, rows):
-        """draw_bytes's figure, kept in memory rather than saved."""
+    def figures(self, draw, *args):
+        """{file name: figure} of what draw(*args) would save, kept in memory instead."""
         from unittest import mock
         from forage_report import render
-        got = []
-        with mock.patch.object(render, "save", lambda fig, prefix, **kw: got.append(fig) or []):
-            communication.communication_figures.draw_bytes(rows, "bytes")
-        return got[0]
+        got = {}
+        with mock.patch.object(render, "save", lambda fig, prefix, **kw:
+                               got.update({os.path.basename(prefix): fig}) or []):
+            draw(*args)
+        return got
+
+    def bytes_figure(self, rows):
+        """draw_bytes's figure, kept in memory rather than saved."""
+        return self.figures(communication.communication_figures.draw_bytes, rows, "bytes")["bytes"]
 
     def why(self, cell="channel/fp16,loss-0", seed=200, **kw):
         shutil.rmtree(self.root, ignore_errors=True)
@@ -273,13 +278,8 @@ class CommunicationStudyTest(TempDirTest):
             st = communication.load(results, plan)
             rows = communication.cell_rows(plan, st)
             ref = communication.reference_rows(results, plan)
-        from unittest import mock
-        from forage_report import render
-        figs, drawn = communication.communication_figures, {}
-        with mock.patch.object(render, "save", lambda fig, prefix, **kw:
-                               drawn.update({os.path.basename(prefix): fig}) or []):
-            figs.draw(plan, st, rows, "unsaved", ref)
-        fig = drawn["bytes"]
+        figs = communication.communication_figures
+        fig = self.figures(figs.draw, plan, st, rows, "unsaved", ref)["bytes"]
         ax, renderer = fig.axes[0], fig.canvas.get_renderer()
         half = np.sqrt(figs.MARKER_AREA) / 2 * fig.dpi / 72.0  # pixels
         boxes = [Bbox.from_extents(x - half, y - half, x + half, y + half)
